@@ -1,0 +1,266 @@
+"""MuJoCo adapter: load and describe the MJCF arm, inverse dynamics, open-loop rollouts.
+
+Only this module and :mod:`validate.engines.pinocchio_engine` import an engine. Everything
+they return is numpy arrays or frozen dataclasses of plain numbers.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from validate.arrays import FloatArray
+from validate.errors import ValidateError
+from validate.facts import ModelFacts
+from validate.scenario import Arm
+
+SITE_NAME = "end_effector"
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+_STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def load(path: str | Path) -> mujoco.MjModel:
+    """Compiles an MJCF file; refuses anything that is not a two-hinge planar arm.
+
+    Raises:
+        ValidateError: unreadable file, compile error, or the wrong structure.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValidateError(f"model file {path} does not exist; pass --model PATH to an MJCF file")
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except (ValueError, OSError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValidateError(f"model file {path} does not compile in MuJoCo: {first}") from None
+    _check_structure(model, path)
+    return model
+
+
+def _check_structure(model: mujoco.MjModel, path: Path) -> None:
+    def refuse(why: str) -> None:
+        raise ValidateError(
+            f"model file {path} is not a planar arm of two parallel hinges with an "
+            f"'{SITE_NAME}' site: {why}"
+        )
+
+    hinge = mujoco.mjtJoint.mjJNT_HINGE
+    if model.njnt != 2 or model.nv != 2 or any(model.jnt_type != hinge):
+        refuse(f"it has {model.njnt} joints of types {list(model.jnt_type)}, not 2 hinges")
+    body1, body2 = (int(b) for b in model.jnt_bodyid)
+    if model.body_parentid[body2] != body1:
+        refuse("joint 2's body is not a child of joint 1's body")
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
+    if site < 0:
+        refuse(f"it has no site named '{SITE_NAME}'")
+    if model.site_bodyid[site] not in _subtree(model, body2):
+        refuse(f"site '{SITE_NAME}' does not move with joint 2")
+    if model.nu != 2 or any(model.actuator_trntype != mujoco.mjtTrn.mjTRN_JOINT):
+        refuse(f"it has {model.nu} actuators, not one joint motor per hinge")
+    if sorted(int(j) for j in model.actuator_trnid[:, 0]) != [0, 1]:
+        refuse("its actuators do not drive joint 1 and joint 2 once each")
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    axes = data.xaxis
+    if np.linalg.norm(np.cross(axes[0], axes[1])) > 1e-9:
+        refuse(f"the hinge axes {axes[0].round(6)} and {axes[1].round(6)} are not parallel")
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    bodies = {root}
+    for b in range(root + 1, model.nbody):
+        if model.body_parentid[b] in bodies:
+            bodies.add(b)
+    return bodies
+
+
+def facts(model: mujoco.MjModel) -> ModelFacts:
+    """Reads the arm's parameters and the model's "off" switches at q = 0."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    body1, body2 = (int(b) for b in model.jnt_bodyid)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
+    joint1, joint2 = data.xanchor[0], data.xanchor[1]
+    tip = data.site_xpos[site]
+    group2 = _subtree(model, body2)
+    group1 = _subtree(model, body1) - group2
+    m1, com1 = _mass_and_com(model, data, group1)
+    m2, com2 = _mass_and_com(model, data, group2)
+    gravity = tuple(float(x) for x in model.opt.gravity)
+    moving = sorted(group1 | group2)
+    order = np.argsort(model.actuator_trnid[:, 0])
+    contacts_on = not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    can_collide = bool(np.any(model.geom_contype != 0) and np.any(model.geom_conaffinity != 0))
+    return ModelFacts(
+        arm=Arm(
+            l1=float(np.linalg.norm(joint2 - joint1)),
+            l2=float(np.linalg.norm(tip - joint2)),
+            m1=m1,
+            m2=m2,
+            g=-gravity[1],
+        ),
+        gravity=(gravity[0], gravity[1], gravity[2]),
+        hinge_axes=tuple((float(a[0]), float(a[1]), float(a[2])) for a in data.xaxis),
+        m1_offset=float(np.linalg.norm(com1 - joint2)) if m1 > 0 else 0.0,
+        m2_offset=float(np.linalg.norm(com2 - tip)) if m2 > 0 else 0.0,
+        max_inertia=float(model.body_inertia[moving].max()),
+        damping=tuple(float(x) for x in model.dof_damping),
+        armature=tuple(float(x) for x in model.dof_armature),
+        frictionloss=tuple(float(x) for x in model.dof_frictionloss),
+        stiffness=tuple(float(x) for x in model.jnt_stiffness),
+        limited=tuple(bool(x) for x in model.jnt_limited),
+        contact_pairs=bool(contacts_on and can_collide),
+        gear=tuple(float(x) for x in model.actuator_gear[order, 0]),
+        gear_extra=float(np.abs(model.actuator_gear[:, 1:]).max()),
+        gain=tuple(float(x) for x in model.actuator_gainprm[order, 0]),
+        bias=bool(np.any(model.actuator_biastype != 0)),
+        ctrl_limited=tuple(bool(x) for x in model.actuator_ctrllimited[order]),
+        force_limited=tuple(bool(x) for x in model.actuator_forcelimited[order]),
+        fluid=float(max(abs(model.opt.density), abs(model.opt.viscosity))),
+        timestep=float(model.opt.timestep),
+    )
+
+
+def _mass_and_com(
+    model: mujoco.MjModel, data: mujoco.MjData, bodies: set[int]
+) -> tuple[float, FloatArray]:
+    ids = sorted(bodies)
+    masses = model.body_mass[ids]
+    total = float(masses.sum())
+    if total == 0:
+        return 0.0, np.zeros(3)
+    return total, (masses[:, None] * data.xipos[ids]).sum(axis=0) / total
+
+
+def inverse_dynamics(
+    model: mujoco.MjModel, q: FloatArray, qd: FloatArray, qdd: FloatArray
+) -> tuple[FloatArray, tuple[str, ...]]:
+    """Joint forces for given motions by `mj_inverse`.
+
+    `mj_inverse` reads whatever `qacc` holds, so it is set for every state. The result
+    is `qfrc_inverse`: the generalized force the actuators must supply, i.e. the joint
+    torque for a gear-1 motor.
+
+    Args:
+        model: The compiled arm.
+        q, qd, qdd: Joint positions [rad], velocities [rad/s] and accelerations
+            [rad/s^2], each shape (n, 2).
+
+    Returns:
+        (tau, warnings): tau in [N*m], shape (n, 2); the names of MuJoCo warnings raised.
+    """
+    n = _same_shape(q=q, qd=qd, qdd=qdd)
+    data = mujoco.MjData(model)
+    tau = np.empty((n, model.nv))
+    for k in range(n):
+        data.qpos[:] = q[k]
+        data.qvel[:] = qd[k]
+        data.qacc[:] = qdd[k]
+        mujoco.mj_inverse(model, data)
+        tau[k] = data.qfrc_inverse
+    return tau, warnings(data)
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """An open-loop run; arrays cover the initial state and every step, length n + 1.
+
+    Attributes:
+        t: Times in [s], shape (n + 1,).
+        qpos: Joint angles [rad], shape (n + 1, 2).
+        qvel: Joint rates [rad/s], shape (n + 1, 2).
+        site: End-effector site position (x, y) in [m], recomputed from qpos, shape (n + 1, 2).
+        warnings: Names of MuJoCo warnings raised during the run, with counts.
+    """
+
+    t: FloatArray
+    qpos: FloatArray
+    qvel: FloatArray
+    site: FloatArray
+    warnings: tuple[str, ...]
+
+
+def simulate(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrl: FloatArray,
+    *,
+    dt: float,
+    integrator: str,
+) -> Rollout:
+    """Runs MuJoCo open loop with `mujoco.rollout` over precomputed controls.
+
+    Each control row is held over its whole step (MuJoCo's RK4 included: `ctrl` does not
+    change between stages).
+
+    Args:
+        model: The compiled arm; its timestep and integrator are set on a copy.
+        qpos0: Initial joint angles [rad], shape (2,).
+        qvel0: Initial joint rates [rad/s], shape (2,).
+        ctrl: Motor controls [N*m], shape (n, 2); row k acts on step k.
+        dt: Timestep in [s].
+        integrator: One of "euler", "implicitfast", "rk4".
+    """
+    if ctrl.ndim != 2 or ctrl.shape[1] != model.nu:
+        raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
+    run_model = copy.copy(model)
+    run_model.opt.timestep = dt
+    run_model.opt.integrator = INTEGRATORS[integrator]
+    data = mujoco.MjData(run_model)
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    initial = np.empty(mujoco.mj_stateSize(run_model, _STATE_SPEC))
+    mujoco.mj_getState(run_model, data, initial, _STATE_SPEC)
+    state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
+    states = np.concatenate([initial[None], state[0]])
+    nq, nv = run_model.nq, run_model.nv
+    t = states[:, 0]
+    qpos = states[:, 1 : 1 + nq]
+    qvel = states[:, 1 + nq : 1 + nq + nv]
+    # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
+    # measure from the recorded qpos.
+    site = site_positions(run_model, qpos)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data))
+
+
+def site_positions(model: mujoco.MjModel, qpos: FloatArray) -> FloatArray:
+    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2)."""
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
+    data = mujoco.MjData(model)
+    out = np.empty((len(qpos), 2))
+    for k, q in enumerate(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        out[k] = data.site_xpos[site, :2]
+    return out
+
+
+def warnings(data: mujoco.MjData) -> tuple[str, ...]:
+    """MuJoCo warnings counted in `data`, as 'mjWARN_NAME (count)'."""
+    found = []
+    for w in mujoco.mjtWarning.__members__.values():
+        if int(w) >= len(data.warning):
+            continue
+        count = int(data.warning[int(w)].number)
+        if count:
+            found.append(f"{w.name} ({count}x)")
+    return tuple(found)
+
+
+def _same_shape(**arrays: FloatArray) -> int:
+    shapes = {name: np.shape(a) for name, a in arrays.items()}
+    first = next(iter(shapes.values()))
+    if len(first) != 2 or first[1] != 2 or any(s != first for s in shapes.values()):
+        raise ValueError(f"expected equal shapes (n, 2), got {shapes}")
+    return first[0]

@@ -1,0 +1,178 @@
+"""The whole chain for one scenario: model -> torques three ways -> simulation -> checks.
+
+The arm's parameters come from the compiled model (the one source of them); the
+scenario's declared parameters are what the model audit holds the model to.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+from importlib import metadata, resources
+from pathlib import Path
+
+import numpy as np
+
+import validate
+from validate import analytic, checks, simulate, trajectory
+from validate.engines import mujoco_engine, pinocchio_engine
+from validate.path import StraightLinePath
+from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
+from validate.scenario import Arm, Scenario
+
+# The book's table (which the source breaks off before printing) at these times [s].
+TABLE_TIMES = tuple(round(0.1 * k, 1) for k in range(11))
+
+
+def default_model_path() -> Path:
+    """The shipped models/twolink.xml: inside the installed package, or the source tree."""
+    packaged = resources.files("validate") / "models" / "twolink.xml"
+    if packaged.is_file():
+        return Path(str(packaged))
+    # An editable install leaves the model at the repository root.
+    return Path(__file__).resolve().parents[2] / "models" / "twolink.xml"
+
+
+def run(scenario: Scenario, *, model_path: Path) -> Results:
+    """Runs every check of the scenario on the model.
+
+    Args:
+        scenario: What to check and how to simulate it.
+        model_path: The MJCF file of the arm.
+
+    Raises:
+        ValidateError: bad model file, or a task the arm cannot follow.
+    """
+    model = mujoco_engine.load(model_path)
+    facts = mujoco_engine.facts(model)
+    arm = facts.arm
+    path = StraightLinePath.from_scenario(scenario)
+    plan = simulate.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
+    t_grid = plan.t_grid
+
+    # The states of the cross-check: every step time, plus the left side of each switch.
+    t_states = np.concatenate([t_grid, path.switch_times])
+    sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
+    states = trajectory.plan(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
+    parts = analytic.torques(states.theta, states.omega, states.alpha, arm)
+    tau_analytic = parts.total
+    tau_mujoco, inverse_warnings = mujoco_engine.inverse_dynamics(
+        model, states.theta, states.omega, states.alpha
+    )
+    pin_model = pinocchio_engine.load(model_path, gravity=np.array(facts.gravity))
+    tau_rnea = pinocchio_engine.rnea(pin_model, states.theta, states.omega, states.alpha)
+
+    run_ = mujoco_engine.simulate(
+        model,
+        states.theta[0],
+        states.omega[0],
+        plan.ctrl,
+        dt=scenario.dt,
+        integrator=scenario.integrator,
+    )
+    n = len(t_grid)
+    p_cmd = states.path.p[:n]
+    error = run_.site - p_cmd
+    along = error @ path.direction
+    cross = error @ path.normal
+    norm = np.linalg.norm(error, axis=1)
+    worst = int(np.argmax(norm))
+
+    check_list = (
+        checks.audit_parameters(arm, scenario.arm),
+        checks.audit_assumptions(facts),
+        checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
+        checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
+        checks.tracking(float(norm[worst]), float(t_grid[worst]), scenario.integrator, scenario.dt),
+        checks.mujoco_warnings(inverse_warnings + run_.warnings),
+    )
+    return Results(
+        settings=Settings(
+            scenario=scenario.name,
+            title=scenario.title,
+            dt=scenario.dt,
+            integrator=scenario.integrator,
+            elbow=scenario.elbow,
+            controls="analytic torque at each step's midpoint, held over the step",
+        ),
+        checks=check_list,
+        table=book_table(path, arm, elbow=scenario.elbow),
+        tracking=Tracking(
+            max_error_m=float(norm.max()),
+            rms_error_m=float(np.sqrt(np.mean(norm**2))),
+            final_error_m=float(norm[-1]),
+            max_cross_track_m=float(np.abs(cross).max()),
+            max_along_track_m=float(np.abs(along).max()),
+        ),
+        environment=environment(model_path),
+        series=Series(
+            t=t_grid,
+            p_cmd=p_cmd,
+            p_sim=run_.site,
+            cross_track=cross,
+            along_track=along,
+            error=norm,
+            theta=states.theta[:n],
+            omega=states.omega[:n],
+            alpha=states.alpha[:n],
+            tau_analytic=tau_analytic[:n],
+            tau_rnea=tau_rnea[:n],
+            tau_mujoco=tau_mujoco[:n],
+            parts={name: getattr(parts, name)[:n] for name in analytic.PART_NAMES},
+        ),
+    )
+
+
+def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRow, ...]:
+    """The book-style table at TABLE_TIMES (scaled to the duration), both sides of a switch.
+
+    Returns:
+        Rows in time order; at a switch time the left-side row comes first.
+    """
+    times: list[float] = []
+    sides: list[int] = []
+    labels: list[str | None] = []
+    scale = path.duration / TABLE_TIMES[-1]
+    for t in (scale * x for x in TABLE_TIMES):
+        if any(np.isclose(t, ts, rtol=0, atol=1e-12) for ts in path.switch_times):
+            ts = min(path.switch_times, key=lambda s: abs(s - t))
+            times += [ts, ts]
+            sides += [-1, 1]
+            labels += ["left", "right"]
+        else:
+            # At the end of the move the only side is the left one.
+            times.append(t)
+            sides.append(-1 if t >= path.duration else 1)
+            labels.append(None)
+    motion = trajectory.plan(path, arm, elbow=elbow, t=times, side=sides)
+    tau = analytic.torques(motion.theta, motion.omega, motion.alpha, arm).total
+    return tuple(
+        TableRow(
+            t=float(motion.t[k]),
+            side=labels[k],
+            y=float(motion.path.p[k, 1]),
+            theta1=float(motion.theta[k, 0]),
+            theta2=float(motion.theta[k, 1]),
+            omega1=float(motion.omega[k, 0]),
+            omega2=float(motion.omega[k, 1]),
+            alpha1=float(motion.alpha[k, 0]),
+            alpha2=float(motion.alpha[k, 1]),
+            tau1=float(tau[k, 0]),
+            tau2=float(tau[k, 1]),
+        )
+        for k in range(len(times))
+    )
+
+
+def environment(model_path: Path) -> Environment:
+    """Versions and the model file's hash."""
+    return Environment(
+        validate=validate.__version__,
+        python=platform.python_version(),
+        numpy=np.__version__,
+        mujoco=metadata.version("mujoco"),
+        pinocchio=metadata.version("pin"),
+        platform=f"{platform.system()} {platform.machine()}",
+        model_path=str(model_path),
+        model_sha256=hashlib.sha256(model_path.read_bytes()).hexdigest(),
+    )

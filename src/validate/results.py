@@ -1,0 +1,155 @@
+"""Results of a run as frozen dataclasses, and their JSON form.
+
+The CLI, the JSON writer and the report read only these. The JSON schema is documented
+in the README; `series` holds the time series the report draws.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from validate.arrays import FloatArray
+from validate.checks import Check
+
+TABLE_KEYS = (
+    "t", "y", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "tau1", "tau2",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One row of the book-style table, SI units and radians.
+
+    `side` is "left" or "right" on the two rows at the switch time, else None.
+    """
+
+    t: float
+    side: str | None
+    y: float
+    theta1: float
+    theta2: float
+    omega1: float
+    omega2: float
+    alpha1: float
+    alpha2: float
+    tau1: float
+    tau2: float
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """End-effector error of the simulation against the commanded path, in [m]."""
+
+    max_error_m: float
+    rms_error_m: float
+    final_error_m: float
+    max_cross_track_m: float
+    max_along_track_m: float
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Where the numbers came from."""
+
+    validate: str
+    python: str
+    numpy: str
+    mujoco: str
+    pinocchio: str
+    platform: str
+    model_path: str
+    model_sha256: str
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How the run was made."""
+
+    scenario: str
+    title: str
+    dt: float
+    integrator: str
+    elbow: str
+    controls: str
+
+
+@dataclass(frozen=True)
+class Series:
+    """Time series on the step grid, for figures; arrays have n = N + 1 rows.
+
+    Attributes:
+        t: Step times [s], shape (n,).
+        p_cmd: Commanded end-effector position [m], shape (n, 2).
+        p_sim: Simulated end-effector site position [m], shape (n, 2).
+        cross_track: Signed error across the path [m], shape (n,).
+        along_track: Signed error along the path [m], shape (n,).
+        error: Norm of the error [m], shape (n,).
+        theta, omega, alpha: Commanded joint motion, shape (n, 2).
+        tau_analytic, tau_rnea, tau_mujoco: Torques [N*m] by (3.14)/(3.21), Pinocchio's
+            RNEA and MuJoCo's mj_inverse, shape (n, 2).
+        parts: The book's named parts of the analytic torque, each shape (n, 2).
+    """
+
+    t: FloatArray
+    p_cmd: FloatArray
+    p_sim: FloatArray
+    cross_track: FloatArray
+    along_track: FloatArray
+    error: FloatArray
+    theta: FloatArray
+    omega: FloatArray
+    alpha: FloatArray
+    tau_analytic: FloatArray
+    tau_rnea: FloatArray
+    tau_mujoco: FloatArray
+    parts: dict[str, FloatArray]
+
+
+@dataclass(frozen=True)
+class Results:
+    """Everything a run found."""
+
+    settings: Settings
+    checks: tuple[Check, ...]
+    table: tuple[TableRow, ...]
+    tracking: Tracking
+    environment: Environment
+    series: Series
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def to_dict(self) -> dict[str, Any]:
+        series: dict[str, Any] = {
+            name: _list(getattr(self.series, name))
+            for name in self.series.__dataclass_fields__
+            if name != "parts"
+        }
+        series["parts"] = {k: _list(v) for k, v in self.series.parts.items()}
+        return {
+            "passed": self.passed,
+            "settings": asdict(self.settings),
+            "checks": [_finite(asdict(c)) for c in self.checks],
+            "tracking": asdict(self.tracking),
+            "table": [asdict(r) for r in self.table],
+            "environment": asdict(self.environment),
+            "series": series,
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n"
+
+
+def _list(a: FloatArray) -> list[Any]:
+    return np.asarray(a, dtype=float).tolist()
+
+
+def _finite(d: dict[str, Any]) -> dict[str, Any]:
+    # JSON has no NaN or infinity; a non-finite measurement is written as null.
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}

@@ -1,0 +1,261 @@
+"""Scenarios: what to check, as data (a small TOML file), loaded and validated.
+
+A scenario declares the arm the model must encode, the straight-line task for the
+end effector, its motion profile, and the simulation settings. Everything it holds
+is checked here, so later stages can assume finite, positive, consistent numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from validate.errors import ValidateError
+
+INTEGRATORS = ("euler", "implicitfast", "rk4")
+ELBOWS = ("pos", "neg")
+PROFILES = ("bang-bang",)
+# Scenario names become file names: keep them to one safe path component.
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
+# The profile must bring the end effector from start to end: a * (T/2)^2 == |B - A|.
+# Both sides are decimal literals (4.0 * 0.25 vs 1.0 here), so only round-off separates
+# them; 1e-9 relative refuses any real inconsistency.
+PROFILE_CONSISTENCY_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Arm:
+    """Parameters of the two-link point-mass arm of section 3.
+
+    Attributes:
+        l1: Link 1 length in [m].
+        l2: Link 2 length in [m].
+        m1: Point mass at joint 2, fixed to link 1, in [kg].
+        m2: Point mass at the end effector in [kg].
+        g: Gravitational acceleration along -y in [m/s^2].
+    """
+
+    l1: float
+    l2: float
+    m1: float
+    m2: float
+    g: float
+
+    @property
+    def reach(self) -> float:
+        """Outer radius of the workspace, l1 + l2, in [m]."""
+        return self.l1 + self.l2
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A straight-line task for the end effector and how to simulate it.
+
+    Attributes:
+        name: Short identifier, used for output file names.
+        title: One line for people.
+        arm: The arm the model must encode.
+        start: End-effector position at t = 0 in [m], shape (2,).
+        end: End-effector position at t = duration in [m], shape (2,).
+        duration: Time of the move in [s].
+        profile: Motion profile along the line; one of PROFILES.
+        acceleration: Magnitude of the bang-bang acceleration in [m/s^2].
+        dt: Simulation timestep in [s].
+        integrator: MuJoCo integrator; one of INTEGRATORS.
+        elbow: Inverse-kinematics branch: "pos" (theta2 >= 0) or "neg".
+    """
+
+    name: str
+    title: str
+    arm: Arm
+    start: tuple[float, float]
+    end: tuple[float, float]
+    duration: float
+    profile: str
+    acceleration: float
+    dt: float
+    integrator: str
+    elbow: str
+
+    @property
+    def switch_time(self) -> float:
+        """Time in [s] where the bang-bang acceleration changes sign."""
+        return 0.5 * self.duration
+
+    def with_options(self, **changes: Any) -> Scenario:
+        """A copy with some settings replaced (None values are ignored), re-validated."""
+        kept = {k: v for k, v in changes.items() if v is not None}
+        new = replace(self, **kept)
+        _validate(new, source=f"scenario {self.name!r} with {kept}")
+        return new
+
+
+def known_scenarios() -> list[str]:
+    """Names of the scenarios shipped inside the package."""
+    folder = resources.files("validate") / "scenarios"
+    return sorted(
+        p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml")
+    )
+
+
+def load_named(name: str) -> Scenario:
+    """Loads a shipped scenario by name, e.g. "example3a"."""
+    if name not in known_scenarios():
+        raise ValidateError(
+            f"unknown scenario {name!r}; known scenarios: {', '.join(known_scenarios())}"
+        )
+    text = (resources.files("validate") / "scenarios" / f"{name}.toml").read_text("utf-8")
+    return parse(text, source=f"scenario {name!r}")
+
+
+def load_file(path: str | Path) -> Scenario:
+    """Loads a scenario from a TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text("utf-8")
+    except OSError as exc:
+        raise ValidateError(
+            f"cannot read scenario file {path}: {exc.strerror}; check the path"
+        ) from None
+    except UnicodeDecodeError:
+        raise ValidateError(f"scenario file {path} is not UTF-8 text; save it as UTF-8") from None
+    return parse(text, source=str(path))
+
+
+def parse(text: str, *, source: str) -> Scenario:
+    """Parses and validates scenario TOML.
+
+    Args:
+        text: The TOML document.
+        source: Where it came from, for error messages.
+
+    Raises:
+        ValidateError: on malformed TOML, missing keys, wrong types or bad values.
+    """
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
+    reader = _Reader(doc, source)
+    arm = Arm(**{k: reader.number("arm", k) for k in ("l1", "l2", "m1", "m2", "g")})
+    scenario = Scenario(
+        name=reader.string(None, "name"),
+        title=reader.string(None, "title"),
+        arm=arm,
+        start=reader.point("path", "start"),
+        end=reader.point("path", "end"),
+        duration=reader.number("path", "duration"),
+        profile=reader.choice("profile", "kind", PROFILES),
+        acceleration=reader.number("profile", "acceleration"),
+        dt=reader.number("simulation", "dt"),
+        integrator=reader.choice("simulation", "integrator", INTEGRATORS),
+        elbow=reader.choice("simulation", "elbow", ELBOWS),
+    )
+    _validate(scenario, source=source)
+    return scenario
+
+
+def _validate(s: Scenario, *, source: str) -> None:
+    if not NAME_PATTERN.fullmatch(s.name) or ".." in s.name:
+        raise ValidateError(
+            f"{source}: name {s.name!r} must be 1-64 letters, digits, '_', '-' or '.', "
+            "starting with a letter or digit (it names the output files)"
+        )
+    positive = {
+        "arm.l1": s.arm.l1,
+        "arm.l2": s.arm.l2,
+        "arm.m1": s.arm.m1,
+        "arm.m2": s.arm.m2,
+        "arm.g": s.arm.g,
+        "path.duration": s.duration,
+        "profile.acceleration": s.acceleration,
+        "simulation.dt": s.dt,
+    }
+    for key, value in positive.items():
+        if not math.isfinite(value) or value <= 0:
+            raise ValidateError(f"{source}: {key} = {value} must be a positive finite number")
+    if s.integrator not in INTEGRATORS:
+        raise ValidateError(f"{source}: integrator {s.integrator!r} is not one of {INTEGRATORS}")
+    if s.elbow not in ELBOWS:
+        raise ValidateError(f"{source}: elbow {s.elbow!r} is not one of {ELBOWS}")
+    length = math.dist(s.start, s.end)
+    if length == 0:
+        raise ValidateError(f"{source}: path.start and path.end are the same point {s.start}")
+    reached = s.acceleration * s.switch_time**2
+    if not math.isclose(reached, length, rel_tol=PROFILE_CONSISTENCY_RTOL):
+        needed = length / s.switch_time**2
+        raise ValidateError(
+            f"{source}: a bang-bang profile with acceleration {s.acceleration} m/s^2 over "
+            f"{s.duration} s covers {reached:.6g} m, but the path is {length:.6g} m long; "
+            f"set profile.acceleration = {needed:.6g}"
+        )
+    if s.dt > s.switch_time:
+        raise ValidateError(
+            f"{source}: dt = {s.dt} s is longer than the switch time {s.switch_time} s; use a "
+            "smaller dt"
+        )
+
+
+class _Reader:
+    """Typed access to the TOML tables, with errors that name the key."""
+
+    def __init__(self, doc: dict[str, Any], source: str) -> None:
+        self.doc = doc
+        self.source = source
+
+    def _get(self, table: str | None, key: str) -> Any:
+        name = key if table is None else f"{table}.{key}"
+        where: Any = self.doc if table is None else self.doc.get(table)
+        if table is not None and not isinstance(where, dict):
+            raise ValidateError(f"{self.source}: missing table [{table}]; add it")
+        if key not in where:
+            raise ValidateError(f"{self.source}: missing key {name}; add it")
+        return where[key]
+
+    def number(self, table: str | None, key: str) -> float:
+        value = self._get(table, key)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValidateError(
+                f"{self.source}: {table}.{key} must be a number, got {type(value).__name__} "
+                f"{value!r}"
+            )
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValidateError(f"{self.source}: {table}.{key} = {value} must be finite")
+        return value
+
+    def string(self, table: str | None, key: str) -> str:
+        value = self._get(table, key)
+        if not isinstance(value, str) or not value.strip():
+            raise ValidateError(f"{self.source}: {key} must be a non-empty string, got {value!r}")
+        return value
+
+    def choice(self, table: str, key: str, options: tuple[str, ...]) -> str:
+        value = self._get(table, key)
+        if value not in options:
+            raise ValidateError(
+                f"{self.source}: {table}.{key} = {value!r} is not one of {', '.join(options)}"
+            )
+        return str(value)
+
+    def point(self, table: str, key: str) -> tuple[float, float]:
+        value = self._get(table, key)
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
+        ):
+            raise ValidateError(
+                f"{self.source}: {table}.{key} must be a list of two numbers [x, y] in m, "
+                f"got {value!r}"
+            )
+        x, y = float(value[0]), float(value[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValidateError(f"{self.source}: {table}.{key} = {value} must be finite")
+        return (x, y)

@@ -1,0 +1,80 @@
+"""Open-loop simulation of the commanded motion: the step grid and the control plan.
+
+MuJoCo's integrators hold `ctrl` over a whole step. Holding the torque of the step's
+midpoint t_k + dt/2 makes the held control a second-order approximation of tau(t) over
+the step (the midpoint rule), so RK4 with these controls converges at second order;
+holding the torque at the step's start would cost one order (first order, with any
+integrator). The grid must contain the profile's switch time, so that no step straddles
+the jump in acceleration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from validate import analytic
+from validate.arrays import FloatArray
+from validate.errors import ValidateError
+from validate.path import StraightLinePath
+from validate.scenario import Arm
+from validate.trajectory import JointTrajectory, plan
+
+# dt "divides" a time T when T / dt is within this of an integer: generous for decimal
+# inputs such as 0.5 / 0.001 (off by ~1e-13), tight against a real mismatch (>= 1e-3).
+GRID_RTOL = 1e-9
+
+
+def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
+    """Step times 0, dt, ..., T, containing every switch time exactly.
+
+    Args:
+        path: The task; its duration and switch times must be multiples of dt.
+        dt: Timestep in [s].
+
+    Returns:
+        Times in [s], shape (N + 1,), with N = T / dt.
+
+    Raises:
+        ValidateError: when dt does not divide the duration and each switch time.
+    """
+    for name, when in [("duration", path.duration)] + [
+        ("switch time", ts) for ts in path.switch_times
+    ]:
+        steps = when / dt
+        if abs(steps - round(steps)) > GRID_RTOL * max(1.0, steps):
+            raise ValidateError(
+                f"dt = {dt} s does not divide the {name} {when} s ({steps:.6g} steps); "
+                f"choose a dt such as {when / max(1, round(steps)):.6g} s"
+            )
+    n = round(path.duration / dt)
+    # Integers times dt, not cumulative sums, so the switch time is hit exactly.
+    t = np.arange(n + 1) * (path.duration / n)
+    for ts in path.switch_times:
+        t[round(ts / dt)] = ts
+    return t
+
+
+@dataclass(frozen=True)
+class ControlPlan:
+    """Torques to hold over each step.
+
+    Attributes:
+        t_grid: Step times [s], shape (N + 1,).
+        midpoints: The commanded motion at t_k + dt/2, length N.
+        ctrl: Held torque per step [N*m], shape (N, 2), by (3.21) and (3.14).
+    """
+
+    t_grid: FloatArray
+    midpoints: JointTrajectory
+    ctrl: FloatArray
+
+
+def midpoint_controls(path: StraightLinePath, arm: Arm, *, elbow: str, dt: float) -> ControlPlan:
+    """Analytic torques sampled at each step's midpoint, one row per step."""
+    t_grid = step_grid(path, dt)
+    t_mid = 0.5 * (t_grid[:-1] + t_grid[1:])
+    midpoints = plan(path, arm, elbow=elbow, t=t_mid)
+    ctrl = analytic.torques(midpoints.theta, midpoints.omega, midpoints.alpha, arm).total
+    return ControlPlan(t_grid=t_grid, midpoints=midpoints, ctrl=ctrl)
