@@ -10,6 +10,7 @@ the jump in acceleration.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,14 +40,12 @@ def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
     Raises:
         ValidateError: when dt does not divide the duration and each switch time.
     """
-    for name, when in [("duration", path.duration)] + [
-        ("switch time", ts) for ts in path.switch_times
-    ]:
-        steps = when / dt
-        if abs(steps - round(steps)) > GRID_RTOL * max(1.0, steps):
+    times = [("duration", path.duration)] + [("switch time", ts) for ts in path.switch_times]
+    for name, when in times:
+        if not _divides(dt, when):
             raise ValidateError(
-                f"dt = {dt} s does not divide the {name} {when} s ({steps:.6g} steps); "
-                f"choose a dt such as {when / max(1, round(steps)):.6g} s"
+                f"dt = {dt:g} s does not divide the {name} {when:g} s ({when / dt:.6g} steps); "
+                f"choose a dt that does, such as {_suggest_dt(dt, [w for _, w in times]):g} s"
             )
     n = round(path.duration / dt)
     # Integers times dt, not cumulative sums, so the switch time is hit exactly.
@@ -54,6 +53,21 @@ def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
     for ts in path.switch_times:
         t[round(ts / dt)] = ts
     return t
+
+
+def _divides(dt: float, when: float) -> bool:
+    steps = when / dt
+    return abs(steps - round(steps)) <= GRID_RTOL * max(1.0, steps)
+
+
+def _suggest_dt(dt: float, times: list[float]) -> float:
+    """The largest of 1, 2, 5 x 10^k below dt that divides every time."""
+    for exponent in range(math.floor(math.log10(dt)), -10, -1):
+        for mantissa in (5, 2, 1):
+            candidate = mantissa * 10.0**exponent
+            if candidate <= dt and all(_divides(candidate, t) for t in times):
+                return candidate
+    return dt
 
 
 @dataclass(frozen=True)

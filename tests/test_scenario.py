@@ -1,0 +1,52 @@
+"""Scenario files: the shipped Example 3A, and refusals of bad input that name the key."""
+
+from __future__ import annotations
+
+import pytest
+
+from validate import scenario
+from validate.errors import ValidateError
+
+GOOD = (scenario.resources.files("validate") / "scenarios" / "example3a.toml").read_text()
+
+
+def test_example3a_is_the_books(example3a) -> None:
+    assert example3a.arm == scenario.Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
+    assert (example3a.start, example3a.end, example3a.duration) == ((1.5, 0.0), (1.5, 1.0), 1.0)
+    assert (example3a.acceleration, example3a.switch_time) == (4.0, 0.5)
+    assert (example3a.dt, example3a.integrator, example3a.elbow) == (0.001, "rk4", "pos")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("m2 = 4.535", "", "missing key arm.m2"),
+        ("m2 = 4.535", 'm2 = "heavy"', "arm.m2 must be a number"),
+        ("m2 = 4.535", "m2 = nan", "must be finite"),
+        ("l1 = 1.0", "l1 = inf", "must be finite"),
+        ("l1 = 1.0", "l1 = 0.0", "arm.l1 = 0.0 must be a positive"),
+        ("m1 = 2.268", "m1 = -2.268", "arm.m1 = -2.268 must be a positive"),
+        ("duration = 1.0", "duration = 0", "path.duration = 0.0 must be a positive"),
+        ("acceleration = 4.0", "acceleration = 5.0", "set profile.acceleration = 4"),
+        ('integrator = "rk4"', 'integrator = "rk5"', "is not one of euler, implicitfast, rk4"),
+        ("end = [1.5, 1.0]", "end = [1.5]", "list of two numbers"),
+        ('name = "example3a"', 'name = "../evil"', "name '../evil' must be"),
+        ("[path]", "[paths]", "missing table [path]"),
+        ("[arm]", "[arm", "not valid TOML"),
+    ],
+)
+def test_bad_scenario_is_refused_naming_the_problem(old, new, message) -> None:
+    assert old in GOOD
+    with pytest.raises(ValidateError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        scenario.parse(GOOD.replace(old, new, 1), source="test")
+
+
+def test_unknown_scenario_lists_the_known_ones() -> None:
+    with pytest.raises(ValidateError, match="known scenarios: example3a"):
+        scenario.load_named("example3b")
+
+
+def test_with_options_revalidates(example3a) -> None:
+    assert example3a.with_options(dt=0.0005, elbow=None).dt == 0.0005
+    with pytest.raises(ValidateError, match="longer than the switch time"):
+        example3a.with_options(dt=0.6)
