@@ -156,5 +156,5 @@ def test_output_never_clobbers_a_foreign_file(tmp_path, capsys) -> None:
     precious.write_text("my notes")
     assert main(["example3a", "--json", str(precious)]) == 2
     assert precious.read_text() == "my notes"
-    assert main(["example3a", "--json", str(MODEL)]) == 2
+    assert main(["example3a", "--model", str(MODEL), "--json", str(MODEL)]) == 2
     assert "input file" in capsys.readouterr().err
