@@ -212,11 +212,17 @@ def tracking(max_error: float, t_worst: float, integrator: str, dt: float) -> Ch
 
 
 def mujoco_warnings(found: tuple[str, ...]) -> Check:
-    """MuJoCo warnings raised during inverse dynamics and the simulation."""
+    """MuJoCo warnings raised during inverse dynamics and the simulation.
+
+    Args:
+        found: 'mjWARN_NAME (count)' entries, then MuJoCo's warning texts, as returned by
+            the MuJoCo adapter; the value counts the kinds of warning.
+    """
+    kinds = [w for w in found if w.startswith("mjWARN_")]
     return make_check(
         "MuJoCo warnings",
-        len(found),
+        len(kinds),
         WARNINGS,
         meaning="MuJoCo raised no warning during inverse dynamics or the simulation",
-        detail=", ".join(found) if found else "none",
+        detail="; ".join(found) if found else "none",
     )

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import validate
-from validate import analytic, checks, simulate, trajectory
+from validate import analytic, checks, kinematics, simulate, trajectory
 from validate.engines import mujoco_engine, pinocchio_engine
 from validate.path import StraightLinePath
 from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
@@ -47,13 +47,14 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     facts = mujoco_engine.facts(model)
     arm = facts.arm
     path = StraightLinePath.from_scenario(scenario)
-    plan = simulate.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
-    t_grid = plan.t_grid
+    t_grid = simulate.step_grid(path, scenario.dt)
 
     # The states of the cross-check: every step time, plus the left side of each switch.
+    # Planned first, so an infeasible path is refused at the first step time it fails.
     t_states = np.concatenate([t_grid, path.switch_times])
     sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
     states = trajectory.plan(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
+    plan = simulate.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
     parts = analytic.torques(states.theta, states.omega, states.alpha, arm)
     tau_analytic = parts.total
     tau_mujoco, inverse_warnings = mujoco_engine.inverse_dynamics(
@@ -109,6 +110,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             t=t_grid,
             p_cmd=p_cmd,
             p_sim=run_.site,
+            p_elbow=kinematics.forward(states.theta[:n], arm)[0],
             cross_track=cross,
             along_track=along,
             error=norm,

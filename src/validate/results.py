@@ -86,6 +86,8 @@ class Series:
         t: Step times [s], shape (n,).
         p_cmd: Commanded end-effector position [m], shape (n, 2).
         p_sim: Simulated end-effector site position [m], shape (n, 2).
+        p_elbow: Commanded position of joint 2 (the elbow, mass m1) [m], shape (n, 2),
+            by forward kinematics of theta; the report draws the arm with it.
         cross_track: Signed error across the path [m], shape (n,).
         along_track: Signed error along the path [m], shape (n,).
         error: Norm of the error [m], shape (n,).
@@ -98,6 +100,7 @@ class Series:
     t: FloatArray
     p_cmd: FloatArray
     p_sim: FloatArray
+    p_elbow: FloatArray
     cross_track: FloatArray
     along_track: FloatArray
     error: FloatArray

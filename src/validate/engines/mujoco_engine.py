@@ -6,7 +6,9 @@ they return is numpy arrays or frozen dataclasses of plain numbers.
 
 from __future__ import annotations
 
+import contextlib
 import copy
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,13 +37,17 @@ def load(path: str | Path) -> mujoco.MjModel:
         ValidateError: unreadable file, compile error, or the wrong structure.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ValidateError(f"model file {path} does not exist; pass --model PATH to an MJCF file")
+    if not path.is_file():
+        raise ValidateError(f"model file {path} is not a file; pass --model PATH to an MJCF file")
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except (ValueError, OSError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ValidateError(f"model file {path} does not compile in MuJoCo: {first}") from None
+        why = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise ValidateError(
+            f"model file {path} does not compile in MuJoCo: {why or type(exc).__name__}"
+        ) from None
     _check_structure(model, path)
     return model
 
@@ -162,13 +168,14 @@ def inverse_dynamics(
     n = _same_shape(q=q, qd=qd, qdd=qdd)
     data = mujoco.MjData(model)
     tau = np.empty((n, model.nv))
-    for k in range(n):
-        data.qpos[:] = q[k]
-        data.qvel[:] = qd[k]
-        data.qacc[:] = qdd[k]
-        mujoco.mj_inverse(model, data)
-        tau[k] = data.qfrc_inverse
-    return tau, warnings(data)
+    with warning_texts() as texts:
+        for k in range(n):
+            data.qpos[:] = q[k]
+            data.qvel[:] = qd[k]
+            data.qacc[:] = qdd[k]
+            mujoco.mj_inverse(model, data)
+            tau[k] = data.qfrc_inverse
+    return tau, warnings(data, texts)
 
 
 @dataclass(frozen=True)
@@ -222,7 +229,8 @@ def simulate(
     data.qvel[:] = qvel0
     initial = np.empty(mujoco.mj_stateSize(run_model, _STATE_SPEC))
     mujoco.mj_getState(run_model, data, initial, _STATE_SPEC)
-    state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
+    with warning_texts() as texts:
+        state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
     states = np.concatenate([initial[None], state[0]])
     nq, nv = run_model.nq, run_model.nv
     t = states[:, 0]
@@ -231,7 +239,7 @@ def simulate(
     # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
     # measure from the recorded qpos.
     site = site_positions(run_model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data))
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
 
 
 def site_positions(model: mujoco.MjModel, qpos: FloatArray) -> FloatArray:
@@ -246,8 +254,24 @@ def site_positions(model: mujoco.MjModel, qpos: FloatArray) -> FloatArray:
     return out
 
 
-def warnings(data: mujoco.MjData) -> tuple[str, ...]:
-    """MuJoCo warnings counted in `data`, as 'mjWARN_NAME (count)'."""
+@contextlib.contextmanager
+def warning_texts() -> Iterator[list[str]]:
+    """Collects the text of MuJoCo's warnings while the block runs.
+
+    MuJoCo's default handler prints each warning and appends it to MUJOCO_LOG.TXT in the
+    working directory; the harness reports warnings as a failing check instead.
+    """
+    texts: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(texts.append)
+    try:
+        yield texts
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def warnings(data: mujoco.MjData, texts: Sequence[str] = ()) -> tuple[str, ...]:
+    """MuJoCo warnings counted in `data`, as 'mjWARN_NAME (count)', then each distinct text."""
     found = []
     for w in mujoco.mjtWarning.__members__.values():
         if int(w) >= len(data.warning):
@@ -255,7 +279,7 @@ def warnings(data: mujoco.MjData) -> tuple[str, ...]:
         count = int(data.warning[int(w)].number)
         if count:
             found.append(f"{w.name} ({count}x)")
-    return tuple(found)
+    return tuple(found) + tuple(dict.fromkeys(t.strip() for t in texts))
 
 
 def _same_shape(**arrays: FloatArray) -> int:

@@ -27,7 +27,7 @@ def load(path: str | Path, *, gravity: FloatArray) -> pin.Model:
     try:
         model = pin.buildModelFromMJCF(str(path))
     except (RuntimeError, ValueError) as exc:
-        raise ValidateError(f"Pinocchio cannot read model file {path}: {exc}") from None
+        raise ValidateError(f"Pinocchio cannot read model file {path}: {_message(exc)}") from None
     if model.nq != 2 or model.nv != 2:
         raise ValidateError(
             f"Pinocchio reads model file {path} as nq = {model.nq}, nv = {model.nv}, not a "
@@ -35,6 +35,14 @@ def load(path: str | Path, *, gravity: FloatArray) -> pin.Model:
         )
     model.gravity.linear = np.asarray(gravity, dtype=float)
     return model
+
+
+def _message(exc: Exception) -> str:
+    """The one line that says what is wrong, from Pinocchio's multi-line C++ errors."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    if "message:" in lines[:-1]:
+        return " ".join(lines[lines.index("message:") + 1 :])
+    return lines[0] if lines else type(exc).__name__
 
 
 def rnea(model: pin.Model, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:

@@ -1,0 +1,91 @@
+"""Bad input: exit 2, one line on stderr naming the problem, no traceback, nothing written."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from validate.__main__ import main
+
+
+def _refused(args: list[str], out: Path, capsys) -> str:
+    """Runs the CLI in-process; asserts exit 2, one stderr line, and no output file."""
+    assert main(["example3a", "--out", str(out), *args]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("error: ") and captured.err.count("\n") == 1, captured.err
+    assert not (out / "example3a.json").exists()
+    return captured.err
+
+
+@pytest.mark.parametrize(
+    ("replacement", "message"),
+    [
+        (('<site name="end_effector"', '<site name="tip"'), "no site named 'end_effector'"),
+        (('<joint name="joint2"/>', '<joint name="joint2" type="slide"/>'), "not 2 hinges"),
+        (('<joint name="joint2"/>', '<joint name="joint2" axis="0 1 0"/>'), "are not parallel"),
+        (('<joint name="joint2"/>', '<joint name="joint2"/><joint name="joint3"/>'), "3 joints"),
+        (('<motor name="tau2" joint="joint2"/>', ""), "1 actuators"),
+        (
+            ('<motor name="tau2" joint="joint2"/>', '<motor name="tau2" joint="joint1"/>'),
+            "do not drive joint 1 and joint 2",
+        ),
+    ],
+    ids=["no site", "slide joint", "skew axes", "three joints", "one motor", "motors on j1"],
+)
+def test_model_that_is_not_a_two_hinge_arm(mutant, tmp_path, capsys, replacement, message):
+    err = _refused(["--model", str(mutant(replacement))], tmp_path / "out", capsys)
+    assert "is not a planar arm of two parallel hinges" in err
+    assert message in err
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("<mujoco><worldbody><body></mujoco>", "does not compile in MuJoCo: XML parse error"),
+        ("", "does not compile in MuJoCo"),
+        ("<mujoco><option gravity='0 0'/></mujoco>", "does not compile in MuJoCo"),
+        ("<mujoco/>", "0 joints"),
+    ],
+    ids=["malformed", "empty", "bad attribute", "empty model"],
+)
+def test_model_file_that_does_not_compile(tmp_path, capsys, content, message) -> None:
+    bad = tmp_path / "bad.xml"
+    bad.write_text(content)
+    assert message in _refused(["--model", str(bad)], tmp_path / "out", capsys)
+
+
+def test_model_path_that_is_a_directory(tmp_path, capsys) -> None:
+    assert "is not a file" in _refused(["--model", str(tmp_path)], tmp_path / "out", capsys)
+
+
+def test_model_too_short_to_reach_the_path(mutant, tmp_path, capsys) -> None:
+    """With l2 = 0.4 m the start point (1.5, 0) is out of reach: refused before simulating."""
+    short = mutant(
+        ('<site name="end_effector" pos="1.0 0 0"', '<site name="end_effector" pos="0.4 0 0"'),
+        ('<inertial pos="1.0 0 0" mass="4.535"', '<inertial pos="0.4 0 0" mass="4.535"'),
+    )
+    err = _refused(["--model", str(short)], tmp_path / "out", capsys)
+    assert "target (1.5, 0) is outside the workspace (reach 1.4 m" in err
+    assert "at t = 0.00 s" in err
+
+
+def test_output_directory_that_cannot_be_written(tmp_path, capsys) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    err = _refused([], blocker / "reports", capsys)
+    assert "cannot write to output directory" in err
+    assert blocker.read_text() == "not a folder"
+
+
+def test_unknown_option_is_a_usage_error(tmp_path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "example3a", "--colour", "red"],
+        capture_output=True, text=True, timeout=60, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "unrecognized arguments: --colour" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "reports").exists()

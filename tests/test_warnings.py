@@ -1,0 +1,35 @@
+"""MuJoCo's own warnings become a failing check that names them, and leave no log file."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from conftest import MODEL
+
+from validate import checks
+from validate.engines import mujoco_engine
+
+
+def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
+    model = mujoco_engine.load(MODEL)
+    ctrl = np.zeros((100, 2))
+    ctrl[50] = np.nan
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        run = mujoco_engine.simulate(
+            model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
+        )
+    finally:
+        os.chdir(cwd)
+    check = checks.mujoco_warnings(run.warnings)
+    assert not check.passed and check.value == 1
+    assert "mjWARN_BADCTRL" in check.detail
+    assert "Nan, Inf or huge value in CTRL at ACTUATOR 0" in check.detail
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists(), "the warning text was captured, not logged"
+
+
+def test_no_warnings_passes() -> None:
+    check = checks.mujoco_warnings(())
+    assert check.passed and check.value == 0 and check.detail == "none"
