@@ -236,21 +236,34 @@ def simulate(
     t = states[:, 0]
     qpos = states[:, 1 : 1 + nq]
     qvel = states[:, 1 + nq : 1 + nq + nv]
+    run_warnings = warnings(data, texts)
     # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
-    # measure from the recorded qpos.
-    site = site_positions(run_model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
+    # measure from the recorded qpos. The run's MjData is reused (a new one costs ~0.5 ms).
+    site = site_positions(run_model, qpos, data=data)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=run_warnings)
 
 
-def site_positions(model: mujoco.MjModel, qpos: FloatArray) -> FloatArray:
-    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2)."""
+def site_positions(
+    model: mujoco.MjModel, qpos: FloatArray, *, data: mujoco.MjData | None = None
+) -> FloatArray:
+    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2).
+
+    Args:
+        model: The compiled arm.
+        qpos: Joint angles [rad], shape (n, 2).
+        data: MjData of `model` to compute in (its qpos and kinematics are overwritten);
+            a new one when None.
+    """
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
-    data = mujoco.MjData(model)
+    data = mujoco.MjData(model) if data is None else data
+    # Views taken once: every MjData attribute access builds a new array, which made up
+    # half the cost of this loop.
+    qpos_now, site_xpos = data.qpos, data.site_xpos
     out = np.empty((len(qpos), 2))
-    for k, q in enumerate(qpos):
-        data.qpos[:] = q
+    for k in range(len(qpos)):
+        qpos_now[:] = qpos[k]
         mujoco.mj_kinematics(model, data)
-        out[k] = data.site_xpos[site, :2]
+        out[k] = site_xpos[site, :2]
     return out
 
 
