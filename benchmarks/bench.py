@@ -1,0 +1,100 @@
+"""Performance of the harness against the engines it checks (issue 7); not a timed test.
+
+    python benchmarks/bench.py            full sizes, about a minute on 2 cores
+    python benchmarks/bench.py --quick    every item at reduced size, a few seconds
+
+Measures, side by side in one run, and prints each figure and ratio:
+
+1. simulation: the Example 3A simulation stage vs `mujoco.rollout` alone (target
+   ratio <= 1.3), and the naive per-step Python loop;
+2. torques: vectorised (3.14)/(3.21) over 10^6 states vs one `pin.rnea` per state
+   (target >= 1e7 states/s for the closed form);
+3. cross-check: RNEA and mj_inverse over 10^5 states, each engine's best batching
+   from Python vs its plain loop;
+4. end to end: `python -m validate example3a` vs the import floor (target ratio <= 2.5
+   and under 3 s);
+5. convergence: the convergence study's wall time (target <= 2 s).
+
+Each item also checks that the paths it compares computed the same numbers. Figures
+go to benchmarks/results.json (or --out); quick runs are marked "quick": true.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import bench_common
+import bench_dynamics
+import bench_process
+import bench_simulation
+
+SCHEMA = "validate-bench/1"
+DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
+# (rounds or runs, states) per item: full sizes, then --quick.
+SIZES = {
+    "full": {"sim_rounds": 15, "torque_states": 10**6, "torque_rounds": 3,
+             "cross_states": 10**5, "cross_rounds": 5, "process_runs": 7},
+    "quick": {"sim_rounds": 3, "torque_states": 10**4, "torque_rounds": 2,
+              "cross_states": 10**3, "cross_rounds": 2, "process_runs": 1},
+}  # fmt: skip
+
+
+def run_all(*, quick: bool) -> dict:
+    """Every item, in the order of the issue; the end-to-end items last."""
+    size = SIZES["quick" if quick else "full"]
+    machine = bench_common.machine()
+    started = time.perf_counter()
+    items = {
+        "simulation": bench_simulation.run(quick=quick, rounds=size["sim_rounds"]),
+        "torques": bench_dynamics.torques(n=size["torque_states"], rounds=size["torque_rounds"]),
+        "cross_check": bench_dynamics.cross_check(
+            n=size["cross_states"], rounds=size["cross_rounds"]
+        ),
+        "end_to_end": bench_process.end_to_end(runs=size["process_runs"]),
+        "convergence": bench_process.convergence(runs=size["process_runs"]),
+    }
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    machine["loadavg_at_end"] = [round(x, 2) for x in load]
+    return {
+        "schema": SCHEMA,
+        "quick": quick,
+        "machine": machine,
+        "wall_s": round(time.perf_counter() - started, 1),
+        "items": items,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="reduced sizes, a few seconds")
+    parser.add_argument(
+        "--out", type=Path, default=None, help=f"results file (default: {DEFAULT_OUT})"
+    )
+    args = parser.parse_args(argv)
+    results = run_all(quick=args.quick)
+    print(f"machine: {json.dumps(results['machine'])}")
+    for name, item in results["items"].items():
+        bench_common.print_item(name, item)
+    out = args.out if args.out is not None else DEFAULT_OUT
+    out.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    failed = [
+        f"{name}: {c['what']}"
+        for name, item in results["items"].items()
+        for c in item.get("consistency", [])
+        if not c["passed"]
+    ]
+    print(f"\nwrote {out} ({results['wall_s']} s)")
+    if failed:
+        print("compared paths disagree: " + "; ".join(failed), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

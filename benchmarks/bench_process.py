@@ -1,0 +1,150 @@
+"""Items 4 and 5: whole commands as a user runs them, each in a fresh Python process.
+
+Item 4 sets `python -m validate example3a` against the import floor
+`python -c "import mujoco, pinocchio, matplotlib"`: no harness can start faster than
+its libraries import. Item 5 times the convergence study, where the CLI has one.
+Every command runs in a new temporary folder, with this interpreter and environment.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from bench_common import Record, figure, interleaved, ratio, target
+
+TARGET_RATIO = 2.5
+TARGET_SECONDS = 3.0
+TARGET_CONVERGENCE_SECONDS = 2.0
+# The libraries the harness imports (matplotlib for the report, where it is installed).
+FLOOR_MODULES = tuple(
+    m for m in ("mujoco", "pinocchio", "matplotlib") if importlib.util.find_spec(m) is not None
+)
+FLOOR = ("-c", "import " + ", ".join(FLOOR_MODULES))
+# Lines of `python -X importtime`: "import time: self [us] | cumulative [us] | name".
+_IMPORTTIME = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \| ( *)(\S+)")
+
+
+def _command(args: tuple[str, ...], cwd: Path, *, ok: tuple[int, ...] = (0,)) -> Callable[[], str]:
+    def run() -> str:
+        done = subprocess.run(
+            [sys.executable, *args], cwd=cwd, capture_output=True, text=True, check=False
+        )
+        if done.returncode not in ok:
+            raise RuntimeError(
+                f"{' '.join(args)} exited {done.returncode}: {done.stderr.strip()[-500:]}"
+            )
+        return done.stdout + done.stderr
+
+    return run
+
+
+def _warmup(runs: int) -> int:
+    # One untimed round fills the page cache; a single quick run skips it.
+    return 1 if runs > 1 else 0
+
+
+def _help(*args: str) -> str:
+    with tempfile.TemporaryDirectory() as tmp:
+        return _command(("-m", "validate", *args, "--help"), Path(tmp))()
+
+
+def import_profile(args: tuple[str, ...], cwd: Path, *, top: int = 8) -> dict[str, float]:
+    """Cumulative import time [ms] of the top-level modules a command imports, largest first."""
+    stderr = _command(("-X", "importtime", *args), cwd)()
+    totals: dict[str, float] = {}
+    for self_us, cumulative_us, indent, name in _IMPORTTIME.findall(stderr):
+        del self_us
+        if not indent:  # a module imported by the command itself, not by another module
+            totals[name] = totals.get(name, 0.0) + int(cumulative_us) / 1e3
+    ranked = sorted(totals.items(), key=lambda kv: -kv[1])[:top]
+    return {name: round(ms, 1) for name, ms in ranked}
+
+
+def end_to_end(*, runs: int) -> Record:
+    """Item 4: median wall time of example3a (report included if the CLI has one) vs the floor."""
+    has_report = "--no-report" in _help("example3a")
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = Path(tmp)
+        commands = {
+            "import_floor": FLOOR,
+            "example3a": ("-m", "validate", "example3a", "--out", str(cwd / "full")),
+        }
+        if has_report:
+            commands["example3a_no_report"] = (
+                "-m", "validate", "example3a", "--no-report", "--out", str(cwd / "bare"),
+            )  # fmt: skip
+        samples = interleaved(
+            {name: _command(args, cwd) for name, args in commands.items()},
+            rounds=runs,
+            warmup=_warmup(runs),
+        )
+        outputs = sorted(p.name for p in (cwd / "full").iterdir())
+        profile = import_profile(commands["example3a"], cwd)
+    figures = {name: figure(s) for name, s in samples.items()}
+    e2e, floor = figures["example3a"]["value"], figures["import_floor"]["value"]
+    ratios = {"example3a_over_floor": ratio(e2e, floor, "example3a / import_floor")}
+    if has_report:
+        bare = figures["example3a_no_report"]["value"]
+        ratios["report_share"] = ratio(e2e - bare, e2e, "(example3a - no_report) / example3a")
+    return {
+        "title": "python -m validate example3a vs the import floor",
+        "size": {
+            "runs": runs,
+            "report": has_report,
+            "outputs": outputs,
+            "floor": " ".join(FLOOR),
+        },
+        "figures": figures,
+        "ratios": ratios,
+        "targets": [
+            target("example3a / import_floor", e2e / floor, TARGET_RATIO, sense="<="),
+            target("example3a [s]", e2e, TARGET_SECONDS, sense="<="),
+        ],
+        "consistency": [],
+        "import_profile_ms": profile,
+        "notes": []
+        if has_report
+        else ["the CLI has no HTML report yet (no --no-report option): timed without one"],
+    }
+
+
+def convergence(*, runs: int) -> Record:
+    """Item 5: the convergence study's wall time, where the CLI offers it."""
+    title = "python -m validate convergence (every integrator and dt of the study)"
+    if "convergence" not in _help():
+        return {
+            "title": title,
+            "available": False,
+            "notes": ["the CLI has no convergence command yet: nothing to time"],
+        }
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = Path(tmp)
+        # Exit 1 means a check of the study failed; its time still counts.
+        study = _command(("-m", "validate", "convergence", "--out", tmp), cwd, ok=(0, 1))
+        samples = interleaved(
+            {"convergence": study, "import_floor": _command(FLOOR, cwd)},
+            rounds=runs,
+            warmup=_warmup(runs),
+        )
+    figures = {name: figure(s) for name, s in samples.items()}
+    wall = figures["convergence"]["value"]
+    return {
+        "title": title,
+        "available": True,
+        "size": {"runs": runs},
+        "figures": figures,
+        "ratios": {
+            "convergence_over_floor": ratio(
+                wall, figures["import_floor"]["value"], "convergence / import_floor"
+            )
+        },
+        "targets": [target("convergence [s]", wall, TARGET_CONVERGENCE_SECONDS, sense="<=")],
+        "consistency": [],
+        "notes": [],
+    }

@@ -1,0 +1,117 @@
+"""`benchmarks/bench.py --quick` runs every item and writes well-formed results.
+
+Not a timing assertion (benchmarks are not timed tests): the test checks that every
+figure is there, finite and positive, that each target has a verdict, and that the
+compared paths computed the same numbers.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+
+from validate.__main__ import build_parser
+
+BENCH = ROOT / "benchmarks" / "bench.py"
+# Every figure of every item, named here rather than read from the output, so that a
+# figure the benchmark stops producing fails the test.
+FIGURES = {
+    "simulation": {
+        "harness_stage",
+        "rollout_alone",
+        "naive_python_loop",
+        "harness_part_controls",
+        "harness_part_site_recomputation",
+        "harness_stage_per_step",
+        "rollout_alone_per_step",
+        "naive_python_loop_per_step",
+    },
+    "torques": {
+        "analytic_one_call",
+        "analytic_in_blocks",
+        "pin_rnea_python_loop",
+        "trig_floor_one_call",
+        "analytic_one_call_time",
+        "pin_rnea_python_loop_time",
+    },
+    "cross_check": {
+        "pin_rnea_loop",
+        "pin_rneaInParallel_1_thread",
+        "pin_rneaInParallel_all_threads",
+        "mj_inverse_loop",
+        "mj_inverse_loop_views_once",
+        "mj_inverse_python_threads",
+        "mujoco_batch_forward_all_threads",
+    },
+    "end_to_end": {"import_floor", "example3a"},
+    "convergence": {"convergence", "import_floor"},
+}
+RATIOS = {
+    "simulation": {"harness_over_rollout", "naive_over_rollout", "naive_over_harness"},
+    "torques": {"analytic_over_rnea_loop", "trig_share_of_one_call", "blocks_over_one_call"},
+    "cross_check": {"pin_speedup", "pin_thread_scaling", "mujoco_speedup"},
+    "end_to_end": {"example3a_over_floor"},
+    "convergence": {"convergence_over_floor"},
+}
+
+
+def _subcommands() -> set[str]:
+    parser = build_parser()
+    action = next(a for a in parser._actions if a.dest == "command")
+    return set(action.choices)
+
+
+@pytest.mark.slow
+def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
+    out = tmp_path / "results.json"
+    done = subprocess.run(
+        [sys.executable, str(BENCH), "--quick", "--out", str(out)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    results = json.loads(out.read_text("utf-8"))
+    assert results["schema"] == "validate-bench/1"
+    assert results["quick"] is True
+    for key in ("date", "nproc", "cpu", "python", "numpy", "mujoco", "pin"):
+        assert results["machine"][key], key
+    items = results["items"]
+    assert set(items) == set(FIGURES)
+    # The study is timed exactly when the CLI has it.
+    assert items["convergence"]["available"] is ("convergence" in _subcommands())
+    for name, item in items.items():
+        if item.get("available") is False:
+            assert item["notes"], f"{name}: unavailable without saying why"
+            continue
+        assert FIGURES[name] <= set(item["figures"]), name
+        for key, f in item["figures"].items():
+            assert math.isfinite(f["value"]) and f["value"] > 0, (name, key, f)
+            assert f["min"] <= f["value"] <= f["max"] and f["n"] >= 1, (name, key, f)
+            assert f["unit"], (name, key)
+        assert RATIOS[name] <= set(item["ratios"]), name
+        for key, r in item["ratios"].items():
+            assert math.isfinite(r["value"]) and r["value"] > 0 and r["of"], (name, key, r)
+        for t in item["targets"]:
+            assert isinstance(t["met"], bool) and t["sense"] in ("<=", ">="), (name, t)
+            assert (t["missed_by"] is None) is t["met"], (name, t)
+        for c in item["consistency"]:
+            assert c["passed"], (name, c)
+            assert c["reason"], (name, c)
+        # Each figure and ratio is printed.
+        for key in [*item["figures"], *item["ratios"]]:
+            assert key in done.stdout, (name, key)
+    assert items["end_to_end"]["size"]["report"] is ("--no-report" in _example3a_help())
+
+
+def _example3a_help() -> str:
+    parser = build_parser()
+    action = next(a for a in parser._actions if a.dest == "command")
+    return action.choices["example3a"].format_help()
