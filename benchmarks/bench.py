@@ -2,6 +2,7 @@
 
     python benchmarks/bench.py            full sizes, about a minute on 2 cores
     python benchmarks/bench.py --quick    every item at reduced size, a few seconds
+    python benchmarks/bench.py --table    the README's table from benchmarks/results.json
 
 Measures, side by side in one run, and prints each figure and ratio:
 
@@ -33,6 +34,7 @@ import bench_common
 import bench_dynamics
 import bench_process
 import bench_simulation
+import bench_table
 
 SCHEMA = "validate-bench/1"
 DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
@@ -76,12 +78,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=None, help=f"results file (default: {DEFAULT_OUT})"
     )
+    parser.add_argument(
+        "--table",
+        action="store_true",
+        help="measure nothing: print the README's markdown table of the results file",
+    )
     args = parser.parse_args(argv)
+    out = args.out if args.out is not None else DEFAULT_OUT
+    if args.table:
+        print(bench_table.markdown(json.loads(out.read_text(encoding="utf-8"))))
+        return 0
     results = run_all(quick=args.quick)
     print(f"machine: {json.dumps(results['machine'])}")
     for name, item in results["items"].items():
         bench_common.print_item(name, item)
-    out = args.out if args.out is not None else DEFAULT_OUT
     out.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     failed = [
         f"{name}: {c['what']}"

@@ -110,6 +110,18 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
             assert key in done.stdout, (name, key)
     assert items["end_to_end"]["size"]["report"] is ("--no-report" in _example3a_help())
 
+    # The README's table has a row for every figure and ratio.
+    table = subprocess.run(
+        [sys.executable, str(BENCH), "--table", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    ).stdout
+    for name, item in items.items():
+        for key in [*item.get("figures", {}), *item.get("ratios", {})]:
+            assert f"| {name} | {key} " in table, (name, key)
+
 
 def _example3a_help() -> str:
     parser = build_parser()
