@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from validate.errors import ValidateError
-from validate.scenario import Scenario, load_named
+from validate.scenario import Scenario, known_scenarios, load_file, load_named
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -42,14 +42,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_example3a(commands)
+    _add_run(commands)
+    _add_list(commands)
+    _add_crosscheck(commands)
     return parser
 
 
-def _add_run_options(cmd: argparse.ArgumentParser, *, default_name: str) -> None:
+def _add_run_options(
+    cmd: argparse.ArgumentParser,
+    *,
+    default_name: str,
+    default_model: str = "the shipped models/twolink.xml",
+) -> None:
     """Options shared by every command that runs a scenario."""
-    cmd.add_argument(
-        "--model", type=Path, help="MJCF file of the arm (default: the shipped models/twolink.xml)"
-    )
+    cmd.add_argument("--model", type=Path, help=f"MJCF file of the arm (default: {default_model})")
     cmd.add_argument(
         "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
     )
@@ -82,6 +88,91 @@ def _add_example3a(commands: argparse._SubParsersAction) -> None:
     cmd.set_defaults(handler=_example3a)
 
 
+def _add_run(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "run",
+        help="any straight-line scenario: a TOML file or a shipped name (see `list`)",
+        description="Run a scenario end to end: feasibility, model audit, torques three "
+        "ways, MuJoCo tracking; write the JSON results. Without --model the arm is "
+        "generated from the scenario's [arm] parameters and written next to the results.",
+    )
+    cmd.add_argument("scenario", metavar="SCENARIO", help="a .toml file, or a shipped name")
+    _add_run_options(
+        cmd, default_name="NAME", default_model="generated from the scenario, DIR/NAME.xml"
+    )
+    cmd.set_defaults(handler=_run)
+
+
+def _add_list(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "list", help="the shipped scenarios", description="List the shipped scenarios."
+    )
+    cmd.set_defaults(handler=_list)
+
+
+def _nonnegative_float(text: str) -> float:
+    value = _positive_float(text) if text.strip() not in ("0", "0.0") else 0.0
+    return value
+
+
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
+    return int(text)
+
+
+def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "crosscheck",
+        help="MuJoCo's mj_inverse vs Pinocchio's RNEA on any MJCF or URDF, the gap explained",
+        description="Compare MuJoCo's inverse dynamics with Pinocchio's RNEA on seeded random "
+        "states, report the gap's max and percentiles, and attribute it by switching "
+        "contacts, constraints, damping, springs, armature and gravity off in turn. Exit 0 "
+        "when the libraries agree or every gap is explained, 1 when a gap remains.",
+    )
+    source = cmd.add_mutually_exclusive_group(required=True)
+    source.add_argument("model", nargs="?", type=Path, metavar="MODEL", help="MJCF or URDF file")
+    source.add_argument(
+        "--erd", metavar="NAME", help="a URDF of example-robot-data, e.g. double_pendulum_simple"
+    )
+    cmd.add_argument("--states", type=_positive_int, default=1000, help="random states (1000)")
+    cmd.add_argument("--seed", type=int, default=0, help="seed of the random states (0)")
+    cmd.add_argument(
+        "--qd-max", type=_nonnegative_float, default=5.0, metavar="RAD_S",
+        help="joint speeds uniform in [-RAD_S, RAD_S] (5 rad/s)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--qdd-max", type=_nonnegative_float, default=20.0, metavar="RAD_S2",
+        help="joint accelerations uniform in [-RAD_S2, RAD_S2] (20 rad/s^2)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--atol", type=_nonnegative_float, default=1e-9, help="absolute bound [N*m] (1e-9)"
+    )
+    cmd.add_argument(
+        "--rtol", type=_nonnegative_float, default=1e-9,
+        help="relative bound, times the largest torque (1e-9)",
+    )  # fmt: skip
+    cmd.add_argument("--strict", action="store_true", help="also fail unless they agree as loaded")
+    cmd.add_argument(
+        "--allow", action="append", default=[], metavar="EFFECT",
+        choices=("contacts", "constraints", "damping", "springs", "armature", "gravity"),
+        help="with --strict: an effect the model means to have (repeatable)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--package-dir", type=Path, action="append", default=[], metavar="DIR",
+        help="folder holding the ROS packages of a URDF's package:// paths (repeatable)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--out", type=Path, default=Path("reports"), metavar="DIR",
+        help="output folder (default: reports)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--json", type=Path, metavar="PATH",
+        help="results file (default: DIR/crosscheck-MODEL.json)",
+    )  # fmt: skip
+    cmd.set_defaults(handler=_crosscheck)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -95,20 +186,70 @@ def _example3a(args: argparse.Namespace) -> int:
     return _run_scenario(load_named("example3a"), args)
 
 
-def _run_scenario(base: Scenario, args: argparse.Namespace) -> int:
+def _run(args: argparse.Namespace) -> int:
+    text = args.scenario
+    by_file = text.endswith(".toml") or Path(text).is_file()
+    return _run_scenario(load_file(text) if by_file else load_named(text), args, generate=True)
+
+
+def _list(args: argparse.Namespace) -> int:
+    names = known_scenarios()
+    width = max(len(n) for n in names)
+    for name in names:
+        sc = load_named(name)
+        print(f"{name:<{width}}  {sc.profile:<9}  {sc.title}")
+    return EXIT_PASS
+
+
+def _crosscheck(args: argparse.Namespace) -> int:
+    from validate import crosscheck, crosscheck_text, erd, files
+
+    model = erd.find(args.erd) if args.erd is not None else args.model
+    json_path = args.json if args.json is not None else args.out / f"crosscheck-{model.stem}.json"
+    _refuse_clobber(json_path, protected=[model])
+    crosscheck.model_format(model)  # refuses a missing or foreign file before any output
+    files.ensure_writable_dir(json_path.parent)
+    result = crosscheck.run(
+        model, n=args.states, seed=args.seed, qd_max=args.qd_max, qdd_max=args.qdd_max,
+        atol=args.atol, rtol=args.rtol, package_dirs=tuple(args.package_dir),
+        allow=tuple(args.allow) if args.strict or args.allow else None,
+    )  # fmt: skip
+    files.write_atomic(json_path, result.to_json())
+    print(crosscheck_text.render(result))
+    print(f"\nwrote {json_path}")
+    return EXIT_PASS if result.passed else EXIT_FAIL
+
+
+def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = False) -> int:
+    """Runs one scenario; with `generate` and no --model, on a model generated from it."""
     # Heavy imports (MuJoCo, Pinocchio) only once the arguments are known to be sane.
-    from validate import files, pipeline, text_report
+    from validate import feasibility, files, modelgen, pipeline, text_report
 
     sc = base.with_options(elbow=args.elbow, dt=args.dt, integrator=args.integrator)
-    model_path = args.model if args.model is not None else pipeline.default_model_path()
     json_path = args.json if args.json is not None else args.out / f"{sc.name}.json"
+    generated = generate and args.model is None
+    if args.model is not None:
+        model_path = args.model
+    elif generated:
+        model_path = json_path.parent / f"{sc.name}.xml"
+        if json_path.resolve() == model_path.resolve():
+            raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
+    else:
+        model_path = pipeline.default_model_path()
     _refuse_clobber(json_path, protected=[model_path])
+    feasibility.check(sc)  # refuses an infeasible task before anything is written
     files.ensure_writable_dir(json_path.parent)
+    if generated:
+        modelgen.write(sc, model_path)
 
     results = pipeline.run(sc, model_path=model_path)
 
     files.write_atomic(json_path, results.to_json())
     print(text_report.render(results))
+    for warning in results.warnings:
+        print(f"warning: {warning}")
+    if generated:
+        print(f"\nwrote {model_path} (generated from the scenario's [arm])")
     print(f"\nwrote {json_path}")
     return EXIT_PASS if results.passed else EXIT_FAIL
 

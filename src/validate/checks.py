@@ -93,6 +93,23 @@ TRACKING = Tolerance(
     "C = 0.46 m/s^2 measured on this path (4.6e-5 m at 10 ms, 4.6e-9 m at 0.1 ms), so "
     "4.6e-7 m at 1 ms; 1e-6 m is about twice that",
 )
+# Other scenarios declare their own measured C (scenario [checks] tracking_error_constant);
+# the bound is this factor times C dt^2, the same margin as TRACKING's (1e-6 / 4.6e-7).
+TRACKING_MARGIN = 2.0
+
+
+def tracking_tolerance(constant: float, dt: float, *, scenario: str) -> Tolerance:
+    """The tracking bound 2 C dt^2 [m] for a scenario that declares its measured C [m/s^2]."""
+    bound = TRACKING_MARGIN * constant * dt * dt
+    return Tolerance(
+        bound,
+        "m",
+        "RK4 with controls held at step midpoints is second order: error = C dt^2 with "
+        f"C = {constant:g} m/s^2 measured on scenario {scenario!r} (declared in its TOML), so "
+        f"{constant * dt * dt:.3g} m at dt = {dt:g} s; the bound is twice that",
+    )
+
+
 WARNINGS = Tolerance(0.0, "warnings", "MuJoCo warns only when something went wrong")
 
 
@@ -199,12 +216,14 @@ def torque_agreement(name: str, reference: FloatArray, other: FloatArray, t: Flo
     )
 
 
-def tracking(max_error: float, t_worst: float, integrator: str, dt: float) -> Check:
+def tracking(
+    max_error: float, t_worst: float, integrator: str, dt: float, *, tol: Tolerance = TRACKING
+) -> Check:
     """Max distance of the simulated end effector from the commanded point."""
     return make_check(
         "tracking: max end-effector error",
         max_error,
-        TRACKING,
+        tol,
         meaning="MuJoCo, driven open loop by the analytic torques, keeps the end effector on "
         "the commanded point of the straight path",
         detail=f"{integrator} at dt = {dt:g} s; largest at t = {t_worst:.3f} s",

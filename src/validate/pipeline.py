@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import validate
-from validate import analytic, checks, kinematics, simulate, trajectory
+from validate import analytic, checks, feasibility, kinematics, simulate, trajectory
 from validate.engines import mujoco_engine, pinocchio_engine
 from validate.path import StraightLinePath
 from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
@@ -43,6 +43,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     Raises:
         ValidateError: bad model file, or a task the arm cannot follow.
     """
+    feasible = feasibility.check(scenario)
     model = mujoco_engine.load(model_path)
     facts = mujoco_engine.facts(model)
     arm = facts.arm
@@ -84,7 +85,13 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
         checks.audit_assumptions(facts),
         checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
         checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
-        checks.tracking(float(norm[worst]), float(t_grid[worst]), scenario.integrator, scenario.dt),
+        checks.tracking(
+            float(norm[worst]),
+            float(t_grid[worst]),
+            scenario.integrator,
+            scenario.dt,
+            tol=tracking_tolerance(scenario),
+        ),
         checks.mujoco_warnings(inverse_warnings + run_.warnings),
     )
     return Results(
@@ -95,6 +102,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             integrator=scenario.integrator,
             elbow=scenario.elbow,
             controls="analytic torque at each step's midpoint, held over the step",
+            profile=scenario.profile,
         ),
         checks=check_list,
         table=book_table(path, arm, elbow=scenario.elbow),
@@ -122,6 +130,16 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             tau_mujoco=tau_mujoco[:n],
             parts={name: getattr(parts, name)[:n] for name in analytic.PART_NAMES},
         ),
+        warnings=feasible.warnings,
+    )
+
+
+def tracking_tolerance(scenario: Scenario) -> checks.Tolerance:
+    """Example 3A's bound, or 2 C dt^2 with the C the scenario declares it measured."""
+    if scenario.tracking_error_constant is None:
+        return checks.TRACKING
+    return checks.tracking_tolerance(
+        scenario.tracking_error_constant, scenario.dt, scenario=scenario.name
     )
 
 

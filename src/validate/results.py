@@ -76,6 +76,7 @@ class Settings:
     integrator: str
     elbow: str
     controls: str
+    profile: str = "bang-bang"
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,11 @@ class Series:
 
 @dataclass(frozen=True)
 class Results:
-    """Everything a run found."""
+    """Everything a run found.
+
+    `warnings` are findings that do not fail the run, such as a task beyond the book's
+    |theta2| <= 90 deg assumption (validate.feasibility).
+    """
 
     settings: Settings
     checks: tuple[Check, ...]
@@ -123,6 +128,7 @@ class Results:
     tracking: Tracking
     environment: Environment
     series: Series
+    warnings: tuple[str, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -139,6 +145,7 @@ class Results:
             "passed": self.passed,
             "settings": asdict(self.settings),
             "checks": [_finite(asdict(c)) for c in self.checks],
+            "warnings": list(self.warnings),
             "tracking": asdict(self.tracking),
             "table": [asdict(r) for r in self.table],
             "environment": asdict(self.environment),

@@ -3,6 +3,21 @@
 A scenario declares the arm the model must encode, the straight-line task for the
 end effector, its motion profile, and the simulation settings. Everything it holds
 is checked here, so later stages can assume finite, positive, consistent numbers.
+
+Profiles and their parameters (table [profile]):
+
+* ``kind = "bang-bang"``: the book's +a then -a; ``acceleration`` [m/s^2] is optional and,
+  when given, must be the a = 4 L / T^2 that covers the path.
+* ``kind = "trapezoid"``: ``accel_time`` [s] (0 < t_a < T/2) is required; an optional
+  ``acceleration`` must be L / (t_a (T - t_a)).
+* ``kind = "quintic"``: minimum jerk; no parameters.
+
+An optional table [checks] may declare ``tracking_error_constant`` C [m/s^2]: the
+constant of the tracking error C dt^2 measured on this scenario (RK4 with midpoint
+controls is second order), from which the tracking bound 2 C dt^2 is set.
+
+Whether the arm can follow the task (reach, singularities, the book's |theta2| <= 90 deg)
+is judged by :mod:`validate.feasibility`, which needs the kinematics.
 """
 
 from __future__ import annotations
@@ -16,16 +31,23 @@ from pathlib import Path
 from typing import Any
 
 from validate.errors import ValidateError
+from validate.path import Profile
 
 INTEGRATORS = ("euler", "implicitfast", "rk4")
 ELBOWS = ("pos", "neg")
-PROFILES = ("bang-bang",)
+PROFILES = ("bang-bang", "trapezoid", "quintic")
+# Keys each profile kind accepts in [profile]; anything else is refused by name.
+PROFILE_KEYS = {
+    "bang-bang": ("kind", "acceleration"),
+    "trapezoid": ("kind", "accel_time", "acceleration"),
+    "quintic": ("kind",),
+}
 # Scenario names become file names: keep them to one safe path component.
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 
-# The profile must bring the end effector from start to end: a * (T/2)^2 == |B - A|.
-# Both sides are decimal literals (4.0 * 0.25 vs 1.0 here), so only round-off separates
-# them; 1e-9 relative refuses any real inconsistency.
+# A declared acceleration must be the one that brings the end effector from start to end
+# (bang-bang: a (T/2)^2 == |B - A|). Both sides are decimal literals (4.0 * 0.25 vs 1.0
+# here), so only round-off separates them; 1e-9 relative refuses any real inconsistency.
 PROFILE_CONSISTENCY_RTOL = 1e-9
 
 
@@ -65,10 +87,13 @@ class Scenario:
         end: End-effector position at t = duration in [m], shape (2,).
         duration: Time of the move in [s].
         profile: Motion profile along the line; one of PROFILES.
-        acceleration: Magnitude of the bang-bang acceleration in [m/s^2].
+        accel_time: Ramp time of the trapezoid in [s]; None for the other profiles.
         dt: Simulation timestep in [s].
         integrator: MuJoCo integrator; one of INTEGRATORS.
         elbow: Inverse-kinematics branch: "pos" (theta2 >= 0) or "neg".
+        tracking_error_constant: C in [m/s^2] of the tracking error C dt^2 of RK4 with
+            midpoint controls, measured on this scenario ([checks] in the TOML); None
+            keeps the harness's Example 3A bound (checks.TRACKING).
     """
 
     name: str
@@ -78,15 +103,34 @@ class Scenario:
     end: tuple[float, float]
     duration: float
     profile: str
-    acceleration: float
+    accel_time: float | None
     dt: float
     integrator: str
     elbow: str
+    tracking_error_constant: float | None = None
 
     @property
-    def switch_time(self) -> float:
-        """Time in [s] where the bang-bang acceleration changes sign."""
-        return 0.5 * self.duration
+    def length(self) -> float:
+        """Length L of the segment from start to end in [m]."""
+        return math.dist(self.start, self.end)
+
+    @property
+    def acceleration(self) -> float:
+        """Peak magnitude of the acceleration along the path in [m/s^2] (the book's 4.0)."""
+        return self._profile().peak_acceleration(self.length, self.duration)
+
+    @property
+    def switch_times(self) -> tuple[float, ...]:
+        """Times in [s] where the acceleration jumps; () for the smooth quintic."""
+        return self._profile().switch_times(self.duration)
+
+    @property
+    def switch_time(self) -> float | None:
+        """The first switch time in [s] (T/2 for bang-bang), or None if there is none."""
+        return self.switch_times[0] if self.switch_times else None
+
+    def _profile(self) -> Profile:
+        return Profile(kind=self.profile, accel_time=self.accel_time)
 
     def with_options(self, **changes: Any) -> Scenario:
         """A copy with some settings replaced (None values are ignored), re-validated."""
@@ -144,6 +188,8 @@ def parse(text: str, *, source: str) -> Scenario:
         raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
     reader = _Reader(doc, source)
     arm = Arm(**{k: reader.number("arm", k) for k in ("l1", "l2", "m1", "m2", "g")})
+    kind = reader.choice("profile", "kind", PROFILES)
+    reader.only_keys("profile", PROFILE_KEYS[kind], what=f"a {kind} profile")
     scenario = Scenario(
         name=reader.string(None, "name"),
         title=reader.string(None, "title"),
@@ -151,14 +197,33 @@ def parse(text: str, *, source: str) -> Scenario:
         start=reader.point("path", "start"),
         end=reader.point("path", "end"),
         duration=reader.number("path", "duration"),
-        profile=reader.choice("profile", "kind", PROFILES),
-        acceleration=reader.number("profile", "acceleration"),
+        profile=kind,
+        accel_time=reader.number("profile", "accel_time") if kind == "trapezoid" else None,
         dt=reader.number("simulation", "dt"),
         integrator=reader.choice("simulation", "integrator", INTEGRATORS),
         elbow=reader.choice("simulation", "elbow", ELBOWS),
+        tracking_error_constant=(
+            reader.number("checks", "tracking_error_constant")
+            if reader.has("checks", "tracking_error_constant")
+            else None
+        ),
     )
     _validate(scenario, source=source)
+    if reader.has("profile", "acceleration"):
+        _check_declared_acceleration(scenario, reader.number("profile", "acceleration"), source)
     return scenario
+
+
+def _check_declared_acceleration(s: Scenario, declared: float, source: str) -> None:
+    """A declared acceleration must be the profile's own: it is a check, not an input."""
+    needed = s.acceleration
+    if not math.isclose(declared, needed, rel_tol=PROFILE_CONSISTENCY_RTOL):
+        covered = declared / needed * s.length if needed > 0 else math.inf
+        raise ValidateError(
+            f"{source}: a {s.profile} profile with acceleration {declared} m/s^2 over "
+            f"{s.duration} s covers {covered:.6g} m, but the path is {s.length:.6g} m long; "
+            f"set profile.acceleration = {needed:.6g} or remove it"
+        )
 
 
 def _validate(s: Scenario, *, source: str) -> None:
@@ -174,9 +239,12 @@ def _validate(s: Scenario, *, source: str) -> None:
         "arm.m2": s.arm.m2,
         "arm.g": s.arm.g,
         "path.duration": s.duration,
-        "profile.acceleration": s.acceleration,
         "simulation.dt": s.dt,
     }
+    if s.tracking_error_constant is not None:
+        positive["checks.tracking_error_constant"] = s.tracking_error_constant
+    if s.profile == "trapezoid":
+        positive["profile.accel_time"] = s.accel_time if s.accel_time is not None else math.nan
     for key, value in positive.items():
         if not math.isfinite(value) or value <= 0:
             raise ValidateError(f"{source}: {key} = {value} must be a positive finite number")
@@ -184,21 +252,21 @@ def _validate(s: Scenario, *, source: str) -> None:
         raise ValidateError(f"{source}: integrator {s.integrator!r} is not one of {INTEGRATORS}")
     if s.elbow not in ELBOWS:
         raise ValidateError(f"{source}: elbow {s.elbow!r} is not one of {ELBOWS}")
-    length = math.dist(s.start, s.end)
-    if length == 0:
+    if s.profile not in PROFILES:
+        raise ValidateError(f"{source}: profile {s.profile!r} is not one of {PROFILES}")
+    if s.length == 0:
         raise ValidateError(f"{source}: path.start and path.end are the same point {s.start}")
-    reached = s.acceleration * s.switch_time**2
-    if not math.isclose(reached, length, rel_tol=PROFILE_CONSISTENCY_RTOL):
-        needed = length / s.switch_time**2
+    if s.profile == "trapezoid" and s.accel_time is not None and s.accel_time >= s.duration / 2:
         raise ValidateError(
-            f"{source}: a bang-bang profile with acceleration {s.acceleration} m/s^2 over "
-            f"{s.duration} s covers {reached:.6g} m, but the path is {length:.6g} m long; "
-            f"set profile.acceleration = {needed:.6g}"
+            f"{source}: profile.accel_time = {s.accel_time} s must be shorter than half the "
+            f"duration ({s.duration / 2:g} s) to leave a cruise phase; for no cruise phase use "
+            'kind = "bang-bang"'
         )
-    if s.dt > s.switch_time:
+    first = s.switch_time if s.switch_time is not None else s.duration
+    if s.dt > first:
+        what = "the switch time" if s.switch_time is not None else "the duration"
         raise ValidateError(
-            f"{source}: dt = {s.dt} s is longer than the switch time {s.switch_time} s; use a "
-            "smaller dt"
+            f"{source}: dt = {s.dt} s is longer than {what} {first} s; use a smaller dt"
         )
 
 
@@ -217,6 +285,19 @@ class _Reader:
         if key not in where:
             raise ValidateError(f"{self.source}: missing key {name}; add it")
         return where[key]
+
+    def has(self, table: str, key: str) -> bool:
+        where = self.doc.get(table)
+        return isinstance(where, dict) and key in where
+
+    def only_keys(self, table: str, allowed: tuple[str, ...], *, what: str) -> None:
+        self._get(table, allowed[0])  # the table exists
+        extra = sorted(set(self.doc[table]) - set(allowed))
+        if extra:
+            raise ValidateError(
+                f"{self.source}: {table}.{extra[0]} is not a parameter of {what} (it takes "
+                f"{', '.join(allowed)}); remove it"
+            )
 
     def number(self, table: str | None, key: str) -> float:
         value = self._get(table, key)

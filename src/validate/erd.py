@@ -1,0 +1,68 @@
+"""example-robot-data's robots, found in the installed package's data (no network).
+
+example-robot-data 6.0 on PyPI is data only (no Python module): its URDFs sit under
+the install prefix, `share/example-robot-data/robots/`, where the prefix is
+`sys.prefix` or, for the cmeel-built wheel, `site-packages/cmeel.prefix`. A robot is
+named by its URDF's file stem, e.g. "double_pendulum_simple".
+"""
+
+from __future__ import annotations
+
+import sys
+from importlib import metadata
+from pathlib import Path
+
+from validate.errors import ValidateError
+
+_ROBOTS = Path("share") / "example-robot-data" / "robots"
+
+
+def robots_dir() -> Path:
+    """The robots folder of the installed example-robot-data.
+
+    Raises:
+        ValidateError: when the package's data is not installed.
+    """
+    candidates = [Path(sys.prefix) / _ROBOTS]
+    try:
+        dist = metadata.distribution("example-robot-data")
+        candidates.append(Path(str(dist.locate_file(Path("cmeel.prefix") / _ROBOTS))))
+    except metadata.PackageNotFoundError:
+        pass
+    for folder in candidates:
+        if folder.is_dir():
+            return folder
+    raise ValidateError(
+        "example-robot-data is not installed (looked in "
+        f"{', '.join(str(c) for c in candidates)}); pip install example-robot-data"
+    )
+
+
+def package_dirs() -> tuple[Path, ...]:
+    """Folders holding ROS packages for `package://example-robot-data/...` paths."""
+    try:
+        return (robots_dir().parent.parent,)
+    except ValidateError:
+        return ()
+
+
+def models() -> dict[str, Path]:
+    """URDF name (file stem) -> file, for every URDF the package ships."""
+    found: dict[str, Path] = {}
+    for path in sorted(robots_dir().rglob("*.urdf")):
+        found.setdefault(path.stem, path)
+    return found
+
+
+def find(name: str) -> Path:
+    """The URDF called `name`, e.g. "double_pendulum_simple".
+
+    Raises:
+        ValidateError: an unknown name; the message lists the known ones.
+    """
+    known = models()
+    if name not in known:
+        raise ValidateError(
+            f"example-robot-data has no URDF named {name!r}; known: {', '.join(sorted(known))}"
+        )
+    return known[name]
