@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -75,6 +76,10 @@ def _add_run_options(
     cmd.add_argument(
         "--json", type=Path, metavar="PATH", help=f"results file (default: DIR/{default_name}.json)"
     )
+    cmd.add_argument(
+        "--no-report", action="store_true",
+        help="skip the HTML report (written by default next to the results, as .html)",
+    )  # fmt: skip
 
 
 def _add_example3a(commands: argparse._SubParsersAction) -> None:
@@ -174,7 +179,9 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.command_line = shlex.join(["python", "-m", "validate", *argv])  # for provenance
     try:
         return int(args.handler(args))
     except ValidateError as exc:
@@ -223,7 +230,9 @@ def _crosscheck(args: argparse.Namespace) -> int:
 def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = False) -> int:
     """Runs one scenario; with `generate` and no --model, on a model generated from it."""
     # Heavy imports (MuJoCo, Pinocchio) only once the arguments are known to be sane.
-    from validate import feasibility, files, modelgen, pipeline, text_report
+    from datetime import UTC, datetime
+
+    from validate import feasibility, files, modelgen, pipeline, report, text_report
 
     sc = base.with_options(elbow=args.elbow, dt=args.dt, integrator=args.integrator)
     json_path = args.json if args.json is not None else args.out / f"{sc.name}.json"
@@ -237,20 +246,28 @@ def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = 
     else:
         model_path = pipeline.default_model_path()
     _refuse_clobber(json_path, protected=[model_path])
+    page = None if args.no_report else report.page_path(json_path)
+    if page is not None:
+        report.refuse_foreign(page)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
     files.ensure_writable_dir(json_path.parent)
     if generated:
         modelgen.write(sc, model_path)
 
+    started = datetime.now(UTC)
     results = pipeline.run(sc, model_path=model_path)
 
     files.write_atomic(json_path, results.to_json())
+    if page is not None:  # after the JSON, which it links to; a failing run gets one too
+        report.write(results, page, command=args.command_line, date=started, json_path=json_path)
     print(text_report.render(results))
     for warning in results.warnings:
         print(f"warning: {warning}")
     if generated:
         print(f"\nwrote {model_path} (generated from the scenario's [arm])")
     print(f"\nwrote {json_path}")
+    if page is not None:
+        print(f"wrote {page}")
     return EXIT_PASS if results.passed else EXIT_FAIL
 
 

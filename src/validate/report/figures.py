@@ -1,0 +1,231 @@
+"""Matplotlib figures as inline SVG: the figure helper, the shared styles, downsampling.
+
+Figures are built on `matplotlib.figure.Figure` (no pyplot, no display, no global
+state) and written by the SVG backend. matplotlib is imported here, lazily, only when
+a report is written: the CLI's start-up does not pay for it.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from validate.arrays import FloatArray
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+# The three torque computations look the same in every figure.
+ANALYTIC: dict[str, Any] = {
+    "color": "#0072B2",
+    "lw": 3.2,
+    "ls": "-",
+    "alpha": 0.55,
+    "label": "analytic (3.14)/(3.21)",
+}
+RNEA: dict[str, Any] = {"color": "#D55E00", "lw": 1.4, "ls": (0, (6, 3)), "label": "Pinocchio RNEA"}
+MUJOCO: dict[str, Any] = {
+    "color": "#009E73",
+    "lw": 1.6,
+    "ls": (0, (1, 2)),
+    "label": "MuJoCo mj_inverse",
+}
+# The book's four named parts of the analytic torque.
+PARTS = {
+    "accelerating": "#CC79A7",
+    "centrifugal": "#E69F00",
+    "coriolis": "#56B4E9",
+    "gravitational": "#555555",
+}
+JOINTS = ("#332288", "#AA4499")  # joint 1, joint 2
+TOLERANCE: dict[str, Any] = {"color": "#B00020", "lw": 1.2, "ls": (0, (4, 2))}
+SWITCH: dict[str, Any] = {"color": "#888888", "lw": 0.8, "ls": ":"}
+
+# At most this many points of a line are drawn (the page must stay small whatever dt);
+# beyond it, each bucket keeps its extremes, so peaks (the tracking error's maximum
+# among them) stay where they are.
+MAX_POINTS = 600
+
+_RC: dict[str, Any] = {
+    "svg.fonttype": "none",  # text stays text: small, searchable, drawn in the page's font
+    "font.family": "sans-serif",
+    "font.sans-serif": ["DejaVu Sans", "Verdana", "Arial", "Helvetica"],
+    "font.size": 10.0,
+    "axes.titlesize": 10.5,
+    "axes.titleweight": "bold",
+    "axes.titlelocation": "left",
+    "axes.labelsize": 10.0,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.grid": True,
+    "grid.color": "#e4e4e4",
+    "grid.linewidth": 0.6,
+    "legend.fontsize": 9.0,
+    "legend.frameon": False,
+    "lines.linewidth": 1.5,
+    # matplotlib drops only vertices that move the line by under 1/9 px: smaller files,
+    # same picture (peaks are kept).
+    "path.simplify": True,
+    "path.simplify_threshold": 1.0 / 9.0,
+}
+
+
+@dataclass(frozen=True)
+class SvgFigure:
+    """A figure ready for the page.
+
+    Attributes:
+        id: Stable HTML id, e.g. "fig-path".
+        title: Short heading.
+        caption: What the figure shows and what to look for (plain text).
+        svg: Inline `<svg>` markup with every internal id prefixed by `id`.
+    """
+
+    id: str
+    title: str
+    caption: str
+    svg: str
+
+
+@contextmanager
+def style(fig_id: str) -> Iterator[None]:
+    """matplotlib settings for one figure; the id salts its SVG ids (deterministic output)."""
+    import matplotlib
+
+    settings: Any = {**_RC, "svg.hashsalt": fig_id}  # matplotlib types keys as literals
+    with matplotlib.rc_context(settings):
+        yield
+
+
+def new_figure(
+    width_in: float,
+    height_in: float,
+    *,
+    left: float = 0.8,
+    right: float = 0.2,
+    bottom: float = 0.65,
+    top: float = 0.35,
+    wspace: float = 0.25,
+    hspace: float = 0.45,
+) -> Figure:
+    """A blank figure with fixed margins [inch], to be filled inside `style(fig_id)`.
+
+    Fixed margins rather than constrained layout: the same picture at half the drawing
+    time, and the CLI writes the page on every run.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width_in, height_in))
+    fig.subplots_adjust(
+        left=left / width_in,
+        right=1.0 - right / width_in,
+        bottom=bottom / height_in,
+        top=1.0 - top / height_in,
+        wspace=wspace,
+        hspace=hspace,
+    )
+    return fig
+
+
+def svg_figure(fig_id: str, fig: Figure, *, title: str, caption: str) -> SvgFigure:
+    """Renders a matplotlib figure to inline SVG under the id `fig_id`.
+
+    Call inside `style(fig_id)`. The XML prolog and metadata are dropped, ids inside the
+    SVG are prefixed with `fig_id` so several figures can share one page, and the SVG
+    scales to its container.
+    """
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None})
+    svg = buf.getvalue()
+    svg = svg[svg.index("<svg") :]
+    svg = re.sub(r"<metadata>.*?</metadata>\s*", "", svg, flags=re.DOTALL)
+    svg = re.sub(r'\bid="([^"]+)"', rf'id="{fig_id}-\1"', svg)
+    svg = re.sub(r'href="#([^"]+)"', rf'href="#{fig_id}-\1"', svg)
+    svg = re.sub(r"url\(#([^)]+)\)", rf"url(#{fig_id}-\1)", svg)
+    label = f'role="img" aria-label="{_attr(title)}"'
+    svg = svg.replace("<svg ", f"<svg {label} ", 1)
+    return SvgFigure(id=fig_id, title=title, caption=caption, svg=svg)
+
+
+def _attr(text: str) -> str:
+    return text.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+
+
+def plot_indices(*series: FloatArray, max_points: int = MAX_POINTS) -> NDArray[np.intp]:
+    """Indices of the samples to draw: all of them, or each bucket's extremes.
+
+    Args:
+        series: Arrays of n samples, each shape (n,) or (n, k); the extremes of every
+            column are kept.
+        max_points: Upper bound on the number of indices returned.
+
+    Returns:
+        Sorted sample indices, shape (m,), m <= max_points, first and last included.
+    """
+    n = len(series[0])
+    if n <= max_points:
+        return np.arange(n)
+    columns = np.concatenate([np.asarray(s, dtype=float).reshape(n, -1) for s in series], axis=1)
+    columns = np.where(np.isfinite(columns), columns, 0.0)
+    # Each column contributes its min and max per bucket of `size` samples; the last
+    # bucket is padded with the last sample.
+    buckets = max(1, (max_points - 2) // (2 * columns.shape[1]))
+    size = -(-n // buckets)
+    count = -(-n // size)
+    padded = np.concatenate([columns, np.repeat(columns[-1:], count * size - n, axis=0)])
+    chunks = padded.reshape(count, size, -1)
+    start = (np.arange(count) * size)[:, None]
+    picked = [start + np.argmin(chunks, axis=1), start + np.argmax(chunks, axis=1)]
+    keep = np.concatenate([[0, n - 1], *(np.minimum(p, n - 1).ravel() for p in picked)])
+    return np.unique(keep)
+
+
+def line(ax: Any, x: FloatArray, y: FloatArray, **kwargs: Any) -> None:
+    """ax.plot(x, y) through `plot_indices`, so long series are drawn by their extremes."""
+    keep = plot_indices(y)
+    ax.plot(np.asarray(x)[keep], np.asarray(y)[keep], **kwargs)
+
+
+def log_axis(ax: Any) -> None:
+    """A log y axis on which zeros (exact agreement) leave a gap instead of a spike.
+
+    Labels on whole decades only, and no minor ticks: over ten decades those would
+    crowd the axis (and cost most of the drawing time).
+    """
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+
+    ax.set_yscale("log", nonpositive="mask")
+    ax.yaxis.set_major_locator(LogLocator(base=10.0, numticks=6))
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _pos: power_of_ten(y)))
+
+
+_SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def power_of_ten(y: float) -> str:
+    """'10⁻⁹' for 1e-9, as plain text (mathtext labels would double the drawing time)."""
+    return "10" + f"{round(np.log10(y)):d}".translate(_SUPERSCRIPTS) if y > 0 else ""
+
+
+def sci(x: float, digits: int = 3) -> str:
+    """A number for captions and labels: '4.59 × 10⁻⁷', '0.284', '1 × 10⁻⁹'."""
+    x = float(x)
+    if x == 0 or not np.isfinite(x) or 1e-3 <= abs(x) < 1e4:
+        return f"{x:.{digits}g}"
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa} × 10" + str(int(exponent)).translate(_SUPERSCRIPTS)
+
+
+def mark_switches(ax: Any, switch_times: tuple[float, ...]) -> None:
+    """Dotted vertical lines at the profile's switch times [s]."""
+    for ts in switch_times:
+        ax.axvline(ts, **SWITCH, zorder=0)

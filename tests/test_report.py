@@ -1,0 +1,360 @@
+"""The HTML report: parsed back, it must say what the JSON says.
+
+The page is read with the standard library's html.parser into a small tree; every
+number on it is compared with the JSON written beside it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+from datetime import UTC, datetime
+from html.parser import HTMLParser
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import assert_close
+
+from validate import files, report
+from validate.__main__ import main
+from validate.errors import ValidateError
+from validate.report import figures, html, plots, provenance
+
+FIGURE_IDS = ("fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts")
+DATE = datetime(2025, 1, 31, 14, 5, 9, tzinfo=UTC)
+PAGE_LIMIT_BYTES = 2_000_000
+VOID = {"meta", "link", "br", "hr", "img", "input", "source", "wbr"}
+
+
+@dataclasses.dataclass
+class Node:
+    tag: str
+    attrs: dict[str, str]
+    children: list[Any] = dataclasses.field(default_factory=list)
+
+    def text(self) -> str:
+        return "".join(c if isinstance(c, str) else c.text() for c in self.children)
+
+    def iter(self):
+        yield self
+        for c in self.children:
+            if isinstance(c, Node):
+                yield from c.iter()
+
+    def find_all(self, tag: str, **attrs: str) -> list[Node]:
+        return [n for n in self.iter() if n.tag == tag and all(
+            n.attrs.get(k.replace("_", "-")) == v for k, v in attrs.items())]  # fmt: skip
+
+    def by_id(self, element_id: str) -> Node:
+        found = [n for n in self.iter() if n.attrs.get("id") == element_id]
+        assert len(found) == 1, f"{len(found)} elements with id {element_id!r}"
+        return found[0]
+
+    def classes(self) -> set[str]:
+        return set(self.attrs.get("class", "").split())
+
+
+class TreeBuilder(HTMLParser):
+    """A strict tree: every element must be closed by its own end tag."""
+
+    def __init__(self) -> None:
+        super().__init__(convert_charrefs=True)
+        self.root = Node("#document", {})
+        self.stack = [self.root]
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        node = Node(tag, {k: v or "" for k, v in attrs})
+        self.stack[-1].children.append(node)
+        if tag not in VOID:
+            self.stack.append(node)
+
+    def handle_startendtag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        self.stack[-1].children.append(Node(tag, {k: v or "" for k, v in attrs}))
+
+    def handle_endtag(self, tag: str) -> None:
+        assert self.stack[-1].tag == tag, f"</{tag}> closes <{self.stack[-1].tag}>"
+        self.stack.pop()
+
+    def handle_data(self, data: str) -> None:
+        self.stack[-1].children.append(data)
+
+
+def parse(text: str) -> Node:
+    builder = TreeBuilder()
+    builder.feed(text)
+    builder.close()
+    assert builder.stack == [builder.root], f"unclosed: {[n.tag for n in builder.stack]}"
+    return builder.root
+
+
+def shown_number(text: str) -> float:
+    """'4.59 × 10−7', '−41.410' or '0' as a float."""
+    text = " ".join(text.split()).replace("\u2212", "-").replace("\u202f", "")
+    if "×10" in text.replace(" ", ""):
+        mantissa, power = text.replace(" ", "").split("×10")
+        return float(mantissa) * 10.0 ** int(power)
+    return float(text)
+
+
+def write_page(results, folder: Path) -> tuple[Path, dict[str, Any]]:
+    json_path = folder / "example3a.json"
+    files.write_atomic(json_path, results.to_json())
+    page = report.page_path(json_path)
+    report.write(results, page, command="python -m validate example3a", date=DATE,
+                 json_path=json_path)  # fmt: skip
+    return page, json.loads(json_path.read_text("utf-8"))
+
+
+@pytest.fixture(scope="module")
+def written(example3a_results, tmp_path_factory) -> tuple[Path, dict[str, Any], Node]:
+    page, doc = write_page(example3a_results, tmp_path_factory.mktemp("report"))
+    return page, doc, parse(page.read_text("utf-8"))
+
+
+def test_banner_says_pass_first(written) -> None:
+    _, doc, tree = written
+    banner = tree.by_id("verdict")
+    assert doc["passed"] is True
+    assert "pass" in banner.classes()
+    assert tree.by_id("verdict-word").text().strip() == "PASS"
+    assert f"All {len(doc['checks'])} checks passed" in banner.text()
+    # The verdict comes before any other section.
+    sections = [n.attrs["id"] for n in tree.find_all("section")]
+    assert sections[0] == "verdict"
+    assert tree.find_all("title")[0].text().startswith("PASS")
+
+
+def test_every_check_has_a_row_that_agrees_with_the_json(written) -> None:
+    _, doc, tree = written
+    rows = tree.by_id("checks").find_all("tr")[1:]  # after the header row
+    assert len(rows) == len(doc["checks"]) > 0
+    for row, check in zip(rows, doc["checks"], strict=True):
+        name = check["name"]
+        assert row.attrs["data-name"] == name
+        assert ("pass" if check["passed"] else "fail") in row.classes()
+        cells = {c.attrs["class"].split()[-1]: c for c in row.find_all("td")}
+        assert name in cells["name"].text()
+        assert check["meaning"] in cells["name"].text()
+        assert check["detail"] in cells["name"].text()
+        assert check["reason"] in cells["name"].text()
+        assert cells["verdict"].text().strip() == ("PASS" if check["passed"] else "FAIL")
+        assert cells["unit"].text().strip() == html.unit(check["unit"])
+        for key in ("value", "tolerance"):
+            # The attribute holds the exact number; the text rounds it to 3 digits.
+            assert float(cells[key].attrs["data-value"]) == check[key], (name, key)
+            assert_close(shown_number(cells[key].text()), check[key], atol=0, rtol=5e-3,
+                         msg=f"{name}: shown {key}")  # fmt: skip
+
+
+def test_every_figure_is_inline_svg_with_its_stable_id(written) -> None:
+    page, _, tree = written
+    for fig_id in FIGURE_IDS:
+        fig = tree.by_id(fig_id)
+        assert fig.tag == "figure"
+        svgs = fig.find_all("svg")
+        assert len(svgs) == 1, fig_id
+        assert len(svgs[0].find_all("path")) > 10, f"{fig_id} draws nothing"
+        assert fig.find_all("figcaption")[0].text().strip()
+    ids = [n.attrs["id"] for n in tree.iter() if "id" in n.attrs]
+    assert len(ids) == len(set(ids)), "ids inside the inline SVGs must not collide"
+    assert page.stat().st_size < PAGE_LIMIT_BYTES
+
+
+def test_book_table_agrees_with_the_json_in_degrees(written) -> None:
+    _, doc, tree = written
+    rows = tree.by_id("book-table").find_all("tbody")[0].find_all("tr")
+    assert len(rows) == len(doc["table"]) == 12
+    by_key = {c.key: c for c in html.TABLE_COLUMNS}
+    for row, expected in zip(rows, doc["table"], strict=True):
+        assert row.attrs["data-side"] == (expected["side"] or "")
+        for cell in row.find_all("td"):
+            key = cell.attrs["data-key"]
+            assert float(cell.attrs["data-value"]) == expected[key], key
+            col = by_key[key]
+            number = cell.children[0].strip()  # before the "before/after switch" note
+            half_digit = 0.51 * 10.0**-col.decimals  # the text is rounded to col.decimals
+            assert_close(shown_number(number), expected[key] * col.scale, rtol=0,
+                         atol=half_digit, msg=f"t = {expected['t']}: {key}")  # fmt: skip
+    degrees = [c for c in html.TABLE_COLUMNS if c.key.startswith(("theta", "omega", "alpha"))]
+    assert all(c.unit.startswith("deg") and c.scale == 180 / math.pi for c in degrees)
+    sides = [r.find_all("td")[0].text() for r in rows if r.attrs["data-side"]]
+    assert ["before switch" in sides[0], "after switch" in sides[1]] == [True, True]
+
+
+def test_provenance_names_command_model_versions_and_links_the_json(written) -> None:
+    page, doc, tree = written
+    text = " ".join(tree.by_id("provenance").text().split())
+    env = doc["environment"]
+    for value in ("python -m validate example3a", "2025-01-31 14:05:09 UTC", env["model_path"],
+                  env["model_sha256"], env["numpy"], env["mujoco"], env["pinocchio"],
+                  env["python"], env["validate"]):  # fmt: skip
+        assert value in text, value
+    assert f"matplotlib {figures_version()}" in text
+    link = tree.by_id("json-link")
+    target = (page.parent / link.attrs["href"]).resolve()
+    assert target == (page.parent / "example3a.json").resolve() and target.is_file()
+
+
+def figures_version() -> str:
+    from importlib.metadata import version
+
+    return version("matplotlib")
+
+
+def test_page_is_self_contained(written) -> None:
+    page, _, tree = written
+    text = page.read_text("utf-8")
+    assert report.MARKER in text
+    assert "<script" not in text and "@import" not in text
+    assert tree.find_all("link") == [] and tree.find_all("img") == []
+    for node in tree.iter():
+        for attr in ("src", "href", "xlink:href"):
+            value = node.attrs.get(attr, "")
+            assert not value.startswith(("http:", "https:", "//")), (node.tag, value)
+    assert "url(http" not in text
+
+
+def test_a_failing_run_writes_its_page_marked_fail_with_file_strings_escaped(
+    mutant, tmp_path, capsys
+) -> None:
+    model = mutant(('mass="4.535"', 'mass="4.58035"'), name='m2<script>alert("x").xml')
+    out = tmp_path / "out"
+    assert main(["example3a", "--model", str(model), "--out", str(out)]) == 1
+    assert f"wrote {out / 'example3a.html'}" in capsys.readouterr().out
+    doc = json.loads((out / "example3a.json").read_text("utf-8"))
+    text = (out / "example3a.html").read_text("utf-8")
+    tree = parse(text)
+    assert "fail" in tree.by_id("verdict").classes()
+    assert tree.by_id("verdict-word").text().strip() == "FAIL"
+    failing = [c["name"] for c in doc["checks"] if not c["passed"]]
+    assert "model audit: arm parameters" in failing
+    rows = {r.attrs["data-name"]: r for r in tree.find_all("tr") if "data-name" in r.attrs}
+    links = {a.text(): a.attrs["href"] for a in tree.by_id("verdict").find_all("a")}
+    for name in failing:
+        assert "fail" in rows[name].classes()
+        assert links[name] == f"#{rows[name].attrs['id']}"  # the banner links to the row
+    # The model's file name reaches the page as text, never as markup.
+    assert "<script" not in text
+    assert "m2&lt;script&gt;alert(&#34;x&#34;).xml" in text
+    assert str(model) in tree.by_id("provenance").text()
+
+
+def test_strings_from_scenario_and_checks_are_escaped(example3a_results) -> None:
+    r = example3a_results
+    evil = '<b onclick="x()">bold</b> & <i>'
+    check = dataclasses.replace(r.checks[0], detail=evil, meaning=evil, name=evil)
+    results = dataclasses.replace(
+        r,
+        settings=dataclasses.replace(r.settings, title=evil, scenario=evil),
+        checks=(check, *r.checks[1:]),
+    )
+    text = html.render(results, command=f"python -m validate {evil}", date=DATE, json_href=None)
+    assert "<b onclick" not in text and "<i>" not in text
+    assert "&lt;b onclick=&#34;x()&#34;&gt;bold&lt;/b&gt; &amp; &lt;i&gt;" in text
+    tree = parse(text)
+    assert tree.find_all("b") == [] and tree.find_all("i") == []
+    assert tree.find_all("tr", data_name=evil)
+
+
+def test_write_is_atomic(written, example3a_results, tmp_path, monkeypatch) -> None:
+    old_page, *_ = written
+    assert sorted(p.name for p in old_page.parent.iterdir()) == ["example3a.html",
+                                                                 "example3a.json"]  # fmt: skip
+    page = tmp_path / "example3a.html"
+    first = old_page.read_text("utf-8")
+    page.write_text(first, "utf-8")
+
+    # A failure while drawing leaves the old page as it was.
+    def broken(results):
+        raise RuntimeError("figure failed")
+
+    monkeypatch.setattr(plots, "FIGURES", (broken, *plots.FIGURES))
+    with pytest.raises(RuntimeError, match="figure failed"):
+        report.write(example3a_results, page, command="x", date=DATE, json_path=None)
+    monkeypatch.undo()
+    # So does a failure at the rename, and no temporary file is left behind.
+    monkeypatch.setattr(files.os, "replace", _raise_oserror)
+    with pytest.raises(OSError, match="disk full"):
+        report.write(example3a_results, page, command="y", date=DATE, json_path=None)
+    assert page.read_text("utf-8") == first
+    assert [p.name for p in tmp_path.iterdir()] == ["example3a.html"]
+
+
+def _raise_oserror(*args: Any) -> None:
+    raise OSError("disk full")
+
+
+def test_cli_no_report_and_foreign_page(tmp_path, capsys) -> None:
+    out = tmp_path / "out"
+    assert main(["example3a", "--out", str(out), "--no-report"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["example3a.json"]
+    # A file of the user's where the page would go is never overwritten.
+    foreign = tmp_path / "other" / "example3a.html"
+    foreign.parent.mkdir()
+    foreign.write_text("<p>my notes</p>")
+    assert main(["example3a", "--out", str(foreign.parent)]) == 2
+    assert "not a validate report" in capsys.readouterr().err
+    assert foreign.read_text() == "<p>my notes</p>"
+    assert not (foreign.parent / "example3a.json").exists()
+    with pytest.raises(ValidateError, match=r"ends in \.html"):
+        report.page_path(tmp_path / "results.html")
+
+
+def test_numbers_for_people() -> None:
+    assert html.number(4.5912e-7) == "4.59&#8239;×&#8239;10<sup>\u22127</sup>"
+    assert html.number(1e-9) == "1&#8239;×&#8239;10<sup>\u22129</sup>"
+    assert html.number(0.0) == "0" and html.number(16.0) == "16"
+    assert html.number(0.284) == "0.284"
+    assert html.number(math.nan) == "not finite" and html.number(math.inf) == "infinite"
+    assert html.fixed(-0.0004, 3) == "0.000" and html.fixed(-41.41, 2) == "\u221241.41"
+    assert figures.sci(4.5912e-7) == "4.59 × 10⁻⁷" and figures.sci(1e-6) == "1 × 10⁻⁶"
+    assert figures.power_of_ten(1e-12) == "10⁻¹²"
+
+
+def test_plot_indices_keep_the_peak_and_bound_the_size() -> None:
+    n = 100_001  # dt = 1e-5 s over 1 s
+    t = np.linspace(0.0, 1.0, n)
+    y = np.sin(40 * t) * 1e-7
+    y[73_219] = 5e-6  # a one-sample spike must survive
+    keep = figures.plot_indices(y)
+    assert len(keep) <= figures.MAX_POINTS
+    assert {0, n - 1, 73_219} <= set(keep.tolist())
+    assert y[keep].max() == y.max() and y[keep].min() == y.min()
+    assert figures.plot_indices(y[:500]).tolist() == list(range(500))
+
+
+def test_figures_are_deterministic(example3a_results) -> None:
+    a = plots.tracking_figure(example3a_results)
+    b = plots.tracking_figure(example3a_results)
+    assert a.svg == b.svg
+    assert 'id="fig-tracking-' in a.svg and "<?xml" not in a.svg
+
+
+def test_git_commit_only_for_the_harness_clone(tmp_path, monkeypatch) -> None:
+    clone = tmp_path / "clone"
+    package = clone / "src" / "validate"
+    package.mkdir(parents=True)
+    assert provenance.git_commit(package) is None  # not a clone
+    (package / "__init__.py").write_text("")
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=clone, check=True, capture_output=True,
+                              text=True).stdout.strip()  # fmt: skip
+
+    git("init", "-q")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "x")
+    head = git("rev-parse", "HEAD")
+    assert provenance.git_commit(package.resolve()) == head
+    (package / "__init__.py").write_text("x = 1\n")
+    assert provenance.git_commit(package.resolve()) == f"{head} + local changes"
+    # A package that is not the clone's src/validate gets no commit from that clone.
+    other = clone / "lib"
+    other.mkdir()
+    assert provenance.git_commit(other.resolve()) is None
+    monkeypatch.setenv("PATH", "")
+    assert provenance.git_commit(package.resolve()) is None  # no git at all
