@@ -1,0 +1,235 @@
+"""The cross-check: MuJoCo's mj_inverse vs Pinocchio's RNEA on any model, the gap's
+attribution, joints matched by name, and the closed form with link inertias."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import MODEL, assert_close
+
+from validate import analytic, analytic_inertia, crosscheck, erd
+from validate.__main__ import main
+from validate.analytic_inertia import PlanarTwoLink
+from validate.engines import mujoco_generic, pinocchio_generic
+from validate.errors import ValidateError
+from validate.scenario import Arm
+
+PENDULUM = erd.find("double_pendulum_simple")
+# Both libraries' rigid-body torques on 1-dof chains: round-off of O(1) N*m torques.
+ROUND_OFF = 1e-13  # [N*m]
+
+# A branching URDF whose joints MuJoCo and Pinocchio order differently, with a
+# continuous joint (Pinocchio: two coordinates cos q, sin q) and three axes.
+BRANCH = """<robot name="branch">
+  <link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="A"><inertial><origin xyz="0 0 0.1"/><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="B"><inertial><origin xyz="0 0.1 0"/><mass value="0.7"/><inertia ixx="0.02" iyy="0.015" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="C"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/><inertia ixx="0.02" iyy="0.015" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="z_joint" type="continuous"><parent link="base"/><child link="B"/><origin xyz="0 0.2 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="a_joint" type="revolute"><parent link="base"/><child link="A"/><origin xyz="0.2 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="m_joint" type="revolute"><parent link="A"/><child link="C"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""  # noqa: E501
+
+
+@pytest.fixture(scope="module")
+def pendulum() -> crosscheck.Crosscheck:
+    return crosscheck.run(PENDULUM)
+
+
+def test_double_pendulum_gap_is_contacts_and_damping(pendulum) -> None:
+    """As loaded the engines differ by tens of N*m; contacts and damping explain all of it."""
+    assert pendulum.plain.max > 10.0
+    assert pendulum.explained_by == ("contacts", "damping")
+    steps = {s.effect: s for s in pendulum.steps}
+    # The URDF's boxes overlap: MuJoCo finds contacts at every state.
+    assert (
+        f"{pendulum.n_states} of {pendulum.n_states} states have contacts"
+        in steps["contacts"].model_has
+    )
+    # Without contacts, what is left is damping b * qd: b = 0.05 N*m*s/rad, |qd| <= 5 rad/s.
+    assert 0.24 < steps["contacts"].after.max <= 0.05 * crosscheck.QD_MAX
+    assert steps["damping"].after.max <= ROUND_OFF
+    assert pendulum.remaining.max <= ROUND_OFF and pendulum.passed
+    assert pendulum.gravity_mujoco == pendulum.gravity_pinocchio == (0.0, 0.0, -9.81)
+
+
+def test_double_pendulum_closed_form_with_link_inertias(pendulum) -> None:
+    arm = pendulum.closed_form.arm
+    assert arm is not None
+    # The URDF's numbers: l1 = 0.1 m; COMs 0.05 m and 0.1 m along the links; inertias
+    # about the hinge (x) axis through each COM; gravity along -z, i.e. along -link 1.
+    assert_close([arm.l1, arm.m1, arm.m2], [0.1, 0.2, 0.3], atol=1e-15, rtol=0, msg="l1, m")
+    assert_close([*arm.a1, *arm.a2], [0.05, 0, 0.1, 0], atol=1e-15, rtol=0, msg="COMs")
+    assert_close([arm.I1, arm.I2], [0.000177083, 0.001015625], atol=0, rtol=1e-12, msg="I")
+    assert_close(arm.gravity, (-9.81, 0.0), atol=1e-15, rtol=0, msg="gravity in the plane")
+    assert arm.damping == (0.05, 0.05)
+    assert pendulum.closed_form.vs_rnea <= ROUND_OFF
+    assert pendulum.closed_form.vs_mujoco <= ROUND_OFF
+
+
+def test_cli_on_the_double_pendulum(tmp_path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "crosscheck", "--erd", "double_pendulum_simple",
+         "--states", "300", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    last = [line for line in proc.stdout.splitlines() if line.startswith(("PASS", "FAIL"))][-1]
+    assert "explained by: contacts, damping" in last
+    doc = json.loads((tmp_path / "crosscheck-double_pendulum_simple.json").read_text())
+    assert doc["passed"] is True and doc["explained_by"] == ["contacts", "damping"]
+    assert {"plain", "steps", "remaining", "closed_form", "checks", "environment"} <= doc.keys()
+    assert len(doc["environment"]["model_sha256"]) == 64
+    assert doc["plain"]["p50"] <= doc["plain"]["p90"] <= doc["plain"]["p99"] <= doc["plain"]["max"]
+
+
+def test_strict_fails_unless_the_effects_are_allowed(tmp_path, capsys) -> None:
+    common = ["crosscheck", "--erd", "double_pendulum_simple", "--states", "100"]
+    assert main([*common, "--strict", "--out", str(tmp_path / "a")]) == 1
+    assert "mj_inverse vs RNEA as loaded" in capsys.readouterr().out.split("FAIL: ")[-1]
+    allowed = ["--strict", "--allow", "contacts", "--allow", "damping"]
+    assert main([*common, *allowed, "--out", str(tmp_path / "b")]) == 0
+
+
+def test_joints_are_matched_by_name_not_position(tmp_path) -> None:
+    path = tmp_path / "branch.urdf"
+    path.write_text(BRANCH)
+    mj_model, _ = mujoco_generic.load(path)
+    pin_model = pin.buildModelFromUrdf(str(path))
+    mj_names = [j.name for j in mujoco_generic.joints(mj_model)]
+    pin_names = list(pin_model.names)[1:]
+    assert mj_names != pin_names and sorted(mj_names) == sorted(pin_names)  # orders differ
+    result = crosscheck.run(path, n=200)
+    assert result.plain.max <= ROUND_OFF and result.passed
+    # Negative control: taking Pinocchio's joints in MuJoCo's positions is badly wrong.
+    q, qd, qdd = crosscheck.sample_states([(-1, 1)] * 3, n=50, seed=1, qd_max=5, qdd_max=20)
+    by_name = pinocchio_generic.rnea(pin_model, mj_names, q, qd, qdd)
+    by_position = pinocchio_generic.rnea(pin_model, pin_names, q, qd, qdd)
+    assert np.abs(by_name - by_position).max() > 1e-3
+    assert_close(mujoco_generic.inverse(mj_model, q, qd, qdd).tau, by_name, atol=ROUND_OFF,
+                 rtol=0, msg="MuJoCo vs RNEA by name")  # fmt: skip
+
+
+def test_libraries_reading_different_masses_fail_unexplained(tmp_path, capsys) -> None:
+    """MuJoCo honours a URDF's <mujoco><compiler boundmass>; Pinocchio ignores it."""
+    path = tmp_path / "bounded.urdf"
+    path.write_text(BRANCH.replace('<robot name="branch">', '<robot name="branch"><mujoco>'
+                                   '<compiler boundmass="0.6"/></mujoco>'))  # fmt: skip
+    assert main(["crosscheck", str(path), "--states", "100", "--out", str(tmp_path)]) == 1
+    verdict = capsys.readouterr().out.strip().splitlines()[-3]
+    assert verdict.startswith("FAIL: crosscheck: rigid-body dynamics after attribution")
+    assert "unexplained" in verdict and "explained by: no switched effect" in verdict
+
+
+def test_mjcf_gravity_that_pinocchio_does_not_read_is_named(capsys, tmp_path) -> None:
+    result = crosscheck.run(MODEL, n=100)
+    assert result.gravity_mujoco == (0.0, -9.8, 0.0)
+    assert result.gravity_pinocchio == (0.0, 0.0, -9.81)
+    assert result.explained_by == ("gravity",) and result.passed
+    assert any("does not read <option gravity>" in note for note in result.notes)
+
+
+def test_wrong_mass_in_the_closed_form_fails(pendulum) -> None:
+    """A 1e-6 relative change of m2 moves the torques far past the bound."""
+    arm = pendulum.closed_form.arm
+    assert arm is not None
+    q, qd, qdd = crosscheck.sample_states([(-math.pi, math.pi)] * 2, n=200, seed=0,
+                                          qd_max=5, qdd_max=20)  # fmt: skip
+    good = analytic_inertia.torques(q, qd, qdd, arm).rigid
+    wrong = analytic_inertia.torques(
+        q, qd, qdd, PlanarTwoLink(**{**arm.__dict__, "m2": arm.m2 * (1 + 1e-6)})
+    )
+    assert np.abs(good - wrong.rigid).max() > 10 * pendulum.bound
+
+
+def test_closed_form_is_the_books_for_point_masses() -> None:
+    book = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
+    point = PlanarTwoLink(l1=1.0, m1=2.268, m2=4.535, a1=(1.0, 0.0), a2=(1.0, 0.0),
+                          I1=0.0, I2=0.0, gravity=(0.0, -9.8))  # fmt: skip
+    rng = np.random.default_rng(3)
+    theta, omega, alpha = (rng.uniform(-3, 3, (500, 2)) for _ in range(3))
+    ours = analytic_inertia.torques(theta, omega, alpha, point)
+    books = analytic.torques(theta, omega, alpha, book)
+    # The same terms regrouped: round-off of torques up to ~300 N*m.
+    for part in analytic_inertia.RIGID_PARTS:
+        assert_close(getattr(ours, part), getattr(books, part), atol=1e-12, rtol=0, msg=part)
+
+
+# A planar arm off the book's axes: hinges along y, links with COMs off their centre
+# lines, distributed inertia, an extra body on link 2, tilted gravity, and joint terms.
+OFFSET = """<mujoco><option gravity="1.5 -2 -9"/><compiler angle="radian"/>
+<worldbody><body name="l1" pos="0.1 0.2 0.3" euler="0 0 0">
+  <joint name="j1" axis="0 1 0" damping="0.3" armature="0.02" stiffness="2" springref="0.4"/>
+  <inertial pos="0.3 0.05 0.1" mass="1.3" diaginertia="0.02 0.03 0.015" quat="0.9 0.1 0.3 0.2"/>
+  <body name="l2" pos="0.6 0.1 -0.2">
+    <joint name="j2" axis="0 1 0" damping="0.1" armature="0.01"/>
+    <inertial pos="0.2 -0.03 0.05" mass="0.8" diaginertia="0.01 0.012 0.008"/>
+    <body name="tool" pos="0.4 0 0.1"><inertial pos="0 0 0" mass="0.25" diaginertia="0.001 0.001 0.001"/></body>
+  </body>
+</body></worldbody></mujoco>
+"""  # noqa: E501
+
+
+def test_closed_form_with_offsets_against_both_engines(tmp_path) -> None:
+    path = tmp_path / "offset.xml"
+    path.write_text(OFFSET)
+    result = crosscheck.run(path, n=300)
+    arm = result.closed_form.arm
+    assert arm is not None and arm.a1[1] != 0 and arm.a2[1] != 0  # off the centre lines
+    assert result.closed_form.vs_rnea <= 1e-12 and result.closed_form.vs_mujoco <= 1e-12
+    assert result.passed
+    assert set(result.explained_by) == {"damping", "springs", "gravity"}
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert_close(arm.damping, model.dof_damping, atol=0, rtol=0, msg="damping read as is")
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--erd", "double_pendulum_simpel"], "known: TwoDofs, a1,"),
+        (["no/such/model.urdf"], "does not exist"),
+        (["--erd", "double_pendulum_simple", "--states", "0"], "must be a positive integer"),
+    ],
+    ids=["unknown-erd", "missing", "zero-states"],
+)
+def test_bad_input_exits_2_with_one_line(tmp_path, args, message) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "crosscheck", *args, "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("<sdf/>", "root element <sdf>"),
+        ("<mujoco><worldbody><body><freejoint name='f'/><geom size='0.1'/></body>"
+         "</worldbody></mujoco>", "is a mjJNT_FREE"),
+        ("<mujoco><worldbody><body name='p'><joint name='a'/><geom size='0.1'/></body>"
+         "<body name='r'><joint name='b'/><geom size='0.1'/></body></worldbody></mujoco>",
+         "only in MuJoCo ['b']"),
+    ],
+    ids=["not-a-model", "free-joint", "second-top-level-body"],
+)  # fmt: skip
+def test_models_the_crosscheck_cannot_take_are_refused(tmp_path, text, message) -> None:
+    path = tmp_path / "m.xml"
+    path.write_text(text)
+    with pytest.raises(ValidateError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        crosscheck.run(path, n=10)
+
+
+def test_meshes_behind_package_paths_are_found() -> None:
+    """double_pendulum.urdf names its STL meshes by package://example-robot-data/..."""
+    result = crosscheck.run(erd.find("double_pendulum"), n=100)
+    assert result.passed and "damping" in result.explained_by
