@@ -148,11 +148,11 @@ def print_item(name: str, item: Record) -> None:
         print(f"   {key} = {value}")
     for key, f in item.get("figures", {}).items():
         print(
-            f"   {key:<34} {f['value']:12.4g} {f['unit']:<9}"
+            f"   {key:<44} {f['value']:12.4g} {f['unit']:<9}"
             f" (min {f['min']:.4g}, max {f['max']:.4g}, n = {f['n']})"
         )
     for key, r in item.get("ratios", {}).items():
-        print(f"   {key:<34} {r['value']:12.4g}           ({r['of']})")
+        print(f"   {key:<44} {r['value']:12.4g}           ({r['of']})")
     for t in item.get("targets", []):
         verdict = "met" if t["met"] else f"MISSED by {t['missed_by']}%"
         print(f"   target: {t['what']} {t['sense']} {t['limit']:g}: {t['value']:.4g}, {verdict}")

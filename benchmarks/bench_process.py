@@ -26,6 +26,12 @@ FLOOR_MODULES = tuple(
     m for m in ("mujoco", "pinocchio", "matplotlib") if importlib.util.find_spec(m) is not None
 )
 FLOOR = ("-c", "import " + ", ".join(FLOOR_MODULES))
+# What the report imports beyond the floor's bare `import matplotlib`: the figure and SVG
+# backend modules, and the page template engine.
+REPORT_FLOOR = (
+    "-c",
+    "import mujoco, pinocchio, matplotlib.figure, matplotlib.backends.backend_svg, jinja2",
+)
 # Lines of `python -X importtime`: "import time: self [us] | cumulative [us] | name".
 _IMPORTTIME = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \| ( *)(\S+)")
 
@@ -79,6 +85,7 @@ def end_to_end(*, runs: int) -> Record:
             commands["example3a_no_report"] = (
                 "-m", "validate", "example3a", "--no-report", "--out", str(cwd / "bare"),
             )  # fmt: skip
+            commands["import_floor_with_report_modules"] = REPORT_FLOOR
         samples = interleaved(
             {name: _command(args, cwd) for name, args in commands.items()},
             rounds=runs,
@@ -92,6 +99,11 @@ def end_to_end(*, runs: int) -> Record:
     if has_report:
         bare = figures["example3a_no_report"]["value"]
         ratios["report_share"] = ratio(e2e - bare, e2e, "(example3a - no_report) / example3a")
+        ratios["example3a_over_floor_with_report_modules"] = ratio(
+            e2e,
+            figures["import_floor_with_report_modules"]["value"],
+            "example3a / import_floor_with_report_modules",
+        )
     return {
         "title": "python -m validate example3a vs the import floor",
         "size": {

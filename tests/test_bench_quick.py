@@ -108,7 +108,12 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
         # Each figure and ratio is printed.
         for key in [*item["figures"], *item["ratios"]]:
             assert key in done.stdout, (name, key)
-    assert items["end_to_end"]["size"]["report"] is ("--no-report" in _example3a_help())
+    e2e = items["end_to_end"]
+    assert e2e["size"]["report"] is ("--no-report" in _example3a_help())
+    if e2e["size"]["report"]:
+        assert {"example3a_no_report", "import_floor_with_report_modules"} <= set(e2e["figures"])
+        assert {"report_share", "example3a_over_floor_with_report_modules"} <= set(e2e["ratios"])
+        assert "example3a.html" in e2e["size"]["outputs"]
 
     # The README's table has a row for every figure and ratio.
     table = subprocess.run(
