@@ -79,10 +79,10 @@ def test_cli_passes_and_writes_json(tmp_path: Path, capsys) -> None:
     for name in ("model audit: arm parameters", "torque: analytic vs RNEA", "tracking"):
         assert name in printed
     assert "1e-09" in printed and "N*m" in printed  # value, tolerance, unit are shown
-    assert "PASS: all 6 checks passed" in printed
     assert "(left)" in printed and "(right)" in printed
     doc = json.loads((out / "example3a.json").read_text())
     assert doc["passed"] is True
+    assert f"PASS: all {len(doc['checks'])} checks passed" in printed
 
 
 def test_python_dash_m_entry_point(tmp_path: Path) -> None:

@@ -43,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_example3a(commands)
+    _add_convergence(commands)
     _add_run(commands)
     _add_list(commands)
     _add_crosscheck(commands)
@@ -175,7 +176,35 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         "--json", type=Path, metavar="PATH",
         help="results file (default: DIR/crosscheck-MODEL.json)",
     )  # fmt: skip
+    cmd.add_argument(
+        "--no-report", action="store_true", help="skip the HTML page (default: beside the JSON)"
+    )
     cmd.set_defaults(handler=_crosscheck)
+
+
+def _add_convergence(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "convergence",
+        help="observed order of accuracy of six ways of simulating Example 3A",
+        description="Run Example 3A at dt = 10, 5, 2.5, 1, 0.5, 0.25 ms with MuJoCo's Euler, "
+        "implicitfast and RK4 (torques held at step starts or midpoints, or set at each RK4 "
+        "stage by mjcb_control) and the harness's reference RK4; fit the observed orders, "
+        "check them against theory; write the JSON results.",
+    )
+    cmd.add_argument(
+        "--model", type=Path, help="MJCF file of the arm (default: the shipped models/twolink.xml)"
+    )
+    cmd.add_argument(
+        "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
+    )
+    cmd.add_argument(
+        "--out", type=Path, default=Path("reports"), metavar="DIR",
+        help="output folder (default: reports)",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--json", type=Path, metavar="PATH", help="results file (default: DIR/convergence.json)"
+    )
+    cmd.set_defaults(handler=_convergence)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -209,11 +238,14 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _crosscheck(args: argparse.Namespace) -> int:
-    from validate import crosscheck, crosscheck_text, erd, files
+    from validate import crosscheck, crosscheck_page, crosscheck_text, erd, files, report
 
     model = erd.find(args.erd) if args.erd is not None else args.model
     json_path = args.json if args.json is not None else args.out / f"crosscheck-{model.stem}.json"
     _refuse_clobber(json_path, protected=[model])
+    page = None if args.no_report else report.page_path(json_path)
+    if page is not None:
+        report.refuse_foreign(page)
     crosscheck.model_format(model)  # refuses a missing or foreign file before any output
     files.ensure_writable_dir(json_path.parent)
     result = crosscheck.run(
@@ -222,8 +254,12 @@ def _crosscheck(args: argparse.Namespace) -> int:
         allow=tuple(args.allow) if args.strict or args.allow else None,
     )  # fmt: skip
     files.write_atomic(json_path, result.to_json())
+    if page is not None:
+        crosscheck_page.write(result, page, json_path=json_path)
     print(crosscheck_text.render(result))
     print(f"\nwrote {json_path}")
+    if page is not None:
+        print(f"wrote {page}")
     return EXIT_PASS if result.passed else EXIT_FAIL
 
 
@@ -268,6 +304,23 @@ def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = 
     print(f"\nwrote {json_path}")
     if page is not None:
         print(f"wrote {page}")
+    return EXIT_PASS if results.passed else EXIT_FAIL
+
+
+def _convergence(args: argparse.Namespace) -> int:
+    from validate import files, pipeline
+
+    sc = load_named("example3a").with_options(elbow=args.elbow)
+    model_path = args.model if args.model is not None else pipeline.default_model_path()
+    json_path = args.json if args.json is not None else args.out / "convergence.json"
+    _refuse_clobber(json_path, protected=[model_path])
+    files.ensure_writable_dir(json_path.parent)
+
+    results = pipeline.convergence_study(sc, model_path=model_path)
+
+    files.write_atomic(json_path, results.to_json())
+    print(results.render())
+    print(f"\nwrote {json_path}")
     return EXIT_PASS if results.passed else EXIT_FAIL
 
 

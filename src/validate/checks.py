@@ -245,3 +245,154 @@ def mujoco_warnings(found: tuple[str, ...]) -> Check:
         meaning="MuJoCo raised no warning during inverse dynamics or the simulation",
         detail="; ".join(found) if found else "none",
     )
+
+
+# --- Verification depth (issue 4): terms, round trip, printed equations, energy, orders. ---
+
+TERM_MASS = Tolerance(
+    1e-10,
+    "kg*m^2",
+    "the 1e-12 kg*m^2 pseudo-inertias add 2e-12 to M11 in both engines (measured gap "
+    "2.0e-12), round-off ~1e-15; times |alpha| < 10 rad/s^2, 1e-10 kg*m^2 stays below the "
+    "torque bound 1e-9 N*m, and a 1e-6 relative change of a mass or length moves M by > 4e-6",
+)
+TERM_TORQUE = Tolerance(
+    1e-9,
+    "N*m",
+    "gravity reaches 89 N*m and the velocity terms 13 N*m on Example 3A; round-off through "
+    "(3.21), Pinocchio and MuJoCo is ~1e-13 (measured 6e-14); the pseudo-inertias add "
+    "nothing to either (a rotation about a principal axis, at the masses' centres); a 1e-6 "
+    "relative change of a mass, length or g moves gravity by > 1e-5 N*m",
+)
+PASSIVE_FORCES = Tolerance(
+    1e-9,
+    "N*m",
+    "the book has no passive forces and MuJoCo computes exactly 0 without damping, springs "
+    "or fluid; the bound is the torque cross-check's, below which no torque here is told apart",
+)
+ROUND_TRIP = Tolerance(
+    1e-10,
+    "N*m",
+    "mj_forward then mj_inverse on one model undo each other but for round-off through the "
+    "2x2 factorisation of M: cond(M) ~ 26 times eps times |tau| <= 125 N*m is 7e-13 N*m "
+    "(measured 1.4e-14); a gear or gain other than 1 gives back gear x tau instead",
+)
+EQUATIONS = Tolerance(
+    1e-9,
+    "N*m",
+    "each equation is a few dozen float64 operations on forces of ~100 N (round-off "
+    "~1e-13 N*m) and RNEA carries the 1e-12 kg*m^2 pseudo-inertias (measured 4.5e-12 to "
+    "6.7e-12 N*m); a misprint changes a term of ~10 N*m",
+)
+# The energy residual of RK4 with held torques is C dt^4 max|W| (fourth order, relative to
+# the work exchanged): C measured 0.29 s^-4 on Example 3A (1.8e-7 J at 10 ms, 1.8e-11 J at
+# 1 ms, W up to 62 J) and 0.10, 2.6, 0.21 s^-4 on the other shipped scenarios (the long
+# diagonal past the folded elbow is the hardest); the bound takes C = 5 s^-4.
+ENERGY_CONSTANT = 5.0
+# Round-off in the running sum of work and in E: about 1e-13 of max|W| (reached only
+# below 1 ms); the bound allows ten times that.
+ENERGY_ROUNDOFF = 1e-12
+
+
+def energy_tolerance(dt: float, scale: float) -> Tolerance:
+    """The energy-balance bound (C dt^4 + round-off) max|W| [J] for RK4 at timestep dt [s]."""
+    bound = (ENERGY_CONSTANT * dt**4 + ENERGY_ROUNDOFF) * scale
+    return Tolerance(
+        bound,
+        "J",
+        "RK4 with torques held over each step integrates a smooth problem on each step, so "
+        f"the residual is fourth order: C dt^4 max|W| with C measured 0.29 s^-4 on Example 3A "
+        f"(up to 2.6 s^-4 on the shipped scenarios); the bound takes C = {ENERGY_CONSTANT:g} "
+        f"s^-4 plus {ENERGY_ROUNDOFF:g} max|W| for round-off: {bound:.3g} J at dt = {dt:g} s "
+        f"with max|W| = {scale:.4g} J; first-order Euler or implicitfast (4e-2 J at 1 ms on "
+        "Example 3A) fail it",
+    )
+
+
+ORDER = Tolerance(
+    0.15,
+    "order",
+    "measured slopes on Example 3A are 0.996 to 1.001 (first order), 2.000 and 3.985 (and "
+    "0.95 to 1.04, 2.00, 3.92 to 3.99 on the shipped scenarios); a variant one order off "
+    "misses by 0.85",
+)
+CONTINUOUS_TIME = Tolerance(
+    1e-9,
+    "m",
+    "fourth order: C dt^4 with C = 1.0 m/s^4 on Example 3A (1.0e-8 m at 10 ms), so 1e-12 m "
+    "at 1 ms (measured 8.9e-13 m; up to 6e-11 m on the shipped scenarios); torques held at "
+    "midpoints (second order, 4.6e-7 m) miss it by 460x",
+)
+
+
+def term_agreement(term: str, value: float, tol: Tolerance, *, detail: str) -> Check:
+    """One term of tau = M alpha + c + G (or MuJoCo's passive forces): book vs the engines."""
+    return make_check(
+        f"term: {term}",
+        value,
+        tol,
+        meaning=f"the {term} of the scenario's arm by the book (3.14)/(3.21) is the one "
+        "Pinocchio and MuJoCo compute from the model"
+        if term != "passive forces"
+        else "MuJoCo adds no passive forces (damping, springs, fluid): the book has none",
+        detail=detail,
+    )
+
+
+def round_trip(value: float, *, detail: str) -> Check:
+    """mj_forward with the torques, then mj_inverse of its qacc, gives the torques back."""
+    return make_check(
+        "round trip: mj_forward -> mj_inverse",
+        value,
+        ROUND_TRIP,
+        meaning="MuJoCo's forward and inverse dynamics of the model invert each other, and "
+        "its motors apply ctrl as the joint torque",
+        detail=detail,
+    )
+
+
+def book_equations(value: float, *, detail: str) -> Check:
+    """The book's printed (3.10)-(3.21), or their corrections, against RNEA."""
+    return make_check(
+        "book equations: printed or corrected vs RNEA",
+        value,
+        EQUATIONS,
+        meaning="every printed intermediate equation agrees with RNEA, or has a corrected "
+        "form that does",
+        detail=detail,
+    )
+
+
+def energy_balance(source: str, value: float, tol: Tolerance, *, detail: str) -> Check:
+    """Work of the joint torques against the change of energy by `source`."""
+    return make_check(
+        f"energy: work vs {source}",
+        value,
+        tol,
+        meaning=f"the work of the joint torques equals the change of kinetic plus potential "
+        f"energy ({source}) over the run",
+        detail=detail,
+    )
+
+
+def convergence_order(label: str, observed: float, expected: int, *, detail: str) -> Check:
+    """Observed order of accuracy of one variant against theory's."""
+    return make_check(
+        f"convergence order: {label}",
+        abs(observed - expected),
+        ORDER,
+        meaning=f"the error of '{label}' shrinks as dt^{expected}, as theory says",
+        detail=detail,
+    )
+
+
+def continuous_time_accuracy(value: float, *, detail: str) -> Check:
+    """Both continuous-time runs at dt = 1 ms."""
+    return make_check(
+        "convergence: continuous-time runs at 1 ms",
+        value,
+        CONTINUOUS_TIME,
+        meaning="with the torque at each RK4 stage's own time, MuJoCo's RK4 and the "
+        "harness's reference RK4 stay on the path to 1e-9 m at dt = 1 ms",
+        detail=detail,
+    )

@@ -10,12 +10,26 @@ import hashlib
 import platform
 from importlib import metadata, resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 import validate
-from validate import analytic, checks, feasibility, kinematics, simulate, trajectory
+from validate import (
+    analytic,
+    checks,
+    convergence,
+    energy,
+    equations,
+    feasibility,
+    kinematics,
+    simulate,
+    terms,
+    trajectory,
+)
+from validate.arrays import FloatArray
 from validate.engines import mujoco_engine, pinocchio_engine
+from validate.facts import ModelFacts
 from validate.path import StraightLinePath
 from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
 from validate.scenario import Arm, Scenario
@@ -94,6 +108,10 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
         ),
         checks.mujoco_warnings(inverse_warnings + run_.warnings),
     )
+    depth_checks, depth = verification_depth(
+        scenario, model=model, facts=facts, pin_model=pin_model, states=states,
+        tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=plan.ctrl, path=path,
+    )  # fmt: skip
     return Results(
         settings=Settings(
             scenario=scenario.name,
@@ -103,8 +121,9 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             elbow=scenario.elbow,
             controls="analytic torque at each step's midpoint, held over the step",
             profile=scenario.profile,
+            switch_times=tuple(float(ts) for ts in path.switch_times),
         ),
-        checks=check_list,
+        checks=check_list + depth_checks,
         table=book_table(path, arm, elbow=scenario.elbow),
         tracking=Tracking(
             max_error_m=float(norm.max()),
@@ -131,6 +150,80 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             parts={name: getattr(parts, name)[:n] for name in analytic.PART_NAMES},
         ),
         warnings=feasible.warnings,
+        **depth,
+    )
+
+
+def verification_depth(
+    scenario: Scenario,
+    *,
+    model: mujoco_engine.Model,
+    facts: ModelFacts,
+    pin_model: pinocchio_engine.Model,
+    states: trajectory.JointTrajectory,
+    tau_analytic: FloatArray,
+    tau_rnea: FloatArray,
+    run_: mujoco_engine.Rollout,
+    ctrl: FloatArray,
+    path: StraightLinePath,
+) -> tuple[tuple[checks.Check, ...], dict[str, Any]]:
+    """Term by term, the book's printed equations, the energy balance, the convergence study.
+
+    The book's terms and the point-mass energy use the scenario's parameters, so a model
+    that is not the scenario's arm fails the term it spoils; the printed equations and
+    the convergence study's torques use the model's, like RNEA and the simulation. The
+    study runs at convergence.QUICK_DTS (`python -m validate convergence` runs all DTS).
+
+    Returns:
+        (checks, fields): the checks, and the Results fields convergence, energy, terms
+        and equations.
+    """
+    q, qd = states.theta, states.omega
+    mj_terms, passive = mujoco_engine.dynamics_terms(model, q, qd)
+    comparison = terms.compare(
+        states.t,
+        terms.analytic_terms(q, qd, scenario.arm),
+        {"Pinocchio": pinocchio_engine.dynamics_terms(pin_model, q, qd), "MuJoCo": mj_terms},
+        passive=passive,
+        tau=tau_analytic,
+        alpha=states.alpha,
+        trip=mujoco_engine.round_trip(model, q, qd, tau_analytic),
+    )
+    printed = equations.evaluate(
+        q, qd, states.alpha, facts.arm, tau_rnea=tau_rnea, tolerance=checks.EQUATIONS.value
+    )
+    balance = energy.balance(
+        run_.t, run_.qpos, run_.qvel, ctrl, arm=scenario.arm,
+        mujoco_energy=mujoco_engine.energies(model, run_.qpos, run_.qvel),
+    )  # fmt: skip
+    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=convergence.QUICK_DTS)
+    found = (
+        *terms.checks_of(comparison, facts, scenario.arm),
+        equations.check_of(printed),
+        *energy.checks_of(balance, dt=scenario.dt),
+        *convergence.checks_of(study),
+    )
+    fields = {"convergence": study, "energy": balance, "terms": comparison, "equations": printed}
+    return found, fields
+
+
+def convergence_study(scenario: Scenario, *, model_path: Path) -> convergence.StudyResults:
+    """The full convergence study (every variant at every timestep of convergence.DTS).
+
+    Raises:
+        ValidateError: bad model file, or a task the arm cannot follow.
+    """
+    model = mujoco_engine.load(model_path)
+    facts = mujoco_engine.facts(model)
+    path = StraightLinePath.from_scenario(scenario)
+    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow)
+    return convergence.StudyResults(
+        scenario=scenario.name,
+        title=scenario.title,
+        elbow=scenario.elbow,
+        study=study,
+        checks=convergence.checks_of(study),
+        environment=environment(model_path),
     )
 
 

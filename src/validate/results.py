@@ -9,12 +9,20 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from validate.arrays import FloatArray
 from validate.checks import Check
+
+if TYPE_CHECKING:
+    # Annotations only: the convergence study imports the engines, and results (read by
+    # the report) must load without them.
+    from validate.convergence import ConvergenceStudy
+    from validate.energy import EnergyBalance
+    from validate.equations import EquationResult
+    from validate.terms import TermsComparison
 
 TABLE_KEYS = (
     "t", "y", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "tau1", "tau2",
@@ -68,7 +76,10 @@ class Environment:
 
 @dataclass(frozen=True)
 class Settings:
-    """How the run was made."""
+    """How the run was made.
+
+    `switch_times` [s] are where the profile's acceleration jumps (0.5 s in Example 3A).
+    """
 
     scenario: str
     title: str
@@ -77,6 +88,7 @@ class Settings:
     elbow: str
     controls: str
     profile: str = "bang-bang"
+    switch_times: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -129,6 +141,11 @@ class Results:
     environment: Environment
     series: Series
     warnings: tuple[str, ...] = ()
+    # Verification depth (issue 4); None or () when not run.
+    convergence: ConvergenceStudy | None = None
+    energy: EnergyBalance | None = None
+    terms: TermsComparison | None = None
+    equations: tuple[EquationResult, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -150,6 +167,10 @@ class Results:
             "table": [asdict(r) for r in self.table],
             "environment": asdict(self.environment),
             "series": series,
+            "convergence": None if self.convergence is None else self.convergence.to_dict(),
+            "energy": None if self.energy is None else self.energy.to_dict(),
+            "terms": None if self.terms is None else self.terms.to_dict(),
+            "equations": [e.to_dict() for e in self.equations],
         }
 
     def to_json(self) -> str:

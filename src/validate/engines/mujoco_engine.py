@@ -20,6 +20,7 @@ from validate.arrays import FloatArray
 from validate.errors import ValidateError
 from validate.facts import ModelFacts
 from validate.scenario import Arm
+from validate.terms import DynamicsTerms, RoundTrip
 
 SITE_NAME = "end_effector"
 INTEGRATORS = {
@@ -221,21 +222,12 @@ def simulate(
     """
     if ctrl.ndim != 2 or ctrl.shape[1] != model.nu:
         raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
-    run_model = copy.copy(model)
-    run_model.opt.timestep = dt
-    run_model.opt.integrator = INTEGRATORS[integrator]
+    run_model = _run_model(model, dt=dt, integrator=integrator)
     data = mujoco.MjData(run_model)
-    data.qpos[:] = qpos0
-    data.qvel[:] = qvel0
-    initial = np.empty(mujoco.mj_stateSize(run_model, _STATE_SPEC))
-    mujoco.mj_getState(run_model, data, initial, _STATE_SPEC)
+    initial = _initial_state(run_model, qpos0, qvel0)
     with warning_texts() as texts:
         state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
-    states = np.concatenate([initial[None], state[0]])
-    nq, nv = run_model.nq, run_model.nv
-    t = states[:, 0]
-    qpos = states[:, 1 : 1 + nq]
-    qvel = states[:, 1 + nq : 1 + nq + nv]
+    t, qpos, qvel = _split_state(run_model, np.concatenate([initial[None], state[0]]))
     run_warnings = warnings(data, texts)
     # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
     # measure from the recorded qpos. The run's MjData is reused (a new one costs ~0.5 ms).
@@ -301,3 +293,257 @@ def _same_shape(**arrays: FloatArray) -> int:
     if len(first) != 2 or first[1] != 2 or any(s != first for s in shapes.values()):
         raise ValueError(f"expected equal shapes (n, 2), got {shapes}")
     return first[0]
+
+
+# --- Verification depth (issue 4): batched and continuous-time runs, energy, terms. ---
+
+# The compiled model's type, for annotations outside the engines.
+Model = mujoco.MjModel
+
+
+def simulate_batch(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrl: FloatArray,
+    *,
+    dt: float,
+    integrators: Sequence[str],
+    nthread: int = 2,
+) -> tuple[Rollout, ...]:
+    """Several held-control runs of one length in one `mujoco.rollout` call.
+
+    `rollout` takes a sequence of models with the same size signature, so the runs may
+    differ in integrator; each is a copy of `model` with `dt` and its integrator set.
+    As in :func:`simulate`, each control row is held over its whole step.
+
+    Args:
+        model: The compiled arm.
+        qpos0: Initial joint angles [rad], shape (2,).
+        qvel0: Initial joint rates [rad/s], shape (2,).
+        ctrl: Motor controls [N*m], shape (b, n, 2); ctrl[i, k] acts on step k of run i.
+        dt: Timestep in [s], shared by the runs.
+        integrators: One of "euler", "implicitfast", "rk4" per run, length b.
+        nthread: Threads of the rollout (one MjData each).
+
+    Returns:
+        One Rollout per run; each carries the warnings of the whole batch (MuJoCo counts
+        them per thread, not per run).
+    """
+    if ctrl.ndim != 3 or ctrl.shape[0] != len(integrators) or ctrl.shape[2] != model.nu:
+        raise ValueError(
+            f"ctrl must have shape ({len(integrators)}, n, {model.nu}), got {ctrl.shape}"
+        )
+    models = [_run_model(model, dt=dt, integrator=name) for name in integrators]
+    datas = [mujoco.MjData(models[0]) for _ in range(max(1, min(nthread, len(models))))]
+    initial = _initial_state(models[0], qpos0, qvel0)
+    with warning_texts() as texts:
+        state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
+    found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
+    runs = []
+    for run_model, run_state in zip(models, state, strict=True):
+        states = np.concatenate([initial[None], run_state])
+        t, qpos, qvel = _split_state(run_model, states)
+        site = site_positions(run_model, qpos)
+        runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=found))
+    return tuple(runs)
+
+
+def simulate_stage_torques(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> Rollout:
+    """MuJoCo's RK4 with the torque of each stage's own time, set by `mjcb_control`.
+
+    MuJoCo calls the control callback at the four RK4 stages of a step [t, t + dt] with
+    `d.time` = t, t + dt/2, t + dt/2, t + dt. The callback is told the current step, so
+    a stage at t + dt takes the step's own (left-sided) torque even where t + dt is a
+    switch time that the next step's first stage sees from the right. The callback is
+    cleared afterwards, also on error: it would stay installed, inside `rollout` too.
+
+    Args:
+        model: The compiled arm; a copy runs with RK4 and `dt`.
+        qpos0, qvel0: Initial state [rad], [rad/s], shape (2,).
+        tau_start: Torque at each step's start t_k, right-sided [N*m], shape (n, 2).
+        tau_mid: Torque at t_k + dt/2 [N*m], shape (n, 2).
+        tau_end: Torque at t_k + dt, left-sided [N*m], shape (n, 2).
+        dt: Timestep in [s].
+    """
+    n = len(tau_start)
+    if not (tau_start.shape == tau_mid.shape == tau_end.shape == (n, model.nu)):
+        raise ValueError(
+            f"stage torques must share shape (n, {model.nu}); got {tau_start.shape}, "
+            f"{tau_mid.shape}, {tau_end.shape}"
+        )
+    run_model = _run_model(model, dt=dt, integrator="rk4")
+    data = mujoco.MjData(run_model)
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    stages = (tau_start, tau_mid, tau_end)
+    k, t_k = 0, 0.0  # the current step and its start time, read by the callback
+
+    def control(_m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        # 0, 1 or 2 half steps into the current step.
+        half_steps = round((d.time - t_k) / (0.5 * dt))
+        if half_steps not in (0, 1, 2):
+            raise RuntimeError(f"mjcb_control called at t = {d.time} outside step {k}")
+        d.ctrl[:] = stages[half_steps][k]
+
+    qpos = np.empty((n + 1, run_model.nq))
+    qvel = np.empty((n + 1, run_model.nv))
+    t = np.empty(n + 1)
+    qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
+    mujoco.set_mjcb_control(control)
+    try:
+        with warning_texts() as texts:
+            for k in range(n):  # the callback reads k and t_k
+                t_k = data.time
+                mujoco.mj_step(run_model, data)
+                qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
+    finally:
+        mujoco.set_mjcb_control(None)
+    site = site_positions(run_model, qpos)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
+
+
+class ForwardDynamics:
+    """qacc = f(q, qd, tau) by `mj_forward`: the right-hand side of a harness integrator.
+
+    Each call sets qpos, qvel and ctrl on a private MjData and runs `mj_forward`; the
+    result is MuJoCo's joint acceleration, constraints and passive forces included.
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self._model = model
+        self._data = mujoco.MjData(model)
+        # Views of the data's arrays, taken once: each call is on the harness's hot path.
+        self._qpos, self._qvel = self._data.qpos, self._data.qvel
+        self._ctrl, self._qacc = self._data.ctrl, self._data.qacc
+
+    def __call__(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        """Joint acceleration [rad/s^2], shape (2,), at q [rad], qd [rad/s], tau [N*m]."""
+        self._qpos[:] = q
+        self._qvel[:] = qd
+        self._ctrl[:] = tau
+        mujoco.mj_forward(self._model, self._data)
+        return self._qacc.copy()
+
+    def warnings(self) -> tuple[str, ...]:
+        """MuJoCo warnings counted over all calls so far."""
+        return warnings(self._data)
+
+
+def energies(model: mujoco.MjModel, qpos: FloatArray, qvel: FloatArray) -> FloatArray:
+    """MuJoCo's own potential and kinetic energy of each state (flag `mjENBL_ENERGY`).
+
+    Computed by `mj_forward` on each recorded state: after an RK4 step `data.energy`
+    belongs to the last stage, not to the new state.
+
+    Args:
+        model: The compiled arm (a copy gets the energy flag).
+        qpos, qvel: States [rad], [rad/s], shape (n, 2).
+
+    Returns:
+        (potential, kinetic) per state in [J], shape (n, 2).
+    """
+    _same_shape(qpos=qpos, qvel=qvel)
+    energy_model = copy.copy(model)
+    energy_model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    data = mujoco.MjData(energy_model)
+    out = np.empty((len(qpos), 2))
+    for k in range(len(qpos)):
+        data.qpos[:] = qpos[k]
+        data.qvel[:] = qvel[k]
+        mujoco.mj_forward(energy_model, data)
+        out[k] = data.energy
+    return out
+
+
+def dynamics_terms(
+    model: mujoco.MjModel, q: FloatArray, qd: FloatArray
+) -> tuple[DynamicsTerms, FloatArray]:
+    """MuJoCo's mass matrix, velocity terms, gravity and passive forces, state by state.
+
+    tau = M(q) qdd + c(q, qd) + G(q) (+ the passive forces MuJoCo adds on its own side):
+    M is `mj_fullM` of `qM`; G is `qfrc_bias` at zero velocity; c is `qfrc_bias` at qd
+    with gravity switched off (`mjDSBL_GRAVITY`); passive is `qfrc_passive` at (q, qd).
+
+    Args:
+        model: The compiled arm.
+        q, qd: Joint positions [rad] and velocities [rad/s], shape (n, 2).
+
+    Returns:
+        (terms, passive): M [kg*m^2] (n, 2, 2), c and G [N*m] (n, 2); passive [N*m] (n, 2).
+    """
+    n = _same_shape(q=q, qd=qd)
+    no_gravity = copy.copy(model)
+    no_gravity.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    data, data0 = mujoco.MjData(model), mujoco.MjData(no_gravity)
+    mass = np.empty((n, model.nv, model.nv))
+    velocity, gravity, passive = (np.empty((n, model.nv)) for _ in range(3))
+    for k in range(n):
+        data.qpos[:] = q[k]
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        gravity[k] = data.qfrc_bias
+        mujoco.mj_fullM(model, data, mass[k])
+        data.qvel[:] = qd[k]
+        mujoco.mj_forward(model, data)
+        passive[k] = data.qfrc_passive
+        data0.qpos[:] = q[k]
+        data0.qvel[:] = qd[k]
+        mujoco.mj_forward(no_gravity, data0)
+        velocity[k] = data0.qfrc_bias
+    return DynamicsTerms(mass=mass, velocity=velocity, gravity=gravity), passive
+
+
+def round_trip(model: mujoco.MjModel, q: FloatArray, qd: FloatArray, tau: FloatArray) -> RoundTrip:
+    """`mj_forward` with ctrl = tau, then `mj_inverse` of the resulting `qacc`.
+
+    Args:
+        model: The compiled arm.
+        q, qd: Joint positions [rad] and velocities [rad/s], shape (n, 2).
+        tau: Motor controls [N*m], shape (n, 2).
+    """
+    n = _same_shape(q=q, qd=qd, tau=tau)
+    data = mujoco.MjData(model)
+    qacc, actuator, inverse = (np.empty((n, model.nv)) for _ in range(3))
+    for k in range(n):
+        data.qpos[:] = q[k]
+        data.qvel[:] = qd[k]
+        data.ctrl[:] = tau[k]
+        mujoco.mj_forward(model, data)
+        qacc[k] = data.qacc
+        actuator[k] = data.qfrc_actuator
+        # mj_inverse reads qacc, which mj_forward has just left in data.
+        mujoco.mj_inverse(model, data)
+        inverse[k] = data.qfrc_inverse
+    return RoundTrip(qacc=qacc, qfrc_actuator=actuator, qfrc_inverse=inverse)
+
+
+def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:
+    run_model = copy.copy(model)
+    run_model.opt.timestep = dt
+    run_model.opt.integrator = INTEGRATORS[integrator]
+    return run_model
+
+
+def _initial_state(model: mujoco.MjModel, qpos0: FloatArray, qvel0: FloatArray) -> FloatArray:
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    initial = np.empty(mujoco.mj_stateSize(model, _STATE_SPEC))
+    mujoco.mj_getState(model, data, initial, _STATE_SPEC)
+    return initial
+
+
+def _split_state(model: mujoco.MjModel, states: FloatArray) -> tuple[FloatArray, ...]:
+    """(t, qpos, qvel) from rows of `_STATE_SPEC` states."""
+    nq, nv = model.nq, model.nv
+    return states[:, 0], states[:, 1 : 1 + nq], states[:, 1 + nq : 1 + nq + nv]

@@ -9,6 +9,10 @@ import pinocchio as pin
 
 from validate.arrays import FloatArray
 from validate.errors import ValidateError
+from validate.terms import DynamicsTerms
+
+# The Pinocchio model's type, for annotations outside the engines.
+Model = pin.Model
 
 
 def load(path: str | Path, *, gravity: FloatArray) -> pin.Model:
@@ -62,3 +66,30 @@ def rnea(model: pin.Model, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> Fl
         )
     data = model.createData()
     return np.array([pin.rnea(model, data, q[k], qd[k], qdd[k]) for k in range(len(q))])
+
+
+def dynamics_terms(model: pin.Model, q: FloatArray, qd: FloatArray) -> DynamicsTerms:
+    """Mass matrix, velocity terms and gravity by Pinocchio's dedicated algorithms.
+
+    M by `crba` (its upper triangle, mirrored: some versions fill only that), G by
+    `computeGeneralizedGravity`, c = `nonLinearEffects` - G (the former includes gravity).
+
+    Args:
+        model: A model from :func:`load`.
+        q, qd: Joint positions [rad] and velocities [rad/s], shape (n, 2).
+
+    Returns:
+        M [kg*m^2] shape (n, 2, 2); c and G [N*m] shape (n, 2).
+    """
+    if q.shape != qd.shape or q.ndim != 2 or q.shape[1] != model.nv:
+        raise ValueError(f"q, qd must share shape (n, {model.nv}); got {q.shape}, {qd.shape}")
+    data = model.createData()
+    n = len(q)
+    mass = np.empty((n, model.nv, model.nv))
+    velocity, gravity = np.empty((n, model.nv)), np.empty((n, model.nv))
+    for k in range(n):
+        upper = np.triu(pin.crba(model, data, q[k]))
+        mass[k] = upper + np.triu(upper, 1).T
+        gravity[k] = pin.computeGeneralizedGravity(model, data, q[k])
+        velocity[k] = pin.nonLinearEffects(model, data, q[k], qd[k]) - gravity[k]
+    return DynamicsTerms(mass=mass, velocity=velocity, gravity=gravity)

@@ -1,0 +1,167 @@
+"""The convergence study: observed orders of every variant, the fit and its round-off
+floor, the batched and continuous-time runs, and the `convergence` command."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+from conftest import MODEL, assert_close
+
+from validate import checks, convergence, pipeline, simulate, trajectory
+from validate.__main__ import main
+from validate.engines import mujoco_engine
+from validate.path import StraightLinePath
+
+ORDER_CHECKS = [f"convergence order: {v.label}" for v in convergence.VARIANTS]
+
+
+@pytest.fixture(scope="module")
+def setup(example3a):
+    model = mujoco_engine.load(MODEL)
+    arm = mujoco_engine.facts(model).arm
+    path = StraightLinePath.from_scenario(example3a)
+    start = trajectory.plan(path, arm, elbow="pos", t=[0.0])
+    return model, arm, path, start.theta[0], start.omega[0]
+
+
+@pytest.fixture(scope="module")
+def full_study(example3a):
+    """The whole study, as `python -m validate convergence` runs it."""
+    return pipeline.convergence_study(example3a, model_path=MODEL)
+
+
+def test_observed_order_is_the_log_log_slope() -> None:
+    dts = (0.01, 0.005, 0.0025, 0.001)
+    order, fitted, residual = convergence.observed_order(dts, tuple(3.0 * np.array(dts) ** 2))
+    assert_close(order, 2.0, atol=1e-12, rtol=0, msg="slope of an exact power law")
+    assert fitted == (True,) * 4 and residual < 1e-12
+
+
+def test_fit_leaves_out_the_round_off_floor() -> None:
+    dts = (0.01, 0.005, 0.0025, 0.001, 0.0005)
+    errors = (1e-8, 6.25e-10, 3.9e-11, 9e-13, 1.1e-13)
+    order, fitted, _ = convergence.observed_order(dts, errors)
+    assert fitted == (True, True, True, False, False)
+    assert abs(order - 4.0) < 0.02
+    too_few, _, _ = convergence.observed_order(dts, (1e-8, 6e-10, 1e-12, 1e-13, 1e-13))
+    assert np.isnan(too_few)
+
+
+def test_batched_rollout_equals_one_run_at_a_time(setup) -> None:
+    """The same computation on two paths (one rollout of several models, or one each)."""
+    model, arm, path, q0, qd0 = setup
+    plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=0.01)
+    names = ("euler", "implicitfast", "rk4")
+    batch = mujoco_engine.simulate_batch(
+        model, q0, qd0, np.stack([plan.ctrl] * 3), dt=0.01, integrators=names
+    )
+    for name, run in zip(names, batch, strict=True):
+        one = mujoco_engine.simulate(model, q0, qd0, plan.ctrl, dt=0.01, integrator=name)
+        assert np.array_equal(run.qpos, one.qpos), name
+        assert np.array_equal(run.site, one.site), name
+
+
+def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup) -> None:
+    """Both are classical RK4 over the same accelerations: equal to round-off."""
+    model, arm, path, q0, qd0 = setup
+    dt = 0.005
+    stages = convergence.stage_torques(path, arm, elbow="pos", t_grid=simulate.step_grid(path, dt))
+    by_callback = mujoco_engine.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
+    by_harness = convergence.reference_rk4(mujoco_engine.ForwardDynamics(model), q0, qd0,
+                                           *stages, dt=dt)  # fmt: skip
+    assert_close(by_callback.qpos, by_harness, atol=1e-13, rtol=0, msg="two RK4s")
+    assert mujoco.get_mjcb_control() is None, "mjcb_control left installed"
+
+
+def test_callback_is_cleared_when_a_step_fails(setup, monkeypatch) -> None:
+    model, arm, path, q0, qd0 = setup
+    stages = convergence.stage_torques(
+        path, arm, elbow="pos", t_grid=simulate.step_grid(path, 0.01)
+    )
+
+    def broken(m, d):
+        raise RuntimeError("step failed")
+
+    monkeypatch.setattr(mujoco, "mj_step", broken)
+    with pytest.raises(RuntimeError, match="step failed"):
+        mujoco_engine.simulate_stage_torques(model, q0, qd0, *stages, dt=0.01)
+    assert mujoco.get_mjcb_control() is None
+
+
+def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
+    """A last stage that took the next step's (right-sided) torque at the switch time."""
+    model, arm, path, q0, qd0 = setup
+    dts = (0.01, 0.005, 0.0025)
+    errors = []
+    for dt in dts:
+        t_grid = simulate.step_grid(path, dt)
+        start, mid, end = convergence.stage_torques(path, arm, elbow="pos", t_grid=t_grid)
+        wrong_end = np.concatenate([start[1:], end[-1:]])
+        run = mujoco_engine.simulate_stage_torques(model, q0, qd0, start, mid, wrong_end, dt=dt)
+        errors.append(float(np.linalg.norm(run.site - path.sample(t_grid).p, axis=1).max()))
+    order, _, _ = convergence.observed_order(dts, tuple(errors))
+    assert abs(order - 1.0) < 0.15, order
+
+
+@pytest.mark.parametrize("name", [*ORDER_CHECKS, "convergence: continuous-time runs at 1 ms"])
+def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
+    c = next(c for c in example3a_results.checks if c.name == name)
+    assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
+    tol = checks.CONTINUOUS_TIME if name.startswith("convergence:") else checks.ORDER
+    assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
+
+
+@pytest.mark.slow
+def test_full_study_orders(full_study) -> None:
+    """All six timesteps: each variant's observed order within 0.15 of theory's."""
+    s = full_study.study
+    assert s.dts == convergence.DTS
+    expected = {"euler": 1, "implicitfast": 1, "rk4_start": 1, "rk4_midpoint": 2,
+                "rk4_mjcb_control": 4, "reference_rk4": 4}  # fmt: skip
+    for key, order in expected.items():
+        r = s.result(key)
+        assert abs(r.observed_order - order) <= 0.15, (key, r.observed_order, r.errors)
+    for key in convergence.CONTINUOUS_TIME:
+        # The three smallest steps sit on the round-off floor and are left out of the fit.
+        assert s.result(key).fitted == (True, True, True, False, False, False)
+        assert s.error_at(key, 0.001) <= 1e-9
+    # Held at the start: first order, and worse than Euler held at midpoints.
+    assert s.error_at("rk4_start", 0.001) > s.error_at("euler", 0.001)
+    assert full_study.passed, [c.detail for c in full_study.checks if not c.passed]
+
+
+@pytest.mark.slow
+def test_wrong_model_fails_the_orders(example3a, mutant) -> None:
+    """Torques of the book's arm on an arm with 1e-4 kg*m^2 on m2: the errors stop falling."""
+    model = mutant(('mass="4.535" diaginertia="1e-12 1e-12 1e-12"',
+                    'mass="4.535" diaginertia="1e-4 1e-4 1e-4"'))  # fmt: skip
+    result = pipeline.convergence_study(example3a, model_path=model)
+    failed = {c.name for c in result.checks if not c.passed}
+    assert {"convergence order: MuJoCo RK4, held at midpoints",
+            "convergence: continuous-time runs at 1 ms"} <= failed  # fmt: skip
+
+
+@pytest.mark.slow
+def test_convergence_command(tmp_path, capsys) -> None:
+    out = tmp_path / "out"
+    assert main(["convergence", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "PASS: all 7 checks passed" in printed
+    assert "observed" in printed and "(8.9e-13)" in printed
+    doc = json.loads((out / "convergence.json").read_text())
+    assert doc["passed"] is True
+    runs = {r["key"]: r for r in doc["convergence"]["runs"]}
+    assert set(runs) == {v.key for v in convergence.VARIANTS}
+    assert all(len(r["max_error_m"]) == 6 for r in runs.values())
+    assert doc["convergence"]["dts"] == list(convergence.DTS)
+    explanation = doc["convergence"]["explanation"]
+    assert explanation.endswith(".") and explanation.count(". ") == 1, "two sentences"
+    # A second run may replace its own results file, never a foreign one.
+    assert main(["convergence", "--out", str(out)]) == 0
+    foreign = tmp_path / "notes.json"
+    foreign.write_text("mine")
+    assert main(["convergence", "--json", str(foreign)]) == 2
+    assert foreign.read_text() == "mine"

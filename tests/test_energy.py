@@ -1,0 +1,123 @@
+"""Energy balance: the joint torques' work against the change of kinetic plus potential
+energy, by the point-mass formulas and by MuJoCo; its fourth order under RK4; and runs
+that must fail it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import MODEL, assert_close
+
+from validate import checks, energy, pipeline, simulate, trajectory
+from validate.engines import mujoco_engine
+from validate.path import StraightLinePath
+from validate.scenario import Arm
+
+BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
+NAMES = ("energy: work vs MuJoCo's energy", "energy: work vs point-mass energy")
+
+
+def _check(results, name):
+    return next(c for c in results.checks if c.name == name)
+
+
+def test_point_mass_energy_is_mujocos(example3a) -> None:
+    """Random states: the formulas and mjENBL_ENERGY agree but for the pseudo-inertias."""
+    rng = np.random.default_rng(7)
+    theta, omega = rng.uniform(-np.pi, np.pi, (200, 2)), rng.uniform(-3, 3, (200, 2))
+    ours = energy.point_mass_energy(theta, omega, BOOK)
+    mj = mujoco_engine.energies(mujoco_engine.load(MODEL), theta, omega)
+    # 1e-12 kg*m^2 on each body: kinetic energy 0.5 * 3e-12 * |omega|^2 <= 6e-11 J.
+    assert_close(ours[:, 0], mj[:, 1], atol=1e-10, rtol=0, msg="kinetic energy")
+    assert_close(ours[:, 1], mj[:, 0], atol=1e-12, rtol=0, msg="potential energy")
+
+
+def test_point_mass_energy_by_hand() -> None:
+    """Arm straight along +y at rest: V = g (m1 l1 + m2 (l1 + l2)); spinning joint 1 at
+    1 rad/s: K = (m1 l1^2 + m2 (l1 + l2)^2) / 2."""
+    up = np.array([[np.pi / 2, 0.0]])
+    still = energy.point_mass_energy(up, np.zeros((1, 2)), BOOK)[0]
+    assert_close(still, [0.0, 9.8 * (2.268 + 4.535 * 2)], atol=1e-13, rtol=0, msg="V at rest")
+    spin = energy.point_mass_energy(up, np.array([[1.0, 0.0]]), BOOK)[0]
+    assert_close(spin[0], 0.5 * (2.268 + 4.535 * 4), atol=1e-13, rtol=0, msg="K spinning")
+
+
+def test_work_of_held_torques_is_exact() -> None:
+    ctrl = np.array([[2.0, -1.0], [0.5, 3.0]])
+    # Binary fractions: every product and sum below is exact in float64.
+    theta = np.array([[0.0, 0.0], [0.5, 0.25], [1.5, 0.75]])
+    w = energy.work_of_held_torques(ctrl, theta)
+    assert w.tolist() == [0.0, 2.0 * 0.5 - 1.0 * 0.25, 0.75 + 0.5 * 1.0 + 3.0 * 0.5]
+    with pytest.raises(ValueError, match="shape"):
+        energy.work_of_held_torques(ctrl, theta[:2])
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_example3a_energy_balance_passes(example3a_results, name) -> None:
+    c = _check(example3a_results, name)
+    assert c.unit == "J" and c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
+    # Fourth order with the measured constant: 0.29 s^-4 * (1 ms)^4 * 62 J = 1.8e-11 J.
+    assert 1e-11 < c.value < 3e-11, c.value
+    work = np.array(example3a_results.to_dict()["energy"]["series"]["work"])
+    assert_close(c.tolerance, checks.energy_tolerance(1e-3, float(np.abs(work).max())).value,
+                 atol=0, rtol=0, msg="bound from the run's dt and work")  # fmt: skip
+
+
+def _balance(example3a, dt: float, integrator: str) -> energy.EnergyBalance:
+    model = mujoco_engine.load(MODEL)
+    arm = mujoco_engine.facts(model).arm
+    path = StraightLinePath.from_scenario(example3a)
+    start = trajectory.plan(path, arm, elbow="pos", t=[0.0])
+    plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=dt)
+    run = mujoco_engine.simulate(model, start.theta[0], start.omega[0], plan.ctrl, dt=dt,
+                                 integrator=integrator)  # fmt: skip
+    mj = mujoco_engine.energies(model, run.qpos, run.qvel)
+    return energy.balance(run.t, run.qpos, run.qvel, plan.ctrl, arm=BOOK, mujoco_energy=mj)
+
+
+@pytest.mark.parametrize(("integrator", "order"), [("rk4", 4), ("euler", 1)])
+def test_residual_has_the_integrators_order(example3a, integrator, order) -> None:
+    """Halving dt divides the residual by 2^order: the held torque makes each step smooth."""
+    coarse, fine = (_balance(example3a, dt, integrator) for dt in (0.01, 0.005))
+    for name in ("residual_point_mass", "residual_mujoco"):
+        ratio = np.abs(getattr(coarse, name)).max() / np.abs(getattr(fine, name)).max()
+        assert abs(np.log2(ratio) - order) < 0.15, f"{integrator} {name}: ratio {ratio}"
+
+
+def test_euler_fails_the_balance(example3a) -> None:
+    """First order: 4e-2 J at 1 ms, eight orders over the bound."""
+    b = _balance(example3a, 0.001, "euler")
+    found = energy.checks_of(b, dt=0.001)
+    assert [c.passed for c in found] == [False, False]
+    assert all(c.value > 1e-2 for c in found)
+    assert "first-order integrator" in found[0].detail
+
+
+@pytest.mark.slow
+def test_wrong_g_fails_only_the_point_mass_balance(example3a, mutant) -> None:
+    """MuJoCo's balance holds on its own model; the book's energy (g = 9.8) does not."""
+    model = mutant(('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'))
+    results = pipeline.run(example3a, model_path=model)
+    mj, pm = (_check(results, n) for n in NAMES)
+    assert mj.passed and not pm.passed
+    # 0.01 m/s^2 times the masses' rise: m1 dy1 + m2 * 1.0 m.
+    assert 0.04 < pm.value < 0.07, pm.value
+    assert "MuJoCo's own balance holds" in pm.detail
+
+
+@pytest.mark.slow
+def test_damping_fails_both_balances(example3a, mutant) -> None:
+    results = pipeline.run(example3a, model_path=mutant(('damping="0"', 'damping="0.05"')))
+    assert [_check(results, n).passed for n in NAMES] == [False, False]
+
+
+def test_energy_json(example3a_results) -> None:
+    doc = example3a_results.to_dict()["energy"]
+    series = doc["series"]
+    assert set(series) == {
+        "t", "work", "kinetic", "potential", "mujoco_kinetic", "mujoco_potential",
+        "residual_point_mass", "residual_mujoco",
+    }  # fmt: skip
+    assert all(len(v) == 1001 for v in series.values())
+    assert series["work"][0] == 0.0
+    assert doc["max_residual_mujoco_j"] == max(abs(x) for x in series["residual_mujoco"])

@@ -1,0 +1,105 @@
+"""The book's printed (3.10)-(3.21) against RNEA: which are misprinted, and that the
+corrections agree; the accelerations (1.4), (1.7) derived from the forward kinematics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import MODEL, assert_close
+
+from validate import checks, equations, kinematics, simulate, trajectory
+from validate.engines import pinocchio_engine
+from validate.path import StraightLinePath
+from validate.scenario import Arm
+
+BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
+MISPRINTED = {"(3.13)", "(3.19)", "(3.20)"}
+
+
+@pytest.fixture(scope="module")
+def motion(example3a):
+    path = StraightLinePath.from_scenario(example3a)
+    t = simulate.step_grid(path, 0.01)
+    return trajectory.plan(path, BOOK, elbow="pos", t=t)
+
+
+@pytest.fixture(scope="module")
+def evaluated(motion):
+    model = pinocchio_engine.load(MODEL, gravity=np.array([0.0, -9.8, 0.0]))
+    tau = pinocchio_engine.rnea(model, motion.theta, motion.omega, motion.alpha)
+    return equations.evaluate(motion.theta, motion.omega, motion.alpha, BOOK, tau_rnea=tau,
+                              tolerance=checks.EQUATIONS.value)  # fmt: skip
+
+
+def test_every_equation_of_the_second_route_is_evaluated(evaluated) -> None:
+    ids = [r.id for r in evaluated]
+    assert ids == ["(3.10)", "(3.12)", "(3.13)", "(3.14)", "(3.15)", "(3.16)", "(3.17)",
+                   "(3.18)", "(3.19)", "(3.20)", "(3.21)"]  # fmt: skip
+
+
+def test_misprints_are_found_by_evaluation(evaluated) -> None:
+    """As printed, (3.13), (3.19) and (3.20) disagree with RNEA by ~10 N*m; the rest agree."""
+    wrong = {r.id for r in evaluated if not r.consistent}
+    assert wrong == MISPRINTED
+    for r in evaluated:
+        if r.consistent:
+            assert r.max_deviation <= checks.EQUATIONS.value, r.id
+            assert r.corrected is None, f"{r.id} is consistent but carries a correction"
+        else:
+            assert r.max_deviation > 1.0, f"{r.id} off by only {r.max_deviation}"
+            assert r.corrected_max_deviation is not None
+            assert r.corrected_max_deviation <= checks.EQUATIONS.value, r.id
+
+
+def test_printed_text_is_kept_with_its_misprints() -> None:
+    by_id = {e.id: e for e in equations.EQUATIONS}
+    assert by_id["(3.13)"].printed.count("a_{2v}") == 2
+    assert r"\ell_1 c_1 (F_{1x} + F_{2x})" in by_id["(3.19)"].printed
+    assert r"\ell_1 s_1 (F_{1x} + F_{2x})" in by_id["(3.19)"].corrected
+    assert r"\ell_1 c_1 \left[ m_1 a_{1x}" in by_id["(3.20)"].printed
+    assert "a_{2y}" in by_id["(3.13)"].reading
+
+
+def test_accelerations_are_the_second_derivatives_of_fk(motion) -> None:
+    """The derived (1.7) and (1.4) against central differences of the elbow and tip paths."""
+    rng = np.random.default_rng(3)
+    theta0 = rng.uniform(-np.pi, np.pi, (50, 2))
+    omega = rng.uniform(-2, 2, (50, 2))
+    alpha = rng.uniform(-5, 5, (50, 2))
+    h = 1e-4
+
+    def at(s):
+        return kinematics.forward(theta0 + omega * s + 0.5 * alpha * s * s, BOOK)
+
+    (e_m, t_m), (e_0, t_0), (e_p, t_p) = at(-h), at(0.0), at(h)
+    p = equations.point_masses(theta0, omega, alpha, BOOK)
+    # Central differences: truncation h^2 |x''''| ~ 1e-8 * 1e2, round-off eps / h^2 ~ 2e-8.
+    assert_close(p.a1, (e_p - 2 * e_0 + e_m) / h**2, atol=1e-5, rtol=0, msg="(1.7) elbow")
+    assert_close(p.a2, (t_p - 2 * t_0 + t_m) / h**2, atol=1e-5, rtol=0, msg="(1.4) tip")
+    # On the path, the tip's acceleration is the commanded one.
+    q = equations.point_masses(motion.theta, motion.omega, motion.alpha, BOOK)
+    assert_close(q.a2, motion.path.a, atol=1e-13, rtol=0, msg="(1.4) = the path's a")
+
+
+def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
+    """Without its corrected form, a misprinted equation makes the check fail."""
+    stripped = tuple(
+        r if r.id != "(3.19)" else equations.EquationResult(**{**r.__dict__,
+                                                                "corrected": None,
+                                                                "corrected_max_deviation": None})
+        for r in evaluated
+    )  # fmt: skip
+    good, bad = equations.check_of(evaluated), equations.check_of(stripped)
+    assert good.passed and not bad.passed
+    assert "no corrected form for (3.19)" in bad.detail
+
+
+def test_example3a_equations_check_and_json(example3a_results) -> None:
+    c = next(c for c in example3a_results.checks if c.name.startswith("book equations"))
+    assert c.passed and c.tolerance == checks.EQUATIONS.value, c.detail
+    assert "(3.13)" in c.detail and "(3.19)" in c.detail and "(3.20)" in c.detail
+    rows = example3a_results.to_dict()["equations"]
+    assert {"id", "printed", "consistent", "max_deviation", "corrected", "reading"} <= rows[
+        0
+    ].keys()
+    assert {r["id"] for r in rows if not r["consistent"]} == MISPRINTED
