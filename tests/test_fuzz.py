@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -120,10 +121,14 @@ options = st.lists(
 def test_cli_runs_or_refuses(args, tmp_path_factory, capsys) -> None:
     out = tmp_path_factory.mktemp("cli")
     argv = ["example3a", "--out", str(out), *args]
+    cwd = os.getcwd()
+    os.chdir(out)  # relative paths among the arguments (--json nan) land in the sandbox
     try:
         code = main(argv)
     except SystemExit as exc:  # argparse's own usage errors
         code = exc.code
+    finally:
+        os.chdir(cwd)
     captured = capsys.readouterr()
     assert code in (0, 1, 2), argv
     if code == 2:
