@@ -251,6 +251,7 @@ def test_strings_from_scenario_and_checks_are_escaped(example3a_results) -> None
         r,
         settings=dataclasses.replace(r.settings, title=evil, scenario=evil),
         checks=(check, *r.checks[1:]),
+        warnings=(evil,),
     )
     text = html.render(results, command=f"python -m validate {evil}", date=DATE, json_href=None)
     assert "<b onclick" not in text and "<i>" not in text
@@ -258,6 +259,16 @@ def test_strings_from_scenario_and_checks_are_escaped(example3a_results) -> None
     tree = parse(text)
     assert tree.find_all("b") == [] and tree.find_all("i") == []
     assert tree.find_all("tr", data_name=evil)
+    assert evil in tree.by_id("warnings").text()  # a warning is shown, as text
+
+
+def test_captions_speak_of_a_switch_only_when_there_is_one(example3a_results) -> None:
+    r = example3a_results
+    assert r.settings.switch_times == (0.5,)
+    assert "switch" in plots.tracking_figure(r).caption
+    smooth = dataclasses.replace(r, settings=dataclasses.replace(r.settings, switch_times=()))
+    for make in plots.FIGURES:
+        assert "switch" not in make(smooth).caption, make.__name__
 
 
 def test_write_is_atomic(written, example3a_results, tmp_path, monkeypatch) -> None:

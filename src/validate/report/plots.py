@@ -41,8 +41,8 @@ _LEGEND_RIGHT: dict[str, Any] = {"loc": "center left", "bbox_to_anchor": (1.02, 
 
 
 def switch_times(results: Results) -> tuple[float, ...]:
-    """Times [s] at which the book-style table has a row on each side of a jump."""
-    return tuple(r.t for r in results.table if r.side == "left")
+    """Times [s] at which the profile's acceleration jumps."""
+    return results.settings.switch_times
 
 
 def find_check(results: Results, name: str) -> Check | None:
@@ -59,6 +59,16 @@ def path_figure(results: Results) -> SvgFigure:
     with style(fig_id):
         fig = new_figure(10.0, 4.4, left=0.7, top=0.3, wspace=0.3)
         left, right = fig.subplots(1, 2, width_ratios=(2.2, 1.0))
+        # Time labels sit beside the path, on the side away from the base.
+        ends = s.p_cmd[-1] - s.p_cmd[0]
+        normal = np.array([-ends[1], ends[0]]) / max(float(np.linalg.norm(ends)), 1e-300)
+        if normal @ (s.p_cmd[0] + s.p_cmd[-1]) < 0:
+            normal = -normal
+        placement = {
+            "xytext": tuple(10.0 * normal),
+            "ha": "left" if normal[0] > 0.3 else "right" if normal[0] < -0.3 else "center",
+            "va": "bottom" if normal[1] > 0.3 else "top" if normal[1] < -0.3 else "center",
+        }
         for j, k in enumerate(strobe):
             shade = str(0.72 - 0.5 * j / max(1, len(strobe) - 1))
             xs = [0.0, s.p_elbow[k, 0], s.p_cmd[k, 0]]
@@ -66,19 +76,19 @@ def path_figure(results: Results) -> SvgFigure:
             left.plot(xs, ys, color=shade, lw=2.0, solid_capstyle="round", zorder=2,
                       label="arm: links, m1, m2" if j == len(strobe) - 1 else None)  # fmt: skip
             left.plot(xs[1:], ys[1:], "o", color=shade, ms=7, mec="white", mew=1.0, zorder=3)
-            left.annotate(f"t = {s.t[k]:.2f} s", (xs[2], ys[2]), xytext=(9, 0),
-                          textcoords="offset points", va="center", fontsize=8.5,
-                          color="#444444")  # fmt: skip
+            left.annotate(f"{s.t[k]:.2f} s", (xs[2], ys[2]), textcoords="offset points",
+                          fontsize=8.5, color="#444444", **placement)  # fmt: skip
         left.plot([0.0], [0.0], "s", color="#222222", ms=8, zorder=4, label="joint 1 (base)")
         left.plot(s.p_cmd[:, 0], s.p_cmd[:, 1], color="#bbbbbb", lw=7, solid_capstyle="butt",
                   zorder=1, label="commanded path")  # fmt: skip
         left.plot(s.p_sim[keep, 0], s.p_sim[keep, 1], color="#000000", lw=1.1, zorder=5,
                   label="simulated end effector")  # fmt: skip
+        left.margins(0.08)  # room for the time labels
         left.set_aspect("equal", adjustable="datalim")
         left.set_xlabel("x [m]")
         left.set_ylabel("y [m]")
         left.set_title("The arm and the end-effector path")
-        left.legend(loc="upper left")
+        left.legend(loc="best")
 
         right.axvline(0.0, color="#999999", lw=1.5, zorder=1)
         right.plot(s.cross_track[keep_cross] * _UM, along[keep_cross], color="#000000", lw=1.1,
@@ -133,9 +143,12 @@ def tracking_figure(results: Results) -> SvgFigure:
             f"scale: max {sci(t.max_error_m)} m, rms {sci(t.rms_error_m)} m, final "
             f"{sci(t.final_error_m)} m; split into its components along the path (timing) "
             "and across it (shape). The norm must stay under the check's tolerance (red "
-            "dashed). The dotted line marks the switch of the acceleration. An error that "
-            "jumps at the switch points to the controls; one that grows much faster than "
-            "here, to the integrator."
+            "dashed)."
+            + _if_switch(
+                results,
+                " The dotted line marks the switch of the acceleration; an "
+                "error that jumps there points to the controls.",
+            )
         )
         return svg_figure(fig_id, fig, title="Tracking error", caption=caption)
 
@@ -160,9 +173,13 @@ def joints_figure(results: Results) -> SvgFigure:
         axes[-1].set_xlabel("t [s]")
         caption = (
             "The commanded joint motion, by inverse kinematics, (2.13) and (2.14), in "
-            "degrees. Look for accelerations that jump at the switch (dotted line), where "
-            "the end effector's acceleration reverses, while angles and rates stay "
-            "continuous; a move from rest to rest starts and ends with both rates at zero."
+            "degrees. Angles and rates must be continuous"
+            + _if_switch(
+                results,
+                "; the accelerations jump at the switch (dotted line), "
+                "where the end effector's acceleration jumps",
+            )
+            + ". A move from rest to rest starts and ends with both rates at zero."
         )
         return svg_figure(fig_id, fig, title="Joint motion", caption=caption)
 
@@ -237,10 +254,17 @@ def parts_figure(results: Results) -> SvgFigure:
             "The analytic torque of each joint split as the book names its terms: "
             "accelerating (terms in α), centrifugal (in a squared rate), Coriolis (in "
             "ω1 ω2; τ2 has none) and gravitational (in g); the parts add up to the total "
-            f"(blue). The largest part, by rms, is {_for_each_joint(largest)}. Look at which "
-            "part jumps at the switch: only the accelerating one can."
+            f"(blue). The largest part, by rms, is {_for_each_joint(largest)}."
+            + _if_switch(
+                results, " Look at which part jumps at the switch: only the accelerating one can."
+            )
         )
         return svg_figure(fig_id, fig, title="Torques by the book's parts", caption=caption)
+
+
+def _if_switch(results: Results, text: str) -> str:
+    """`text` for a motion profile with a switch (a jump of the acceleration), else ""."""
+    return text if switch_times(results) else ""
 
 
 def _for_each_joint(names: list[str]) -> str:
