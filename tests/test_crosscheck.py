@@ -124,7 +124,8 @@ def test_libraries_reading_different_masses_fail_unexplained(tmp_path, capsys) -
     path.write_text(BRANCH.replace('<robot name="branch">', '<robot name="branch"><mujoco>'
                                    '<compiler boundmass="0.6"/></mujoco>'))  # fmt: skip
     assert main(["crosscheck", str(path), "--states", "100", "--out", str(tmp_path)]) == 1
-    verdict = capsys.readouterr().out.strip().splitlines()[-3]
+    printed = capsys.readouterr().out.splitlines()
+    verdict = next(line for line in printed if line.startswith(("PASS", "FAIL")))
     assert verdict.startswith("FAIL: crosscheck: rigid-body dynamics after attribution")
     assert "unexplained" in verdict and "explained by: no switched effect" in verdict
 
@@ -233,3 +234,19 @@ def test_meshes_behind_package_paths_are_found() -> None:
     """double_pendulum.urdf names its STL meshes by package://example-robot-data/..."""
     result = crosscheck.run(erd.find("double_pendulum"), n=100)
     assert result.passed and "damping" in result.explained_by
+
+
+def test_cli_writes_a_report_page_and_keeps_foreign_ones(tmp_path, capsys) -> None:
+    common = ["crosscheck", "--erd", "double_pendulum_simple", "--states", "50"]
+    assert main([*common, "--out", str(tmp_path)]) == 0
+    page = tmp_path / "crosscheck-double_pendulum_simple.html"
+    text = page.read_text("utf-8")
+    assert 'content="validate report"' in text and "explained by: contacts, damping" in text
+    assert "<svg" in text and "crosscheck-double_pendulum_simple.json" in text
+    foreign = tmp_path / "f"
+    foreign.mkdir()
+    (foreign / "crosscheck-double_pendulum_simple.html").write_text("my page")
+    assert main([*common, "--out", str(foreign)]) == 2
+    assert "not a validate report" in capsys.readouterr().err
+    assert (foreign / "crosscheck-double_pendulum_simple.html").read_text() == "my page"
+    assert not (foreign / "crosscheck-double_pendulum_simple.json").exists()
