@@ -107,7 +107,7 @@ def test_python_dash_m_entry_point(tmp_path: Path) -> None:
 )
 def test_wrong_model_fails_with_the_check_named(mutant, tmp_path, capsys, replacement, failing):
     model = mutant(replacement)
-    code = main(["example3a", "--model", str(model), "--out", str(tmp_path / "out")])
+    code = main(["example3a", "--model", str(model), "--out", str(tmp_path / "out"), "--no-report"])
     printed = capsys.readouterr().out
     assert code == 1
     assert "FAIL: " in printed and failing in printed.split("FAIL: ")[-1]
@@ -118,7 +118,7 @@ def test_wrong_model_fails_with_the_check_named(mutant, tmp_path, capsys, replac
 
 def test_euler_fails_tracking(tmp_path, capsys) -> None:
     """First order: 1.1e-3 m at 1 ms, a thousand times the bound."""
-    assert main(["example3a", "--integrator", "euler", "--out", str(tmp_path)]) == 1
+    assert main(["example3a", "--integrator", "euler", "--no-report", "--out", str(tmp_path)]) == 1
     assert "tracking: max end-effector error" in capsys.readouterr().out.split("FAIL: ")[-1]
 
 

@@ -120,7 +120,7 @@ options = st.lists(
 @given(args=options)
 def test_cli_runs_or_refuses(args, tmp_path_factory, capsys) -> None:
     out = tmp_path_factory.mktemp("cli")
-    argv = ["example3a", "--out", str(out), *args]
+    argv = ["example3a", "--no-report", "--out", str(out), *args]
     cwd = os.getcwd()
     os.chdir(out)  # relative paths among the arguments (--json nan) land in the sandbox
     try:

@@ -17,7 +17,7 @@ MUTANTS = tomllib.loads((Path(__file__).parent / "mutants" / "mutants.toml").rea
 
 
 def _run(model: Path, out: Path) -> tuple[int, dict]:
-    code = main(["example3a", "--model", str(model), "--out", str(out)])
+    code = main(["example3a", "--model", str(model), "--out", str(out), "--no-report"])
     return code, json.loads((out / "example3a.json").read_text("utf-8"))
 
 

@@ -14,8 +14,8 @@ from validate.__main__ import main
 def test_two_runs_give_byte_identical_json(tmp_path, capsys) -> None:
     """The JSON holds no timestamps or timings, so nothing in it may vary between runs."""
     first, second = tmp_path / "a.json", tmp_path / "b.json"
-    assert main(["example3a", "--json", str(first)]) == 0
-    assert main(["example3a", "--json", str(second)]) == 0
+    assert main(["example3a", "--no-report", "--json", str(first)]) == 0
+    assert main(["example3a", "--no-report", "--json", str(second)]) == 0
     assert first.read_bytes() == second.read_bytes()
 
 
@@ -46,3 +46,15 @@ def test_write_atomic_replaces_completely(tmp_path) -> None:
     target.write_text("x" * 10_000)
     files.write_atomic(target, "short")
     assert target.read_text() == "short"
+
+
+def test_written_files_get_the_ordinary_mode(tmp_path) -> None:
+    """Not mkstemp's private 0600: as open() would create them, and kept on replacement."""
+    fresh = tmp_path / "fresh.json"
+    files.write_atomic(fresh, "{}")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert fresh.stat().st_mode & 0o777 == 0o666 & ~umask
+    fresh.chmod(0o640)
+    files.write_atomic(fresh, "{}")
+    assert fresh.stat().st_mode & 0o777 == 0o640
