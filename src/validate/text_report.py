@@ -73,8 +73,14 @@ def _table(rows: tuple[TableRow, ...]) -> str:
         f"{'[' + unit + ']':>{w}}" for (_, unit, *_), w in zip(_TABLE_COLUMNS, widths, strict=True)
     )
     body = [
-        "  ".join(fmt.format(get(r)) for _, _, get, fmt in _TABLE_COLUMNS)
+        "  ".join(_number(fmt, get(r)) for _, _, get, fmt in _TABLE_COLUMNS)
         + ("  (" + r.side + ")" if r.side else "")
         for r in rows
     ]
     return "\n".join(["  " + head, "  " + units] + ["  " + b for b in body])
+
+
+def _number(fmt: str, value: float) -> str:
+    """`value` in `fmt`, without the minus sign of a value that rounds to zero (-0.000)."""
+    text = fmt.format(value)
+    return fmt.format(0.0) if float(text) == 0 else text
