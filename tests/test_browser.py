@@ -33,7 +33,10 @@ FLAGS = (
     "--disable-component-update", "--no-first-run", "--hide-scrollbars",
 )  # fmt: skip
 LAPTOP = (1366, 900)
-FIGURE_IDS = ("fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts")
+FIGURE_IDS = (
+    "fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts", "fig-convergence",
+    "fig-energy",
+)  # fmt: skip
 # Generous: the machine is shared, and Chromium's first start builds its profile.
 TIMEOUT_S = 60.0
 

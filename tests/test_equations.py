@@ -103,3 +103,19 @@ def test_example3a_equations_check_and_json(example3a_results) -> None:
         0
     ].keys()
     assert {r["id"] for r in rows if not r["consistent"]} == MISPRINTED
+
+
+def test_report_shows_the_terms_and_equations(example3a_results) -> None:
+    from datetime import UTC, datetime
+
+    from validate.report import html
+
+    page = html.render(example3a_results, command="test", date=datetime(2026, 1, 1, tzinfo=UTC),
+                       json_href=None)  # fmt: skip
+    assert page.count('<tr data-id="(3.') == 11
+    for eq in MISPRINTED:
+        assert f'<tr data-id="{eq}" class="fail">' in page
+    for term in ("mass", "velocity", "gravity", "passive"):
+        assert f'data-term="{term}"' in page
+    assert 'id="fig-convergence"' in page and 'id="fig-energy"' in page
+    assert "a_{2v}" in page  # the printed text, as printed

@@ -24,7 +24,10 @@ from validate.__main__ import main
 from validate.errors import ValidateError
 from validate.report import figures, html, plots, provenance
 
-FIGURE_IDS = ("fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts")
+FIGURE_IDS = (
+    "fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts", "fig-convergence",
+    "fig-energy",
+)  # fmt: skip
 DATE = datetime(2025, 1, 31, 14, 5, 9, tzinfo=UTC)
 PAGE_LIMIT_BYTES = 2_000_000
 VOID = {"meta", "link", "br", "hr", "img", "input", "source", "wbr"}

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from validate.checks import Check
+from validate.report import depth_figures
 from validate.report.figures import (
     ANALYTIC,
     JOINTS,
@@ -279,6 +280,8 @@ FIGURES: tuple[Callable[[Results], SvgFigure], ...] = (
     joints_figure,
     torques_figure,
     parts_figure,
+    depth_figures.convergence_figure,
+    depth_figures.energy_figure,
 )
 
 
