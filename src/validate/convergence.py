@@ -22,6 +22,7 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 from __future__ import annotations
 
 import json
+import textwrap
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -424,7 +425,7 @@ class StudyResults:
             f"  (in parentheses: at or below the round-off floor {s.roundoff_floor_m:g} m, "
             "not fitted)",
             "",
-            "  " + s.explanation,
+            textwrap.fill(s.explanation, width=96, initial_indent="  ", subsequent_indent="  "),
             "",
         ]
         for c in self.checks:
