@@ -224,7 +224,7 @@ def simulate(
         raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
     run_model = _run_model(model, dt=dt, integrator=integrator)
     data = mujoco.MjData(run_model)
-    initial = _initial_state(run_model, qpos0, qvel0)
+    initial = _initial_state(run_model, qpos0, qvel0, data=data)
     with warning_texts() as texts:
         state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
     t, qpos, qvel = _split_state(run_model, np.concatenate([initial[None], state[0]]))
@@ -336,7 +336,7 @@ def simulate_batch(
         )
     models = [_run_model(model, dt=dt, integrator=name) for name in integrators]
     datas = [mujoco.MjData(models[0]) for _ in range(max(1, min(nthread, len(models))))]
-    initial = _initial_state(models[0], qpos0, qvel0)
+    initial = _initial_state(models[0], qpos0, qvel0, data=datas[0])
     with warning_texts() as texts:
         state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
     found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
@@ -344,7 +344,7 @@ def simulate_batch(
     for run_model, run_state in zip(models, state, strict=True):
         states = np.concatenate([initial[None], run_state])
         t, qpos, qvel = _split_state(run_model, states)
-        site = site_positions(run_model, qpos)
+        site = site_positions(run_model, qpos, data=datas[0])
         runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=found))
     return tuple(runs)
 
@@ -528,14 +528,28 @@ def round_trip(model: mujoco.MjModel, q: FloatArray, qd: FloatArray, tau: FloatA
 
 
 def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:
+    """`model` with timestep `dt` and `integrator`: itself if it has them, else a copy.
+
+    A copy costs ~0.4 ms; the shipped model already has Example 3A's dt and RK4. Callers
+    must not modify the result, which may be the caller's own model.
+    """
+    if model.opt.timestep == dt and model.opt.integrator == INTEGRATORS[integrator]:
+        return model
     run_model = copy.copy(model)
     run_model.opt.timestep = dt
     run_model.opt.integrator = INTEGRATORS[integrator]
     return run_model
 
 
-def _initial_state(model: mujoco.MjModel, qpos0: FloatArray, qvel0: FloatArray) -> FloatArray:
-    data = mujoco.MjData(model)
+def _initial_state(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    *,
+    data: mujoco.MjData | None = None,
+) -> FloatArray:
+    """The `_STATE_SPEC` state at qpos0, qvel0, set in `data` (a new MjData when None)."""
+    data = mujoco.MjData(model) if data is None else data
     data.qpos[:] = qpos0
     data.qvel[:] = qvel0
     initial = np.empty(mujoco.mj_stateSize(model, _STATE_SPEC))
