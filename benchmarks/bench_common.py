@@ -137,6 +137,8 @@ def machine() -> Record:
         "pin": _version("pin"),
         "matplotlib": _version("matplotlib"),
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        # Set, it makes every run compile the project's own modules afresh (~0.04 s).
+        "PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE"),
         "loadavg_at_start": [round(x, 2) for x in load],
     }
 

@@ -9,6 +9,7 @@ Every command runs in a new temporary folder, with this interpreter and environm
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 import subprocess
 import sys
@@ -32,6 +33,27 @@ REPORT_FLOOR = (
     "-c",
     "import mujoco, pinocchio, matplotlib.figure, matplotlib.backends.backend_svg, jinja2",
 )
+# Where example3a's time goes, phase by phase, in a fresh process (as the CLI runs them;
+# the interpreter's own start-up is not in any phase).
+_PHASES = """
+import json, sys, time
+from datetime import UTC, datetime
+from pathlib import Path
+t = [time.perf_counter()]
+from validate import pipeline, report, scenario
+t.append(time.perf_counter())
+results = pipeline.run(scenario.load_named("example3a"), model_path=pipeline.default_model_path())
+t.append(time.perf_counter())
+results.to_json()
+t.append(time.perf_counter())
+import jinja2, matplotlib.figure, matplotlib.backends.backend_svg
+t.append(time.perf_counter())
+page = Path(sys.argv[1]) / "example3a.html"
+report.write(results, page, command="bench", date=datetime.now(UTC), json_path=None)
+t.append(time.perf_counter())
+names = ("import_validate", "pipeline_run", "to_json", "import_report_modules", "report_draw")
+print(json.dumps(dict(zip(names, (b - a for a, b in zip(t, t[1:]))))))
+"""
 # Lines of `python -X importtime`: "import time: self [us] | cumulative [us] | name".
 _IMPORTTIME = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \| ( *)(\S+)")
 
@@ -72,6 +94,16 @@ def import_profile(args: tuple[str, ...], cwd: Path, *, top: int = 8) -> dict[st
     return {name: round(ms, 1) for name, ms in ranked}
 
 
+def _phases(cwd: Path, *, runs: int) -> dict[str, Record]:
+    """Median time [s] of each phase of example3a over `runs` fresh processes."""
+    times: dict[str, list[float]] = {}
+    for _ in range(runs):
+        printed = _command(("-c", _PHASES, str(cwd)), cwd)()
+        for name, seconds in json.loads(printed.strip().splitlines()[-1]).items():
+            times.setdefault(f"phase_{name}", []).append(seconds)
+    return {name: figure(s) for name, s in times.items()}
+
+
 def end_to_end(*, runs: int) -> Record:
     """Item 4: median wall time of example3a (report included if the CLI has one) vs the floor."""
     has_report = "--no-report" in _help("example3a")
@@ -93,7 +125,8 @@ def end_to_end(*, runs: int) -> Record:
         )
         outputs = sorted(p.name for p in (cwd / "full").iterdir())
         profile = import_profile(commands["example3a"], cwd)
-    figures = {name: figure(s) for name, s in samples.items()}
+        phases = _phases(cwd, runs=runs) if has_report else {}
+    figures = {name: figure(s) for name, s in samples.items()} | phases
     e2e, floor = figures["example3a"]["value"], figures["import_floor"]["value"]
     ratios = {"example3a_over_floor": ratio(e2e, floor, "example3a / import_floor")}
     if has_report:
@@ -126,6 +159,15 @@ def end_to_end(*, runs: int) -> Record:
     }
 
 
+def _study_in_process() -> Callable[[], object]:
+    """The study alone, without start-up: pipeline.convergence_study in this process."""
+    from validate import pipeline, scenario
+
+    example = scenario.load_named("example3a")
+    model_path = pipeline.default_model_path()
+    return lambda: pipeline.convergence_study(example, model_path=model_path)
+
+
 def convergence(*, runs: int) -> Record:
     """Item 5: the convergence study's wall time, where the CLI offers it."""
     title = "python -m validate convergence (every integrator and dt of the study)"
@@ -140,7 +182,11 @@ def convergence(*, runs: int) -> Record:
         # Exit 1 means a check of the study failed; its time still counts.
         study = _command(("-m", "validate", "convergence", "--out", tmp), cwd, ok=(0, 1))
         samples = interleaved(
-            {"convergence": study, "import_floor": _command(FLOOR, cwd)},
+            {
+                "convergence": study,
+                "import_floor": _command(FLOOR, cwd),
+                "study_in_process": _study_in_process(),
+            },
             rounds=runs,
             warmup=_warmup(runs),
         )
@@ -154,7 +200,10 @@ def convergence(*, runs: int) -> Record:
         "ratios": {
             "convergence_over_floor": ratio(
                 wall, figures["import_floor"]["value"], "convergence / import_floor"
-            )
+            ),
+            "study_share": ratio(
+                figures["study_in_process"]["value"], wall, "study_in_process / convergence"
+            ),
         },
         "targets": [target("convergence [s]", wall, TARGET_CONVERGENCE_SECONDS, sense="<=")],
         "consistency": [],

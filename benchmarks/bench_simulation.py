@@ -121,6 +121,10 @@ def run(*, quick: bool, rounds: int) -> Record:
         },
         "ratios": {
             "harness_over_rollout": ratio(h, r, "harness_stage / rollout_alone"),
+            # The fastest rounds, least disturbed by other work on a shared machine.
+            "harness_over_rollout_fastest": ratio(
+                ms["harness"]["min"], ms["rollout"]["min"], "min harness_stage / min rollout_alone"
+            ),
             "naive_over_rollout": ratio(nv, r, "naive_python_loop / rollout_alone"),
             "naive_over_harness": ratio(nv, h, "naive_python_loop / harness_stage"),
         },

@@ -34,7 +34,8 @@ def markdown(results: Record) -> str:
     lines = [
         f"Measured {m['date']} on {m['nproc']} x {m['cpu']} ({m['platform']}), Python "
         f"{m['python']}, numpy {m['numpy']}, mujoco {m['mujoco']}, pin {m['pin']}, "
-        f"matplotlib {m['matplotlib']}; OPENBLAS_CORETYPE={m['OPENBLAS_CORETYPE']}; "
+        f"matplotlib {m['matplotlib']}; OPENBLAS_CORETYPE={m['OPENBLAS_CORETYPE']}, "
+        f"PYTHONDONTWRITEBYTECODE={m.get('PYTHONDONTWRITEBYTECODE')}; "
         f"load average {m['loadavg_at_start'][0]} at the start, "
         f"{m['loadavg_at_end'][0]} at the end. Medians of interleaved rounds.",
         "",

@@ -49,14 +49,19 @@ FIGURES = {
         "mujoco_batch_forward_all_threads",
     },
     "end_to_end": {"import_floor", "example3a"},
-    "convergence": {"convergence", "import_floor"},
+    "convergence": {"convergence", "import_floor", "study_in_process"},
 }
 RATIOS = {
-    "simulation": {"harness_over_rollout", "naive_over_rollout", "naive_over_harness"},
+    "simulation": {
+        "harness_over_rollout",
+        "harness_over_rollout_fastest",
+        "naive_over_rollout",
+        "naive_over_harness",
+    },
     "torques": {"analytic_over_rnea_loop", "trig_share_of_one_call", "blocks_over_one_call"},
     "cross_check": {"pin_speedup", "pin_thread_scaling", "mujoco_speedup"},
     "end_to_end": {"example3a_over_floor"},
-    "convergence": {"convergence_over_floor"},
+    "convergence": {"convergence_over_floor", "study_share"},
 }
 
 
@@ -111,7 +116,15 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
     e2e = items["end_to_end"]
     assert e2e["size"]["report"] is ("--no-report" in _example3a_help())
     if e2e["size"]["report"]:
-        assert {"example3a_no_report", "import_floor_with_report_modules"} <= set(e2e["figures"])
+        assert {
+            "example3a_no_report",
+            "import_floor_with_report_modules",
+            "phase_import_validate",
+            "phase_pipeline_run",
+            "phase_to_json",
+            "phase_import_report_modules",
+            "phase_report_draw",
+        } <= set(e2e["figures"])
         assert {"report_share", "example3a_over_floor_with_report_modules"} <= set(e2e["ratios"])
         assert "example3a.html" in e2e["size"]["outputs"]
 
