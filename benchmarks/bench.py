@@ -1,7 +1,7 @@
 """Performance of the harness against the engines it checks (issue 7); not a timed test.
 
-    python benchmarks/bench.py            full sizes, about a minute on 2 cores
-    python benchmarks/bench.py --quick    every item at reduced size, a few seconds
+    python benchmarks/bench.py            full sizes, about 90 s on 2 cores
+    python benchmarks/bench.py --quick    every item at reduced size, about 10 s
     python benchmarks/bench.py --table    the README's table from benchmarks/results.json
 
 Measures, side by side in one run, and prints each figure and ratio:
