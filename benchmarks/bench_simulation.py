@@ -4,7 +4,7 @@ Three ways to run the same open-loop simulation (RK4, each step's torque taken a
 its midpoint and held, the end-effector site measured from the recorded qpos):
 
 * harness: `simulate.midpoint_controls` (path -> IK -> (2.13), (2.14) -> (3.14),
-  (3.21) at every midpoint) then `mujoco_engine.simulate` (a copy of the model,
+  (3.21) at every midpoint) then `mujoco_sim.simulate` (a copy of the model,
   a new MjData, one `mujoco.rollout` call, the site recomputed per step);
 * rollout alone: the one `mujoco.rollout` call over the same precomputed controls,
   with model copy, MjData and initial state made once, outside the timing;
@@ -25,7 +25,7 @@ from bench_common import Record, consistency, figure, interleaved, ratio, target
 from mujoco import rollout as mj_rollout
 
 from validate import analytic, pipeline, scenario, simulate, trajectory
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 from validate.path import StraightLinePath
 
 TARGET_RATIO = 1.3
@@ -45,17 +45,15 @@ def run(*, quick: bool, rounds: int) -> Record:
     start = trajectory.plan(path, arm, elbow=sc.elbow, t=[0.0])
     qpos0, qvel0 = start.theta[0], start.omega[0]
 
-    def harness() -> mujoco_engine.Rollout:
+    def harness() -> mujoco_sim.Rollout:
         plan = simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
-        return mujoco_engine.simulate(
-            model, qpos0, qvel0, plan.ctrl, dt=dt, integrator=sc.integrator
-        )
+        return mujoco_sim.simulate(model, qpos0, qvel0, plan.ctrl, dt=dt, integrator=sc.integrator)
 
     plan = simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
     n = len(plan.ctrl)
     run_model = copy.copy(model)
     run_model.opt.timestep = dt
-    run_model.opt.integrator = mujoco_engine.INTEGRATORS[sc.integrator]
+    run_model.opt.integrator = mujoco_sim.INTEGRATORS[sc.integrator]
     data = mujoco.MjData(run_model)
     data.qpos[:] = qpos0
     data.qvel[:] = qvel0
@@ -95,7 +93,7 @@ def run(*, quick: bool, rounds: int) -> Record:
             "rollout": rollout_alone,
             "naive": naive_loop,
             "controls": lambda: simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt),
-            "sites": lambda: mujoco_engine.site_positions(run_model, reference.qpos, data=scratch),
+            "sites": lambda: mujoco_sim.site_positions(run_model, reference.qpos, data=scratch),
         },
         rounds=rounds,
     )

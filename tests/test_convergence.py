@@ -12,7 +12,7 @@ from conftest import MODEL, assert_close
 
 from validate import checks, convergence, pipeline, simulate, trajectory
 from validate.__main__ import main
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 from validate.path import StraightLinePath
 
 ORDER_CHECKS = [f"convergence order: {v.label}" for v in convergence.VARIANTS]
@@ -55,11 +55,11 @@ def test_batched_rollout_equals_one_run_at_a_time(setup) -> None:
     model, arm, path, q0, qd0 = setup
     plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=0.01)
     names = ("euler", "implicitfast", "rk4")
-    batch = mujoco_engine.simulate_batch(
+    batch = mujoco_sim.simulate_batch(
         model, q0, qd0, np.stack([plan.ctrl] * 3), dt=0.01, integrators=names
     )
     for name, run in zip(names, batch, strict=True):
-        one = mujoco_engine.simulate(model, q0, qd0, plan.ctrl, dt=0.01, integrator=name)
+        one = mujoco_sim.simulate(model, q0, qd0, plan.ctrl, dt=0.01, integrator=name)
         assert np.array_equal(run.qpos, one.qpos), name
         assert np.array_equal(run.site, one.site), name
 
@@ -69,8 +69,8 @@ def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup) -> None:
     model, arm, path, q0, qd0 = setup
     dt = 0.005
     stages = convergence.stage_torques(path, arm, elbow="pos", t_grid=simulate.step_grid(path, dt))
-    by_callback = mujoco_engine.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
-    by_harness = convergence.reference_rk4(mujoco_engine.ForwardDynamics(model), q0, qd0,
+    by_callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
+    by_harness = convergence.reference_rk4(mujoco_sim.ForwardDynamics(model), q0, qd0,
                                            *stages, dt=dt)  # fmt: skip
     assert_close(by_callback.qpos, by_harness, atol=1e-13, rtol=0, msg="two RK4s")
     assert mujoco.get_mjcb_control() is None, "mjcb_control left installed"
@@ -87,7 +87,7 @@ def test_callback_is_cleared_when_a_step_fails(setup, monkeypatch) -> None:
 
     monkeypatch.setattr(mujoco, "mj_step", broken)
     with pytest.raises(RuntimeError, match="step failed"):
-        mujoco_engine.simulate_stage_torques(model, q0, qd0, *stages, dt=0.01)
+        mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=0.01)
     assert mujoco.get_mjcb_control() is None
 
 
@@ -100,7 +100,7 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
         t_grid = simulate.step_grid(path, dt)
         start, mid, end = convergence.stage_torques(path, arm, elbow="pos", t_grid=t_grid)
         wrong_end = np.concatenate([start[1:], end[-1:]])
-        run = mujoco_engine.simulate_stage_torques(model, q0, qd0, start, mid, wrong_end, dt=dt)
+        run = mujoco_sim.simulate_stage_torques(model, q0, qd0, start, mid, wrong_end, dt=dt)
         errors.append(float(np.linalg.norm(run.site - path.sample(t_grid).p, axis=1).max()))
     order, _, _ = convergence.observed_order(dts, tuple(errors))
     assert abs(order - 1.0) < 0.15, order

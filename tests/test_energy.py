@@ -9,7 +9,7 @@ import pytest
 from conftest import MODEL, assert_close
 
 from validate import checks, energy, pipeline, simulate, trajectory
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 from validate.path import StraightLinePath
 from validate.scenario import Arm
 
@@ -69,7 +69,7 @@ def _balance(example3a, dt: float, integrator: str) -> energy.EnergyBalance:
     path = StraightLinePath.from_scenario(example3a)
     start = trajectory.plan(path, arm, elbow="pos", t=[0.0])
     plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=dt)
-    run = mujoco_engine.simulate(model, start.theta[0], start.omega[0], plan.ctrl, dt=dt,
+    run = mujoco_sim.simulate(model, start.theta[0], start.omega[0], plan.ctrl, dt=dt,
                                  integrator=integrator)  # fmt: skip
     mj = mujoco_engine.energies(model, run.qpos, run.qvel)
     return energy.balance(run.t, run.qpos, run.qvel, plan.ctrl, arm=BOOK, mujoco_energy=mj)

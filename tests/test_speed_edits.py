@@ -17,7 +17,7 @@ import pytest
 from conftest import MODEL, assert_close
 from mujoco import rollout as mj_rollout
 
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 
 
 def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
@@ -40,14 +40,14 @@ def test_site_positions_in_a_used_mjdata_are_exact() -> None:
     used.ctrl[:] = 10.0
     mujoco.mj_step(model, used)  # leaves derived fields of another state behind
     assert_close(
-        mujoco_engine.site_positions(model, qpos, data=used),
+        mujoco_sim.site_positions(model, qpos, data=used),
         _reference_sites(model, qpos),
         atol=0,
         rtol=0,
         msg="site positions computed in a reused MjData",
     )
     assert_close(
-        mujoco_engine.site_positions(model, qpos),
+        mujoco_sim.site_positions(model, qpos),
         _reference_sites(model, qpos),
         atol=0,
         rtol=0,
@@ -58,7 +58,7 @@ def test_site_positions_in_a_used_mjdata_are_exact() -> None:
 def test_simulate_measures_sites_from_its_recorded_qpos() -> None:
     model = mujoco_engine.load(MODEL)
     ctrl = np.random.default_rng(8).uniform(-50.0, 50.0, (40, 2))
-    run = mujoco_engine.simulate(
+    run = mujoco_sim.simulate(
         model, np.array([-0.7, 1.4]), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
     )
     assert_close(
@@ -77,7 +77,7 @@ def _reference_run(model: mujoco.MjModel, qpos0, qvel0, ctrl, *, dt: float, inte
     """simulate as written before the speed edits: a copy, three fresh MjData."""
     run_model = copy.copy(model)
     run_model.opt.timestep = dt
-    run_model.opt.integrator = mujoco_engine.INTEGRATORS[integrator]
+    run_model.opt.integrator = mujoco_sim.INTEGRATORS[integrator]
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     start = mujoco.MjData(run_model)
     start.qpos[:] = qpos0
@@ -100,10 +100,10 @@ def test_simulate_matches_the_code_before_the_speed_edits(dt: float, integrator:
     qpos0, qvel0 = np.array([-0.7, 1.4]), np.array([0.3, -0.2])
     ctrl = np.random.default_rng(9).uniform(-50.0, 50.0, (30, 2))
     qpos, site = _reference_run(model, qpos0, qvel0, ctrl, dt=dt, integrator=integrator)
-    run = mujoco_engine.simulate(model, qpos0, qvel0, ctrl, dt=dt, integrator=integrator)
+    run = mujoco_sim.simulate(model, qpos0, qvel0, ctrl, dt=dt, integrator=integrator)
     assert_close(run.qpos, qpos, atol=0, rtol=0, msg=f"qpos, {integrator} at dt = {dt}")
     assert_close(run.site, site, atol=0, rtol=0, msg=f"site, {integrator} at dt = {dt}")
-    batch = mujoco_engine.simulate_batch(
+    batch = mujoco_sim.simulate_batch(
         model, qpos0, qvel0, np.stack([ctrl, ctrl]), dt=dt, integrators=[integrator, "rk4"]
     )
     assert_close(batch[0].site, site, atol=0, rtol=0, msg="simulate_batch's sites")

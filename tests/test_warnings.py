@@ -8,7 +8,7 @@ import numpy as np
 from conftest import MODEL
 
 from validate import checks
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 
 
 def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
@@ -18,9 +18,7 @@ def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
-        run = mujoco_engine.simulate(
-            model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
-        )
+        run = mujoco_sim.simulate(model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4")
     finally:
         os.chdir(cwd)
     check = checks.mujoco_warnings(run.warnings)

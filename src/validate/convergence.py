@@ -30,7 +30,7 @@ import numpy as np
 
 from validate import analytic, checks, simulate, trajectory
 from validate.arrays import FloatArray
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_engine, mujoco_sim
 from validate.errors import ValidateError
 from validate.path import StraightLinePath
 from validate.results import Environment
@@ -215,16 +215,16 @@ def run(
         stages = stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
         p_cmd = path.sample(t_grid).p
         held_ctrl = {"start": stages[0], "midpoint": stages[1]}
-        runs = mujoco_engine.simulate_batch(
+        runs = mujoco_sim.simulate_batch(
             model, q0, qd0, np.stack([held_ctrl[v.controls] for v in held]),
             dt=dt, integrators=[v.integrator for v in held],
         )  # fmt: skip
         sites = {v.key: (r.site, r.warnings) for v, r in zip(held, runs, strict=True)}
-        callback = mujoco_engine.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
+        callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
         sites["rk4_mjcb_control"] = (callback.site, callback.warnings)
-        forward = mujoco_engine.ForwardDynamics(model)
+        forward = mujoco_sim.ForwardDynamics(model)
         qpos = reference_rk4(forward, q0, qd0, *stages, dt=dt)
-        sites["reference_rk4"] = (mujoco_engine.site_positions(model, qpos), forward.warnings())
+        sites["reference_rk4"] = (mujoco_sim.site_positions(model, qpos), forward.warnings())
         for key, (site, warnings) in sites.items():
             errors[key].append(float(np.linalg.norm(site - p_cmd, axis=1).max()))
             found[key].extend(w for w in warnings if w not in found[key])
@@ -281,7 +281,7 @@ def stage_torques(
 
 
 def reference_rk4(
-    forward: mujoco_engine.ForwardDynamics,
+    forward: mujoco_sim.ForwardDynamics,
     q0: FloatArray,
     qd0: FloatArray,
     tau_start: FloatArray,

@@ -28,7 +28,7 @@ from validate import (
     trajectory,
 )
 from validate.arrays import FloatArray
-from validate.engines import mujoco_engine, pinocchio_engine
+from validate.engines import mujoco_engine, mujoco_sim, pinocchio_engine
 from validate.facts import ModelFacts
 from validate.path import StraightLinePath
 from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
@@ -78,7 +78,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     pin_model = pinocchio_engine.load(model_path, gravity=np.array(facts.gravity))
     tau_rnea = pinocchio_engine.rnea(pin_model, states.theta, states.omega, states.alpha)
 
-    run_ = mujoco_engine.simulate(
+    run_ = mujoco_sim.simulate(
         model,
         states.theta[0],
         states.omega[0],
@@ -163,7 +163,7 @@ def verification_depth(
     states: trajectory.JointTrajectory,
     tau_analytic: FloatArray,
     tau_rnea: FloatArray,
-    run_: mujoco_engine.Rollout,
+    run_: mujoco_sim.Rollout,
     ctrl: FloatArray,
     path: StraightLinePath,
 ) -> tuple[tuple[checks.Check, ...], dict[str, Any]]:

@@ -1,7 +1,8 @@
-"""MuJoCo adapter: load and describe the MJCF arm, inverse dynamics, open-loop rollouts.
+"""MuJoCo adapter: load and describe the MJCF arm; inverse dynamics and its terms.
 
-Only this module and :mod:`validate.engines.pinocchio_engine` import an engine. Everything
-they return is numpy arrays or frozen dataclasses of plain numbers.
+Open-loop runs are in :mod:`validate.engines.mujoco_sim`. Only the modules of
+:mod:`validate.engines` import an engine; everything they return is numpy arrays or
+frozen dataclasses of plain numbers.
 """
 
 from __future__ import annotations
@@ -9,12 +10,10 @@ from __future__ import annotations
 import contextlib
 import copy
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
-from mujoco import rollout as mj_rollout
 
 from validate.arrays import FloatArray
 from validate.errors import ValidateError
@@ -23,12 +22,9 @@ from validate.scenario import Arm
 from validate.terms import DynamicsTerms, RoundTrip
 
 SITE_NAME = "end_effector"
-INTEGRATORS = {
-    "euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-}
-_STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+# The compiled model's type, for annotations outside the engines.
+Model = mujoco.MjModel
 
 
 def load(path: str | Path) -> mujoco.MjModel:
@@ -69,7 +65,7 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
     if site < 0:
         refuse(f"it has no site named '{SITE_NAME}'")
-    if model.site_bodyid[site] not in _subtree(model, body2):
+    if model.site_bodyid[site] not in subtree(model, body2):
         refuse(f"site '{SITE_NAME}' does not move with joint 2")
     if model.nu != 2 or any(model.actuator_trntype != mujoco.mjtTrn.mjTRN_JOINT):
         refuse(f"it has {model.nu} actuators, not one joint motor per hinge")
@@ -82,7 +78,7 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
         refuse(f"the hinge axes {axes[0].round(6)} and {axes[1].round(6)} are not parallel")
 
 
-def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
+def subtree(model: mujoco.MjModel, root: int) -> set[int]:
     bodies = {root}
     for b in range(root + 1, model.nbody):
         if model.body_parentid[b] in bodies:
@@ -99,8 +95,8 @@ def facts(model: mujoco.MjModel) -> ModelFacts:
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
     joint1, joint2 = data.xanchor[0], data.xanchor[1]
     tip = data.site_xpos[site]
-    group2 = _subtree(model, body2)
-    group1 = _subtree(model, body1) - group2
+    group2 = subtree(model, body2)
+    group1 = subtree(model, body1) - group2
     m1, com1 = _mass_and_com(model, data, group1)
     m2, com2 = _mass_and_com(model, data, group2)
     gravity = tuple(float(x) for x in model.opt.gravity)
@@ -179,86 +175,6 @@ def inverse_dynamics(
     return tau, warnings(data, texts)
 
 
-@dataclass(frozen=True)
-class Rollout:
-    """An open-loop run; arrays cover the initial state and every step, length n + 1.
-
-    Attributes:
-        t: Times in [s], shape (n + 1,).
-        qpos: Joint angles [rad], shape (n + 1, 2).
-        qvel: Joint rates [rad/s], shape (n + 1, 2).
-        site: End-effector site position (x, y) in [m], recomputed from qpos, shape (n + 1, 2).
-        warnings: Names of MuJoCo warnings raised during the run, with counts.
-    """
-
-    t: FloatArray
-    qpos: FloatArray
-    qvel: FloatArray
-    site: FloatArray
-    warnings: tuple[str, ...]
-
-
-def simulate(
-    model: mujoco.MjModel,
-    qpos0: FloatArray,
-    qvel0: FloatArray,
-    ctrl: FloatArray,
-    *,
-    dt: float,
-    integrator: str,
-) -> Rollout:
-    """Runs MuJoCo open loop with `mujoco.rollout` over precomputed controls.
-
-    Each control row is held over its whole step (MuJoCo's RK4 included: `ctrl` does not
-    change between stages).
-
-    Args:
-        model: The compiled arm; its timestep and integrator are set on a copy.
-        qpos0: Initial joint angles [rad], shape (2,).
-        qvel0: Initial joint rates [rad/s], shape (2,).
-        ctrl: Motor controls [N*m], shape (n, 2); row k acts on step k.
-        dt: Timestep in [s].
-        integrator: One of "euler", "implicitfast", "rk4".
-    """
-    if ctrl.ndim != 2 or ctrl.shape[1] != model.nu:
-        raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
-    run_model = _run_model(model, dt=dt, integrator=integrator)
-    data = mujoco.MjData(run_model)
-    initial = _initial_state(run_model, qpos0, qvel0, data=data)
-    with warning_texts() as texts:
-        state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
-    t, qpos, qvel = _split_state(run_model, np.concatenate([initial[None], state[0]]))
-    run_warnings = warnings(data, texts)
-    # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
-    # measure from the recorded qpos. The run's MjData is reused (a new one costs ~0.5 ms).
-    site = site_positions(run_model, qpos, data=data)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=run_warnings)
-
-
-def site_positions(
-    model: mujoco.MjModel, qpos: FloatArray, *, data: mujoco.MjData | None = None
-) -> FloatArray:
-    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2).
-
-    Args:
-        model: The compiled arm.
-        qpos: Joint angles [rad], shape (n, 2).
-        data: MjData of `model` to compute in (its qpos and kinematics are overwritten);
-            a new one when None.
-    """
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
-    data = mujoco.MjData(model) if data is None else data
-    # Views taken once: every MjData attribute access builds a new array, which made up
-    # half the cost of this loop.
-    qpos_now, site_xpos = data.qpos, data.site_xpos
-    out = np.empty((len(qpos), 2))
-    for k in range(len(qpos)):
-        qpos_now[:] = qpos[k]
-        mujoco.mj_kinematics(model, data)
-        out[k] = site_xpos[site, :2]
-    return out
-
-
 @contextlib.contextmanager
 def warning_texts() -> Iterator[list[str]]:
     """Collects the text of MuJoCo's warnings while the block runs.
@@ -293,150 +209,6 @@ def _same_shape(**arrays: FloatArray) -> int:
     if len(first) != 2 or first[1] != 2 or any(s != first for s in shapes.values()):
         raise ValueError(f"expected equal shapes (n, 2), got {shapes}")
     return first[0]
-
-
-# --- Verification depth (issue 4): batched and continuous-time runs, energy, terms. ---
-
-# The compiled model's type, for annotations outside the engines.
-Model = mujoco.MjModel
-
-
-def simulate_batch(
-    model: mujoco.MjModel,
-    qpos0: FloatArray,
-    qvel0: FloatArray,
-    ctrl: FloatArray,
-    *,
-    dt: float,
-    integrators: Sequence[str],
-    nthread: int = 2,
-) -> tuple[Rollout, ...]:
-    """Several held-control runs of one length in one `mujoco.rollout` call.
-
-    `rollout` takes a sequence of models with the same size signature, so the runs may
-    differ in integrator; each is a copy of `model` with `dt` and its integrator set.
-    As in :func:`simulate`, each control row is held over its whole step.
-
-    Args:
-        model: The compiled arm.
-        qpos0: Initial joint angles [rad], shape (2,).
-        qvel0: Initial joint rates [rad/s], shape (2,).
-        ctrl: Motor controls [N*m], shape (b, n, 2); ctrl[i, k] acts on step k of run i.
-        dt: Timestep in [s], shared by the runs.
-        integrators: One of "euler", "implicitfast", "rk4" per run, length b.
-        nthread: Threads of the rollout (one MjData each).
-
-    Returns:
-        One Rollout per run; each carries the warnings of the whole batch (MuJoCo counts
-        them per thread, not per run).
-    """
-    if ctrl.ndim != 3 or ctrl.shape[0] != len(integrators) or ctrl.shape[2] != model.nu:
-        raise ValueError(
-            f"ctrl must have shape ({len(integrators)}, n, {model.nu}), got {ctrl.shape}"
-        )
-    models = [_run_model(model, dt=dt, integrator=name) for name in integrators]
-    datas = [mujoco.MjData(models[0]) for _ in range(max(1, min(nthread, len(models))))]
-    initial = _initial_state(models[0], qpos0, qvel0, data=datas[0])
-    with warning_texts() as texts:
-        state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
-    found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
-    runs = []
-    for run_model, run_state in zip(models, state, strict=True):
-        states = np.concatenate([initial[None], run_state])
-        t, qpos, qvel = _split_state(run_model, states)
-        site = site_positions(run_model, qpos, data=datas[0])
-        runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=found))
-    return tuple(runs)
-
-
-def simulate_stage_torques(
-    model: mujoco.MjModel,
-    qpos0: FloatArray,
-    qvel0: FloatArray,
-    tau_start: FloatArray,
-    tau_mid: FloatArray,
-    tau_end: FloatArray,
-    *,
-    dt: float,
-) -> Rollout:
-    """MuJoCo's RK4 with the torque of each stage's own time, set by `mjcb_control`.
-
-    MuJoCo calls the control callback at the four RK4 stages of a step [t, t + dt] with
-    `d.time` = t, t + dt/2, t + dt/2, t + dt. The callback is told the current step, so
-    a stage at t + dt takes the step's own (left-sided) torque even where t + dt is a
-    switch time that the next step's first stage sees from the right. The callback is
-    cleared afterwards, also on error: it would stay installed, inside `rollout` too.
-
-    Args:
-        model: The compiled arm; a copy runs with RK4 and `dt`.
-        qpos0, qvel0: Initial state [rad], [rad/s], shape (2,).
-        tau_start: Torque at each step's start t_k, right-sided [N*m], shape (n, 2).
-        tau_mid: Torque at t_k + dt/2 [N*m], shape (n, 2).
-        tau_end: Torque at t_k + dt, left-sided [N*m], shape (n, 2).
-        dt: Timestep in [s].
-    """
-    n = len(tau_start)
-    if not (tau_start.shape == tau_mid.shape == tau_end.shape == (n, model.nu)):
-        raise ValueError(
-            f"stage torques must share shape (n, {model.nu}); got {tau_start.shape}, "
-            f"{tau_mid.shape}, {tau_end.shape}"
-        )
-    run_model = _run_model(model, dt=dt, integrator="rk4")
-    data = mujoco.MjData(run_model)
-    data.qpos[:] = qpos0
-    data.qvel[:] = qvel0
-    stages = (tau_start, tau_mid, tau_end)
-    k, t_k = 0, 0.0  # the current step and its start time, read by the callback
-
-    def control(_m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        # 0, 1 or 2 half steps into the current step.
-        half_steps = round((d.time - t_k) / (0.5 * dt))
-        if half_steps not in (0, 1, 2):
-            raise RuntimeError(f"mjcb_control called at t = {d.time} outside step {k}")
-        d.ctrl[:] = stages[half_steps][k]
-
-    qpos = np.empty((n + 1, run_model.nq))
-    qvel = np.empty((n + 1, run_model.nv))
-    t = np.empty(n + 1)
-    qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
-    mujoco.set_mjcb_control(control)
-    try:
-        with warning_texts() as texts:
-            for k in range(n):  # the callback reads k and t_k
-                t_k = data.time
-                mujoco.mj_step(run_model, data)
-                qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
-    finally:
-        mujoco.set_mjcb_control(None)
-    site = site_positions(run_model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
-
-
-class ForwardDynamics:
-    """qacc = f(q, qd, tau) by `mj_forward`: the right-hand side of a harness integrator.
-
-    Each call sets qpos, qvel and ctrl on a private MjData and runs `mj_forward`; the
-    result is MuJoCo's joint acceleration, constraints and passive forces included.
-    """
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        self._model = model
-        self._data = mujoco.MjData(model)
-        # Views of the data's arrays, taken once: each call is on the harness's hot path.
-        self._qpos, self._qvel = self._data.qpos, self._data.qvel
-        self._ctrl, self._qacc = self._data.ctrl, self._data.qacc
-
-    def __call__(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
-        """Joint acceleration [rad/s^2], shape (2,), at q [rad], qd [rad/s], tau [N*m]."""
-        self._qpos[:] = q
-        self._qvel[:] = qd
-        self._ctrl[:] = tau
-        mujoco.mj_forward(self._model, self._data)
-        return self._qacc.copy()
-
-    def warnings(self) -> tuple[str, ...]:
-        """MuJoCo warnings counted over all calls so far."""
-        return warnings(self._data)
 
 
 def energies(model: mujoco.MjModel, qpos: FloatArray, qvel: FloatArray) -> FloatArray:
@@ -525,39 +297,3 @@ def round_trip(model: mujoco.MjModel, q: FloatArray, qd: FloatArray, tau: FloatA
         mujoco.mj_inverse(model, data)
         inverse[k] = data.qfrc_inverse
     return RoundTrip(qacc=qacc, qfrc_actuator=actuator, qfrc_inverse=inverse)
-
-
-def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:
-    """`model` with timestep `dt` and `integrator`: itself if it has them, else a copy.
-
-    A copy costs ~0.4 ms; the shipped model already has Example 3A's dt and RK4. Callers
-    must not modify the result, which may be the caller's own model.
-    """
-    if model.opt.timestep == dt and model.opt.integrator == INTEGRATORS[integrator]:
-        return model
-    run_model = copy.copy(model)
-    run_model.opt.timestep = dt
-    run_model.opt.integrator = INTEGRATORS[integrator]
-    return run_model
-
-
-def _initial_state(
-    model: mujoco.MjModel,
-    qpos0: FloatArray,
-    qvel0: FloatArray,
-    *,
-    data: mujoco.MjData | None = None,
-) -> FloatArray:
-    """The `_STATE_SPEC` state at qpos0, qvel0, set in `data` (a new MjData when None)."""
-    data = mujoco.MjData(model) if data is None else data
-    data.qpos[:] = qpos0
-    data.qvel[:] = qvel0
-    initial = np.empty(mujoco.mj_stateSize(model, _STATE_SPEC))
-    mujoco.mj_getState(model, data, initial, _STATE_SPEC)
-    return initial
-
-
-def _split_state(model: mujoco.MjModel, states: FloatArray) -> tuple[FloatArray, ...]:
-    """(t, qpos, qvel) from rows of `_STATE_SPEC` states."""
-    nq, nv = model.nq, model.nv
-    return states[:, 0], states[:, 1 : 1 + nq], states[:, 1 + nq : 1 + nq + nv]

@@ -19,7 +19,7 @@ import numpy as np
 
 from validate.analytic_inertia import PlanarTwoLink
 from validate.arrays import FloatArray
-from validate.engines.mujoco_engine import _subtree, warning_texts, warnings
+from validate.engines.mujoco_engine import subtree, warning_texts, warnings
 from validate.errors import ValidateError
 
 _D = mujoco.mjtDisableBit
@@ -229,10 +229,10 @@ def planar_two_link(model: mujoco.MjModel) -> PlanarTwoLink | str:
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
     body1, body2 = (int(b) for b in model.jnt_bodyid)
-    link2 = _subtree(model, body2)
-    if body2 == body1 or body2 not in _subtree(model, body1):
+    link2 = subtree(model, body2)
+    if body2 == body1 or body2 not in subtree(model, body1):
         return "joint 2 does not ride on joint 1"
-    link1 = _subtree(model, body1) - link2
+    link1 = subtree(model, body1) - link2
     n = data.xaxis[0] / np.linalg.norm(data.xaxis[0])
     n2 = data.xaxis[1] / np.linalg.norm(data.xaxis[1])
     if 1.0 - float(n @ n2) > _PARALLEL:

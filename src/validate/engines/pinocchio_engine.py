@@ -31,7 +31,9 @@ def load(path: str | Path, *, gravity: FloatArray) -> pin.Model:
     try:
         model = pin.buildModelFromMJCF(str(path))
     except (RuntimeError, ValueError) as exc:
-        raise ValidateError(f"Pinocchio cannot read model file {path}: {_message(exc)}") from None
+        raise ValidateError(
+            f"Pinocchio cannot read model file {path}: {error_message(exc)}"
+        ) from None
     if model.nq != 2 or model.nv != 2:
         raise ValidateError(
             f"Pinocchio reads model file {path} as nq = {model.nq}, nv = {model.nv}, not a "
@@ -41,7 +43,7 @@ def load(path: str | Path, *, gravity: FloatArray) -> pin.Model:
     return model
 
 
-def _message(exc: Exception) -> str:
+def error_message(exc: Exception) -> str:
     """The one line that says what is wrong, from Pinocchio's multi-line C++ errors."""
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     if "message:" in lines[:-1]:

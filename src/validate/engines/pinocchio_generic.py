@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from validate.arrays import FloatArray
-from validate.engines.pinocchio_engine import _message
+from validate.engines.pinocchio_engine import error_message
 from validate.errors import ValidateError
 
 
@@ -41,7 +41,9 @@ def load(path: Path, *, fmt: str) -> pin.Model:
     try:
         return build(str(path))
     except (RuntimeError, ValueError) as exc:
-        raise ValidateError(f"Pinocchio cannot read model file {path}: {_message(exc)}") from None
+        raise ValidateError(
+            f"Pinocchio cannot read model file {path}: {error_message(exc)}"
+        ) from None
 
 
 def layout(model: pin.Model) -> dict[str, Layout]:

@@ -1,0 +1,282 @@
+"""MuJoCo adapter: open-loop runs of the arm, held controls or stage torques.
+
+`simulate` and `simulate_batch` drive MuJoCo through `mujoco.rollout` over precomputed
+controls, each row held over its step; `simulate_stage_torques` sets the torque of each
+RK4 stage through `mjcb_control`; `ForwardDynamics` is `mj_forward` as the right-hand side
+of the harness's own integrator. End-effector positions are always recomputed from the
+recorded `qpos`.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from validate.arrays import FloatArray
+from validate.engines.mujoco_engine import SITE_NAME, warning_texts, warnings
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+_STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """An open-loop run; arrays cover the initial state and every step, length n + 1.
+
+    Attributes:
+        t: Times in [s], shape (n + 1,).
+        qpos: Joint angles [rad], shape (n + 1, 2).
+        qvel: Joint rates [rad/s], shape (n + 1, 2).
+        site: End-effector site position (x, y) in [m], recomputed from qpos, shape (n + 1, 2).
+        warnings: Names of MuJoCo warnings raised during the run, with counts.
+    """
+
+    t: FloatArray
+    qpos: FloatArray
+    qvel: FloatArray
+    site: FloatArray
+    warnings: tuple[str, ...]
+
+
+def simulate(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrl: FloatArray,
+    *,
+    dt: float,
+    integrator: str,
+) -> Rollout:
+    """Runs MuJoCo open loop with `mujoco.rollout` over precomputed controls.
+
+    Each control row is held over its whole step (MuJoCo's RK4 included: `ctrl` does not
+    change between stages).
+
+    Args:
+        model: The compiled arm; its timestep and integrator are set on a copy.
+        qpos0: Initial joint angles [rad], shape (2,).
+        qvel0: Initial joint rates [rad/s], shape (2,).
+        ctrl: Motor controls [N*m], shape (n, 2); row k acts on step k.
+        dt: Timestep in [s].
+        integrator: One of "euler", "implicitfast", "rk4".
+    """
+    if ctrl.ndim != 2 or ctrl.shape[1] != model.nu:
+        raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
+    run_model = _run_model(model, dt=dt, integrator=integrator)
+    data = mujoco.MjData(run_model)
+    initial = _initial_state(run_model, qpos0, qvel0, data=data)
+    with warning_texts() as texts:
+        state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
+    t, qpos, qvel = _split_state(run_model, np.concatenate([initial[None], state[0]]))
+    run_warnings = warnings(data, texts)
+    # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
+    # measure from the recorded qpos. The run's MjData is reused (a new one costs ~0.5 ms).
+    site = site_positions(run_model, qpos, data=data)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=run_warnings)
+
+
+def site_positions(
+    model: mujoco.MjModel, qpos: FloatArray, *, data: mujoco.MjData | None = None
+) -> FloatArray:
+    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2).
+
+    Args:
+        model: The compiled arm.
+        qpos: Joint angles [rad], shape (n, 2).
+        data: MjData of `model` to compute in (its qpos and kinematics are overwritten);
+            a new one when None.
+    """
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
+    data = mujoco.MjData(model) if data is None else data
+    # Views taken once: every MjData attribute access builds a new array, which made up
+    # half the cost of this loop.
+    qpos_now, site_xpos = data.qpos, data.site_xpos
+    out = np.empty((len(qpos), 2))
+    for k in range(len(qpos)):
+        qpos_now[:] = qpos[k]
+        mujoco.mj_kinematics(model, data)
+        out[k] = site_xpos[site, :2]
+    return out
+
+
+def simulate_batch(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrl: FloatArray,
+    *,
+    dt: float,
+    integrators: Sequence[str],
+    nthread: int = 2,
+) -> tuple[Rollout, ...]:
+    """Several held-control runs of one length in one `mujoco.rollout` call.
+
+    `rollout` takes a sequence of models with the same size signature, so the runs may
+    differ in integrator; each is a copy of `model` with `dt` and its integrator set.
+    As in :func:`simulate`, each control row is held over its whole step.
+
+    Args:
+        model: The compiled arm.
+        qpos0: Initial joint angles [rad], shape (2,).
+        qvel0: Initial joint rates [rad/s], shape (2,).
+        ctrl: Motor controls [N*m], shape (b, n, 2); ctrl[i, k] acts on step k of run i.
+        dt: Timestep in [s], shared by the runs.
+        integrators: One of "euler", "implicitfast", "rk4" per run, length b.
+        nthread: Threads of the rollout (one MjData each).
+
+    Returns:
+        One Rollout per run; each carries the warnings of the whole batch (MuJoCo counts
+        them per thread, not per run).
+    """
+    if ctrl.ndim != 3 or ctrl.shape[0] != len(integrators) or ctrl.shape[2] != model.nu:
+        raise ValueError(
+            f"ctrl must have shape ({len(integrators)}, n, {model.nu}), got {ctrl.shape}"
+        )
+    models = [_run_model(model, dt=dt, integrator=name) for name in integrators]
+    datas = [mujoco.MjData(models[0]) for _ in range(max(1, min(nthread, len(models))))]
+    initial = _initial_state(models[0], qpos0, qvel0, data=datas[0])
+    with warning_texts() as texts:
+        state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
+    found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
+    runs = []
+    for run_model, run_state in zip(models, state, strict=True):
+        states = np.concatenate([initial[None], run_state])
+        t, qpos, qvel = _split_state(run_model, states)
+        site = site_positions(run_model, qpos, data=datas[0])
+        runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=found))
+    return tuple(runs)
+
+
+def simulate_stage_torques(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> Rollout:
+    """MuJoCo's RK4 with the torque of each stage's own time, set by `mjcb_control`.
+
+    MuJoCo calls the control callback at the four RK4 stages of a step [t, t + dt] with
+    `d.time` = t, t + dt/2, t + dt/2, t + dt. The callback is told the current step, so
+    a stage at t + dt takes the step's own (left-sided) torque even where t + dt is a
+    switch time that the next step's first stage sees from the right. The callback is
+    cleared afterwards, also on error: it would stay installed, inside `rollout` too.
+
+    Args:
+        model: The compiled arm; a copy runs with RK4 and `dt`.
+        qpos0, qvel0: Initial state [rad], [rad/s], shape (2,).
+        tau_start: Torque at each step's start t_k, right-sided [N*m], shape (n, 2).
+        tau_mid: Torque at t_k + dt/2 [N*m], shape (n, 2).
+        tau_end: Torque at t_k + dt, left-sided [N*m], shape (n, 2).
+        dt: Timestep in [s].
+    """
+    n = len(tau_start)
+    if not (tau_start.shape == tau_mid.shape == tau_end.shape == (n, model.nu)):
+        raise ValueError(
+            f"stage torques must share shape (n, {model.nu}); got {tau_start.shape}, "
+            f"{tau_mid.shape}, {tau_end.shape}"
+        )
+    run_model = _run_model(model, dt=dt, integrator="rk4")
+    data = mujoco.MjData(run_model)
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    stages = (tau_start, tau_mid, tau_end)
+    k, t_k = 0, 0.0  # the current step and its start time, read by the callback
+
+    def control(_m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        # 0, 1 or 2 half steps into the current step.
+        half_steps = round((d.time - t_k) / (0.5 * dt))
+        if half_steps not in (0, 1, 2):
+            raise RuntimeError(f"mjcb_control called at t = {d.time} outside step {k}")
+        d.ctrl[:] = stages[half_steps][k]
+
+    qpos = np.empty((n + 1, run_model.nq))
+    qvel = np.empty((n + 1, run_model.nv))
+    t = np.empty(n + 1)
+    qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
+    mujoco.set_mjcb_control(control)
+    try:
+        with warning_texts() as texts:
+            for k in range(n):  # the callback reads k and t_k
+                t_k = data.time
+                mujoco.mj_step(run_model, data)
+                qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
+    finally:
+        mujoco.set_mjcb_control(None)
+    site = site_positions(run_model, qpos)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
+
+
+class ForwardDynamics:
+    """qacc = f(q, qd, tau) by `mj_forward`: the right-hand side of a harness integrator.
+
+    Each call sets qpos, qvel and ctrl on a private MjData and runs `mj_forward`; the
+    result is MuJoCo's joint acceleration, constraints and passive forces included.
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self._model = model
+        self._data = mujoco.MjData(model)
+        # Views of the data's arrays, taken once: each call is on the harness's hot path.
+        self._qpos, self._qvel = self._data.qpos, self._data.qvel
+        self._ctrl, self._qacc = self._data.ctrl, self._data.qacc
+
+    def __call__(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        """Joint acceleration [rad/s^2], shape (2,), at q [rad], qd [rad/s], tau [N*m]."""
+        self._qpos[:] = q
+        self._qvel[:] = qd
+        self._ctrl[:] = tau
+        mujoco.mj_forward(self._model, self._data)
+        return self._qacc.copy()
+
+    def warnings(self) -> tuple[str, ...]:
+        """MuJoCo warnings counted over all calls so far."""
+        return warnings(self._data)
+
+
+def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:
+    """`model` with timestep `dt` and `integrator`: itself if it has them, else a copy.
+
+    A copy costs ~0.4 ms; the shipped model already has Example 3A's dt and RK4. Callers
+    must not modify the result, which may be the caller's own model.
+    """
+    if model.opt.timestep == dt and model.opt.integrator == INTEGRATORS[integrator]:
+        return model
+    run_model = copy.copy(model)
+    run_model.opt.timestep = dt
+    run_model.opt.integrator = INTEGRATORS[integrator]
+    return run_model
+
+
+def _initial_state(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    *,
+    data: mujoco.MjData | None = None,
+) -> FloatArray:
+    """The `_STATE_SPEC` state at qpos0, qvel0, set in `data` (a new MjData when None)."""
+    data = mujoco.MjData(model) if data is None else data
+    data.qpos[:] = qpos0
+    data.qvel[:] = qvel0
+    initial = np.empty(mujoco.mj_stateSize(model, _STATE_SPEC))
+    mujoco.mj_getState(model, data, initial, _STATE_SPEC)
+    return initial
+
+
+def _split_state(model: mujoco.MjModel, states: FloatArray) -> tuple[FloatArray, ...]:
+    """(t, qpos, qvel) from rows of `_STATE_SPEC` states."""
+    nq, nv = model.nq, model.nv
+    return states[:, 0], states[:, 1 : 1 + nq], states[:, 1 + nq : 1 + nq + nv]
