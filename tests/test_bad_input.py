@@ -89,3 +89,56 @@ def test_unknown_option_is_a_usage_error(tmp_path) -> None:
     assert "unrecognized arguments: --colour" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "reports").exists()
+
+
+SCENARIO = """
+name = "probe"
+title = "a probe"
+[arm]
+l1 = 1.0
+l2 = 1.0
+m1 = 2.268
+m2 = 4.535
+g = 9.8
+[path]
+start = [1.5, 0.0]
+end = [1.5, 1.0]
+duration = 1.0
+[profile]
+kind = "bang-bang"
+[simulation]
+dt = 0.001
+integrator = "rk4"
+elbow = "pos"
+"""
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("m2 = 4.535\n", "", "missing key arm.m2"),
+        ("m2 = 4.535", "m2 = nan", "arm.m2 = nan must be finite"),
+        ("l1 = 1.0", "l1 = 0", "arm.l1 = 0.0 must be a positive"),
+        ("duration = 1.0", 'duration = "1 s"', "path.duration must be a number"),
+        ("end = [1.5, 1.0]", "end = [1.9999, 0.0]", "singularity theta2 = 0"),
+        ("end = [1.5, 1.0]", "end = [2.5, 0.0]", "outside the workspace (reach 2 m)"),
+    ],
+    ids=["missing key", "nan", "zero length", "wrong type", "near theta2=0", "unreachable"],
+)
+def test_bad_scenario_file_through_the_cli(tmp_path, capsys, old, new, message) -> None:
+    assert old in SCENARIO
+    bad = tmp_path / "probe.toml"
+    bad.write_text(SCENARIO.replace(old, new))
+    out = tmp_path / "out"
+    assert main(["run", str(bad), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+    assert message in err, err
+    assert not out.exists() or not any(out.iterdir()), "nothing written for a refused run"
+
+
+def test_the_probe_scenario_itself_runs(tmp_path, capsys) -> None:
+    """The refusals above are of the changes, not of the probe."""
+    good = tmp_path / "probe.toml"
+    good.write_text(SCENARIO)
+    assert main(["run", str(good), "--out", str(tmp_path / "out"), "--no-report"]) == 0
