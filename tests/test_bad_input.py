@@ -142,3 +142,12 @@ def test_the_probe_scenario_itself_runs(tmp_path, capsys) -> None:
     good = tmp_path / "probe.toml"
     good.write_text(SCENARIO)
     assert main(["run", str(good), "--out", str(tmp_path / "out"), "--no-report"]) == 0
+
+
+def test_absurdly_small_dt_is_refused_not_allocated(tmp_path, capsys) -> None:
+    assert "more than the 1e+07 the harness runs" in _refused(["--dt", "1e-13"], tmp_path, capsys)
+
+
+def test_tracking_bound_follows_dt(tmp_path, capsys) -> None:
+    """Second order: at 2 ms the error is 4x that at 1 ms, and so is the bound (2 C dt^2)."""
+    assert main(["example3a", "--dt", "0.002", "--no-report", "--out", str(tmp_path)]) == 0

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from conftest import MODEL
 
-from validate import checks
+from validate import checks, pipeline, scenario
 from validate.__main__ import main
 from validate.results import TABLE_KEYS
 
@@ -29,7 +29,11 @@ def check(results, name: str) -> checks.Check:
         ("model audit: book assumptions", checks.ASSUMPTIONS),
         ("torque: analytic vs RNEA", checks.TORQUE_CROSSCHECK),
         ("torque: analytic vs mj_inverse", checks.TORQUE_CROSSCHECK),
-        ("tracking: max end-effector error", checks.TRACKING),
+        # 2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms.
+        (
+            "tracking: max end-effector error",
+            pipeline.tracking_tolerance(scenario.load_named("example3a")),
+        ),
         ("MuJoCo warnings", checks.WARNINGS),
     ],
 )

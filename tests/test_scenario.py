@@ -31,7 +31,7 @@ def test_example3a_is_the_books(example3a) -> None:
         ('integrator = "rk4"', 'integrator = "rk5"', "is not one of euler, implicitfast, rk4"),
         ("end = [1.5, 1.0]", "end = [1.5]", "list of two numbers"),
         ('name = "example3a"', 'name = "../evil"', "name '../evil' must be"),
-        ("[path]", "[paths]", "missing table [path]"),
+        ("[path]", "[paths]", "unknown key paths"),
         ("[arm]", "[arm", "not valid TOML"),
     ],
 )
@@ -50,3 +50,27 @@ def test_with_options_revalidates(example3a) -> None:
     assert example3a.with_options(dt=0.0005, elbow=None).dt == 0.0005
     with pytest.raises(ValidateError, match="longer than the switch time"):
         example3a.with_options(dt=0.6)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("[simulation]", "[simulation]\ndtt = 0.002", "unknown key simulation.dtt"),
+        ("[arm]", "[arm]\nl3 = 7.0", "unknown key arm.l3"),
+        ("[path]", "[extra]\nx = 1\n[path]", "unknown key extra"),
+        ("tracking_error_constant =", "tracking_error_constnt =",
+         "unknown key checks.tracking_error_constnt"),
+    ],
+    ids=["simulation", "arm", "table", "checks"],
+)  # fmt: skip
+def test_misspelt_keys_are_refused_not_defaulted(old, new, message) -> None:
+    with pytest.raises(ValidateError, match=message):
+        scenario.parse(GOOD.replace(old, new, 1), source="test")
+
+
+def test_path_of_infinite_length_is_refused() -> None:
+    text = GOOD.replace("start = [1.5, 0.0]", "start = [1e308, 0.0]").replace(
+        "end = [1.5, 1.0]", "end = [-1e308, 0.0]"
+    )
+    with pytest.raises(ValidateError, match="no finite length"):
+        scenario.parse(text.replace("acceleration = 4.0", ""), source="test")

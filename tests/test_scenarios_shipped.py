@@ -62,7 +62,7 @@ def test_shipped_scenario_passes_on_its_generated_model(runs, name) -> None:
     assert doc["settings"]["profile"] == scenario.load_named(name).profile
 
 
-@pytest.mark.parametrize("name", [n for n in SHIPPED if n != "example3a"])
+@pytest.mark.parametrize("name", SHIPPED)
 def test_declared_tracking_constant_is_the_measured_one(runs, name) -> None:
     """The bound is 2 C dt^2 with the C the TOML declares; the run must measure that C
     (rounded up by less than 1 %), so the constant can be neither stale nor inflated."""

@@ -117,13 +117,24 @@ def _add_list(commands: argparse._SubParsersAction) -> None:
 
 
 def _nonnegative_float(text: str) -> float:
-    value = _positive_float(text) if text.strip() not in ("0", "0.0") else 0.0
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value >= 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative finite number")
     return value
 
 
 def _positive_int(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
+    return int(text)
+
+
+def _nonnegative_int(text: str) -> int:
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative integer")
     return int(text)
 
 
@@ -142,7 +153,9 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         "--erd", metavar="NAME", help="a URDF of example-robot-data, e.g. double_pendulum_simple"
     )
     cmd.add_argument("--states", type=_positive_int, default=1000, help="random states (1000)")
-    cmd.add_argument("--seed", type=int, default=0, help="seed of the random states (0)")
+    cmd.add_argument(
+        "--seed", type=_nonnegative_int, default=0, help="seed of the random states (0)"
+    )
     cmd.add_argument(
         "--qd-max", type=_nonnegative_float, default=5.0, metavar="RAD_S",
         help="joint speeds uniform in [-RAD_S, RAD_S] (5 rad/s)",

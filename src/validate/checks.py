@@ -83,18 +83,19 @@ TORQUE_CROSSCHECK = Tolerance(
     1e-9,
     "N*m",
     "torques reach 125 N*m; float64 round-off through (3.21) and RNEA is ~1e-13 N*m and the "
-    "1e-12 kg*m^2 pseudo-inertias add < 3e-11 N*m (measured gap 7e-12); a 1e-6 relative "
-    "error in any mass or length moves the torques by > 1e-5 N*m",
+    "1e-12 kg*m^2 pseudo-inertias add < 3e-11 N*m (measured gap 7e-12); an effect one "
+    "computation has and another lacks (damping, armature, a pseudo-inertia of 1e-10 "
+    "kg*m^2 or more, a mass off its point) moves the torques by more than that",
 )
 TRACKING = Tolerance(
     1e-6,
     "m",
-    "RK4 with controls held at step midpoints is second order: error = C dt^2 with "
-    "C = 0.46 m/s^2 measured on this path (4.6e-5 m at 10 ms, 4.6e-9 m at 0.1 ms), so "
-    "4.6e-7 m at 1 ms; 1e-6 m is about twice that",
+    "a fixed bound for a scenario that declares no tracking_error_constant, borrowed from "
+    "Example 3A at dt = 1 ms (measured 4.6e-7 m there); declare the measured C of the "
+    "task to get 2 C dt^2 instead",
 )
-# Other scenarios declare their own measured C (scenario [checks] tracking_error_constant);
-# the bound is this factor times C dt^2, the same margin as TRACKING's (1e-6 / 4.6e-7).
+# A scenario declares its measured C (scenario [checks] tracking_error_constant); the bound
+# is this factor times C dt^2: twice the error the integrator's order predicts.
 TRACKING_MARGIN = 2.0
 
 
@@ -116,16 +117,17 @@ WARNINGS = Tolerance(0.0, "warnings", "MuJoCo warns only when something went wro
 def audit_parameters(model: Arm, scenario: Arm) -> Check:
     """The model's l1, l2, m1, m2, g against the scenario's, by relative difference."""
     units = {"l1": "m", "l2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
-    deviations = {}
-    for key in units:
-        have, want = getattr(model, key), getattr(scenario, key)
-        deviations[key] = abs(have - want) / abs(want)
-    worst = max(deviations.values())
+    # Signed, so the detail says which way the model is off.
+    deviations = {
+        key: (getattr(model, key) - getattr(scenario, key)) / abs(getattr(scenario, key))
+        for key in units
+    }
+    worst = max(abs(d) for d in deviations.values())
     off = [
         f"{key}: model {getattr(model, key):.10g} {units[key]}, scenario "
         f"{getattr(scenario, key):.10g} {units[key]} ({deviations[key]:+.3g} relative)"
         for key in units
-        if deviations[key] > ARM_PARAMETERS.value
+        if abs(deviations[key]) > ARM_PARAMETERS.value
     ]
     detail = "; ".join(off) if off else "l1, l2, m1, m2 and g match the scenario"
     return make_check(
@@ -231,18 +233,19 @@ def tracking(
 
 
 def mujoco_warnings(found: tuple[str, ...]) -> Check:
-    """MuJoCo warnings raised during inverse dynamics and the simulation.
+    """MuJoCo warnings raised by any MuJoCo call of the run.
 
     Args:
         found: 'mjWARN_NAME (count)' entries, then MuJoCo's warning texts, as returned by
-            the MuJoCo adapter; the value counts the kinds of warning.
+            the MuJoCo adapter. The value counts the kinds of warning; where only texts were
+            caught (calls whose MjData is not kept), it counts the distinct texts.
     """
     kinds = [w for w in found if w.startswith("mjWARN_")]
     return make_check(
         "MuJoCo warnings",
-        len(kinds),
+        len(kinds) if kinds else len(found),
         WARNINGS,
-        meaning="MuJoCo raised no warning during inverse dynamics or the simulation",
+        meaning="MuJoCo raised no warning in any call of the run",
         detail="; ".join(found) if found else "none",
     )
 

@@ -29,6 +29,7 @@ from validate import (
 )
 from validate.arrays import FloatArray
 from validate.engines import mujoco_engine, mujoco_sim, pinocchio_engine
+from validate.errors import ValidateError
 from validate.facts import ModelFacts
 from validate.path import StraightLinePath
 from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
@@ -68,7 +69,17 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     # Planned first, so an infeasible path is refused at the first step time it fails.
     t_states = np.concatenate([t_grid, path.switch_times])
     sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
-    states = trajectory.plan(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
+    audit = checks.audit_parameters(arm, scenario.arm)
+    try:
+        states = trajectory.plan(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
+    except ValidateError as exc:
+        if audit.passed:
+            raise
+        # The task fits the scenario's arm (feasibility.check said so) but not the model's.
+        raise ValidateError(
+            f"the model's arm cannot follow the task because it is not the scenario's "
+            f"({audit.detail}): {exc}"
+        ) from None
     plan = simulate.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
     parts = analytic.torques(states.theta, states.omega, states.alpha, arm)
     tau_analytic = parts.total
@@ -94,8 +105,8 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     norm = np.linalg.norm(error, axis=1)
     worst = int(np.argmax(norm))
 
-    check_list = (
-        checks.audit_parameters(arm, scenario.arm),
+    check_list: tuple[checks.Check, ...] = (
+        audit,
         checks.audit_assumptions(facts),
         checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
         checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
@@ -106,12 +117,16 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             scenario.dt,
             tol=tracking_tolerance(scenario),
         ),
-        checks.mujoco_warnings(inverse_warnings + run_.warnings),
     )
-    depth_checks, depth = verification_depth(
-        scenario, model=model, facts=facts, pin_model=pin_model, states=states,
-        tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=plan.ctrl, path=path,
-    )  # fmt: skip
+    # Warnings of the engine calls that report none of their own (terms, energies, the
+    # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
+    with mujoco_engine.warning_texts() as other_warnings:
+        depth_checks, depth = verification_depth(
+            scenario, model=model, facts=facts, pin_model=pin_model, states=states,
+            tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=plan.ctrl, path=path,
+        )  # fmt: skip
+    found = inverse_warnings + run_.warnings + tuple(dict.fromkeys(other_warnings))
+    check_list = (*check_list, checks.mujoco_warnings(found))
     return Results(
         settings=Settings(
             scenario=scenario.name,

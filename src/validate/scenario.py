@@ -187,6 +187,7 @@ def parse(text: str, *, source: str) -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
     reader = _Reader(doc, source)
+    reader.refuse_unknown(SCHEMA)
     arm = Arm(**{k: reader.number("arm", k) for k in ("l1", "l2", "m1", "m2", "g")})
     kind = reader.choice("profile", "kind", PROFILES)
     reader.only_keys("profile", PROFILE_KEYS[kind], what=f"a {kind} profile")
@@ -256,6 +257,11 @@ def _validate(s: Scenario, *, source: str) -> None:
         raise ValidateError(f"{source}: profile {s.profile!r} is not one of {PROFILES}")
     if s.length == 0:
         raise ValidateError(f"{source}: path.start and path.end are the same point {s.start}")
+    if not math.isfinite(s.length):
+        raise ValidateError(
+            f"{source}: path from {s.start} to {s.end} has no finite length; use coordinates "
+            "in metres within the arm's reach"
+        )
     if s.profile == "trapezoid" and s.accel_time is not None and s.accel_time >= s.duration / 2:
         raise ValidateError(
             f"{source}: profile.accel_time = {s.accel_time} s must be shorter than half the "
@@ -268,6 +274,16 @@ def _validate(s: Scenario, *, source: str) -> None:
         raise ValidateError(
             f"{source}: dt = {s.dt} s is longer than {what} {first} s; use a smaller dt"
         )
+
+
+# The keys of every table but [profile] (whose keys depend on its kind: PROFILE_KEYS).
+SCHEMA: dict[str, tuple[str, ...]] = {
+    "": ("name", "title", "arm", "path", "profile", "simulation", "checks"),
+    "arm": ("l1", "l2", "m1", "m2", "g"),
+    "path": ("start", "end", "duration"),
+    "simulation": ("dt", "integrator", "elbow"),
+    "checks": ("tracking_error_constant",),
+}
 
 
 class _Reader:
@@ -289,6 +305,20 @@ class _Reader:
     def has(self, table: str, key: str) -> bool:
         where = self.doc.get(table)
         return isinstance(where, dict) and key in where
+
+    def refuse_unknown(self, schema: dict[str, tuple[str, ...]]) -> None:
+        """A misspelt key is refused, not silently replaced by a default."""
+        for table, allowed in schema.items():
+            where = self.doc if table == "" else self.doc.get(table)
+            if not isinstance(where, dict):
+                continue  # a missing table is reported where its first key is read
+            extra = sorted(set(where) - set(allowed))
+            if extra:
+                name = extra[0] if table == "" else f"{table}.{extra[0]}"
+                raise ValidateError(
+                    f"{self.source}: unknown key {name} (known: {', '.join(allowed)}); "
+                    "fix or remove it"
+                )
 
     def only_keys(self, table: str, allowed: tuple[str, ...], *, what: str) -> None:
         self._get(table, allowed[0])  # the table exists

@@ -25,6 +25,9 @@ from validate.trajectory import JointTrajectory, plan
 # dt "divides" a time T when T / dt is within this of an integer: generous for decimal
 # inputs such as 0.5 / 0.001 (off by ~1e-13), tight against a real mismatch (>= 1e-3).
 GRID_RTOL = 1e-9
+# A run of 1e7 steps takes about a minute and 2 GB of results; a smaller dt is a typo
+# (and past 1e9 steps GRID_RTOL would let any dt "divide").
+MAX_STEPS = 10_000_000
 
 
 def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
@@ -40,6 +43,11 @@ def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
     Raises:
         ValidateError: when dt does not divide the duration and each switch time.
     """
+    if path.duration / dt > MAX_STEPS:
+        raise ValidateError(
+            f"dt = {dt:g} s makes {path.duration / dt:.3g} steps over the {path.duration:g} s "
+            f"move, more than the {MAX_STEPS:.0e} the harness runs; choose a larger dt"
+        )
     times = [("duration", path.duration)] + [("switch time", ts) for ts in path.switch_times]
     for name, when in times:
         if not _divides(dt, when):

@@ -9,8 +9,9 @@ recorded `qpos`.
 
 from __future__ import annotations
 
+import contextlib
 import copy
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -74,7 +75,7 @@ def simulate(
     run_model = _run_model(model, dt=dt, integrator=integrator)
     data = mujoco.MjData(run_model)
     initial = _initial_state(run_model, qpos0, qvel0, data=data)
-    with warning_texts() as texts:
+    with control_callback(None), warning_texts() as texts:
         state, _ = mj_rollout.rollout(run_model, data, initial[None], ctrl[None])
     t, qpos, qvel = _split_state(run_model, np.concatenate([initial[None], state[0]]))
     run_warnings = warnings(data, texts)
@@ -144,7 +145,7 @@ def simulate_batch(
     models = [_run_model(model, dt=dt, integrator=name) for name in integrators]
     datas = [mujoco.MjData(models[0]) for _ in range(max(1, min(nthread, len(models))))]
     initial = _initial_state(models[0], qpos0, qvel0, data=datas[0])
-    with warning_texts() as texts:
+    with control_callback(None), warning_texts() as texts:
         state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
     found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
     runs = []
@@ -206,15 +207,11 @@ def simulate_stage_torques(
     qvel = np.empty((n + 1, run_model.nv))
     t = np.empty(n + 1)
     qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
-    mujoco.set_mjcb_control(control)
-    try:
-        with warning_texts() as texts:
-            for k in range(n):  # the callback reads k and t_k
-                t_k = data.time
-                mujoco.mj_step(run_model, data)
-                qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
-    finally:
-        mujoco.set_mjcb_control(None)
+    with control_callback(control), warning_texts() as texts:
+        for k in range(n):  # the callback reads k and t_k
+            t_k = data.time
+            mujoco.mj_step(run_model, data)
+            qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
     site = site_positions(run_model, qpos)
     return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
 
@@ -244,6 +241,24 @@ class ForwardDynamics:
     def warnings(self) -> tuple[str, ...]:
         """MuJoCo warnings counted over all calls so far."""
         return warnings(self._data)
+
+
+@contextlib.contextmanager
+def control_callback(
+    callback: Callable[[mujoco.MjModel, mujoco.MjData], None] | None,
+) -> Iterator[None]:
+    """Installs `callback` as MuJoCo's global `mjcb_control` while the block runs.
+
+    The callback stays installed until replaced, also inside `rollout`, so the one that
+    was there before (None, or a caller's own) is put back afterwards, also on error; a
+    held-control run installs None, so no caller's callback overrides its controls.
+    """
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(callback)
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_control(previous)
 
 
 def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:
