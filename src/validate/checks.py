@@ -187,6 +187,29 @@ def _assumptions(f: ModelFacts) -> list[tuple[str, bool, str]]:
         ("no control limits", not any(f.ctrl_limited), f"ctrllimited = {f.ctrl_limited}"),
         ("no force limits", not any(f.force_limited), f"forcelimited = {f.force_limited}"),
         ("no fluid forces", f.fluid <= EXACT_ATOL, f"density/viscosity up to {f.fluid}"),
+        (
+            "joint 1 at the origin",
+            max(abs(x) for x in f.base) <= EXACT_ATOL,
+            f"joint 1 at {f.base} m",
+        ),
+        (
+            "angles from +x (both links along +x at theta = 0)",
+            max(abs(a) for a in f.zero_angles) <= EXACT_ATOL,
+            f"at theta = 0 link 1 points {f.zero_angles[0]:.6g} rad from +x and link 2 "
+            f"{f.zero_angles[1]:.6g} rad from link 1",
+        ),
+        ("gravity and actuation enabled", not f.disabled, f"disabled: {', '.join(f.disabled)}"),
+        ("no gravity compensation", f.gravcomp <= EXACT_ATOL, f"gravcomp up to {f.gravcomp}"),
+        (
+            "motors without dynamics",
+            not f.actuator_dynamics,
+            "an actuator has activation dynamics or a non-fixed gain",
+        ),
+        (
+            "no equality constraints, tendons or contact pairs",
+            f.constraints == 0,
+            f"{f.constraints} equality constraints, tendons and contact pairs",
+        ),
     ]
 
 
@@ -199,8 +222,9 @@ def audit_assumptions(f: ModelFacts) -> Check:
         "model audit: book assumptions",
         len(broken),
         ASSUMPTIONS,
-        meaning="massless links, point masses, and contacts, limits, damping, armature, "
-        "friction, springs, gear, control limits all as the book has them",
+        meaning="the arm is placed and driven as the book's: base at the origin, angles from "
+        "+x, point masses, gravity acting, plain torque motors, and no contacts, limits, "
+        "damping, armature, friction, springs or constraints",
         detail=detail,
     )
 

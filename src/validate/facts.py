@@ -34,6 +34,14 @@ class ModelFacts:
         force_limited: Per motor, whether forcerange clamps the force.
         fluid: Largest of |density|, |viscosity| (fluid forces act when nonzero).
         timestep: The model's own timestep in [s].
+        base: Position of joint 1 in the world at q = 0 [m], shape (3,).
+        zero_angles: Directions of link 1 (joint 1 to joint 2) from +x, and of link 2
+            (joint 2 to the site) from link 1, at q = 0 [rad]; the book's angles are 0 there.
+        disabled: Names of the disable flags set that change the book's physics (gravity,
+            actuation, ...).
+        gravcomp: Largest |gravcomp| of a moving body (gravity compensation).
+        actuator_dynamics: Whether any actuator has activation dynamics or a non-fixed gain.
+        constraints: Equality constraints plus tendons plus explicit contact pairs.
     """
 
     arm: Arm
@@ -56,3 +64,9 @@ class ModelFacts:
     force_limited: tuple[bool, ...]
     fluid: float
     timestep: float
+    base: tuple[float, float, float]
+    zero_angles: tuple[float, float]
+    disabled: tuple[str, ...]
+    gravcomp: float
+    actuator_dynamics: bool
+    constraints: int

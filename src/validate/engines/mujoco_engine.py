@@ -131,7 +131,33 @@ def facts(model: mujoco.MjModel) -> ModelFacts:
         force_limited=tuple(bool(x) for x in model.actuator_forcelimited[order]),
         fluid=float(max(abs(model.opt.density), abs(model.opt.viscosity))),
         timestep=float(model.opt.timestep),
+        base=(float(joint1[0]), float(joint1[1]), float(joint1[2])),
+        zero_angles=(_direction(joint2 - joint1, None), _direction(tip - joint2, joint2 - joint1)),
+        disabled=tuple(flag.name for flag in _PHYSICS_FLAGS if model.opt.disableflags & int(flag)),
+        gravcomp=float(np.abs(model.body_gravcomp[moving]).max()),
+        actuator_dynamics=bool(
+            np.any(model.actuator_dyntype != 0)
+            or np.any(model.actuator_gaintype != 0)
+            or np.any(model.actuator_gainprm[:, 1:] != 0)
+        ),
+        constraints=int(model.neq + model.ntendon + model.npair),
     )
+
+
+# Disable flags that switch off part of the book's physics (the others select solver
+# features the arm does not use, or switch off things the book does not have).
+_PHYSICS_FLAGS = (
+    mujoco.mjtDisableBit.mjDSBL_GRAVITY,
+    mujoco.mjtDisableBit.mjDSBL_ACTUATION,
+)
+
+
+def _direction(v: FloatArray, reference: FloatArray | None) -> float:
+    """Angle of v in the x-y plane from +x, or from `reference` when given [rad]."""
+    angle = float(np.arctan2(v[1], v[0]))
+    if reference is not None:
+        angle -= float(np.arctan2(reference[1], reference[0]))
+    return float(np.angle(np.exp(1j * angle)))
 
 
 def _mass_and_com(
