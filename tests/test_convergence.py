@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, convergence, pipeline, simulate, trajectory
+from validate import checks, convergence, pipeline, scenario, simulate, trajectory
 from validate.__main__ import main
 from validate.engines import mujoco_engine, mujoco_sim
 from validate.path import StraightLinePath
@@ -165,3 +165,18 @@ def test_convergence_command(tmp_path, capsys) -> None:
     foreign.write_text("mine")
     assert main(["convergence", "--json", str(foreign)]) == 2
     assert foreign.read_text() == "mine"
+
+
+def test_study_steps_divide_an_oddly_timed_task() -> None:
+    """A 0.125 s move switches at 62.5 ms, which 10, 5 and 1 ms do not divide; the study
+    takes the nearest steps that do, and keeps Example 3A's exactly."""
+    example = scenario.load_named("example3a")
+    path = StraightLinePath.from_scenario(example)
+    assert convergence.study_dts(path, example.dt) == (0.01, 0.005, 0.0025, 0.001)
+    short = example.with_options(end=(1.5, 0.0625), duration=0.125, dt=0.0005)
+    path = StraightLinePath.from_scenario(short)
+    dts = convergence.study_dts(path, short.dt)
+    assert len(dts) == 4
+    for h in dts:
+        for t in (path.duration, *path.switch_times):
+            assert abs(t / h - round(t / h)) < 1e-9, f"{h} s does not divide {t} s"

@@ -22,6 +22,7 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 from __future__ import annotations
 
 import json
+import math
 import textwrap
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -237,6 +238,28 @@ def run(
     return ConvergenceStudy(dts=tuple(dts), results=tuple(results))
 
 
+def study_dts(
+    path: StraightLinePath, dt: float, targets: tuple[float, ...] = QUICK_DTS
+) -> tuple[float, ...]:
+    """Timesteps [s] near `targets` that divide the duration and every switch time.
+
+    The scenario's own `dt` divides them all (the step grid requires it), so in units of
+    dt the times are integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too.
+    Each target h becomes T_c / round(T_c / h): Example 3A keeps exactly 10, 5, 2.5 and
+    1 ms, and a short or oddly timed task gets steps close to them instead of none.
+
+    Args:
+        path: The task.
+        dt: The scenario's timestep [s], which divides every time of the task.
+        targets: The timesteps wanted [s], largest first.
+    """
+    times = (path.duration, *path.switch_times)
+    counts = [round(t / dt) for t in times]
+    common = math.gcd(*counts) * dt
+    chosen = [common / max(1, round(common / h)) for h in targets]
+    return tuple(sorted(set(chosen), reverse=True))
+
+
 def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, ...]:
     """The timesteps [s] of `dts` that divide the path's duration and every switch time.
 
@@ -349,16 +372,19 @@ def checks_of(study: ConvergenceStudy) -> tuple[checks.Check, ...]:
                 r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
             )
         )
-    at_1ms = {
-        key: study.error_at(key, ACCURACY_DT) if ACCURACY_DT in study.dts else float("nan")
-        for key in CONTINUOUS_TIME
-    }
+    # The study's step nearest 1 ms (exactly 1 ms unless the task's switch times forbid
+    # it; the fourth-order error at a step within a few per cent of 1 ms differs by less
+    # than the round-off floor).
+    near = min(study.dts, key=lambda h: abs(h - ACCURACY_DT))
+    at_1ms = {key: study.error_at(key, near) for key in CONTINUOUS_TIME}
+    where = "" if near == ACCURACY_DT else f" (at dt = {near * 1e3:.4g} ms, the study's nearest)"
     found.append(
         checks.continuous_time_accuracy(
             max(at_1ms.values()),
             detail=", ".join(
                 f"{study.result(key).variant.label} {e:.3g} m" for key, e in at_1ms.items()
-            ),
+            )
+            + where,
         )
     )
     return tuple(found)

@@ -187,7 +187,8 @@ def verification_depth(
     The book's terms and the point-mass energy use the scenario's parameters, so a model
     that is not the scenario's arm fails the term it spoils; the printed equations and
     the convergence study's torques use the model's, like RNEA and the simulation. The
-    study runs at convergence.QUICK_DTS (`python -m validate convergence` runs all DTS).
+    study runs at timesteps near convergence.QUICK_DTS that divide the task's switch times
+    (exactly those for Example 3A; `python -m validate convergence` runs all DTS).
 
     Returns:
         (checks, fields): the checks, and the Results fields convergence, energy, terms
@@ -211,7 +212,8 @@ def verification_depth(
         run_.t, run_.qpos, run_.qvel, ctrl, arm=scenario.arm,
         mujoco_energy=mujoco_engine.energies(model, run_.qpos, run_.qvel),
     )  # fmt: skip
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=convergence.QUICK_DTS)
+    dts = convergence.study_dts(path, scenario.dt)
+    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts)
     found = (
         *terms.checks_of(comparison, facts, scenario.arm),
         equations.check_of(printed),
