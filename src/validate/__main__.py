@@ -300,15 +300,28 @@ def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = 
         report.refuse_foreign(page)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
     files.ensure_writable_dir(json_path.parent)
+    new_model = generated and not model_path.exists()
     if generated:
         modelgen.write(sc, model_path)
 
     started = datetime.now(UTC)
-    results = pipeline.run(sc, model_path=model_path)
-
-    files.write_atomic(json_path, results.to_json())
-    if page is not None:  # after the JSON, which it links to; a failing run gets one too
-        report.write(results, page, command=args.command_line, date=started, json_path=json_path)
+    try:
+        results = pipeline.run(sc, model_path=model_path)
+    except ValidateError:
+        if new_model:  # a refused run leaves nothing behind
+            model_path.unlink(missing_ok=True)
+        raise
+    # Both outputs are made before either is written, so a failure while drawing cannot
+    # leave a new JSON beside an old page; a failing run gets its page too.
+    json_text = results.to_json()
+    page_text = None
+    if page is not None:
+        page_text = report.render(
+            results, page, command=args.command_line, date=started, json_path=json_path
+        )
+    files.write_atomic(json_path, json_text)
+    if page is not None and page_text is not None:
+        files.write_atomic(page, page_text)
     print(text_report.render(results))
     for warning in results.warnings:
         print(f"warning: {warning}")

@@ -54,14 +54,14 @@ def refuse_foreign(page: Path) -> None:
         )
 
 
-def write(
+def render(
     results: Results, page: Path, *, command: str, date: datetime, json_path: Path | None
-) -> None:
-    """Renders the page and writes it atomically (temporary file, then rename).
+) -> str:
+    """The page's HTML, for writing at `page`.
 
     Args:
         results: The run to show; a failing run gets its page too, marked FAIL.
-        page: Where to write the HTML.
+        page: Where the HTML will be written (the JSON link is relative to it).
         command: The command line of the run, for provenance.
         date: When the run was made (aware datetime).
         json_path: The JSON results to link to, or None.
@@ -69,5 +69,12 @@ def write(
     from validate.report import html
 
     href = html.json_link(page, json_path) if json_path is not None else None
-    text = html.render(results, command=command, date=date, json_href=href)
+    return html.render(results, command=command, date=date, json_href=href)
+
+
+def write(
+    results: Results, page: Path, *, command: str, date: datetime, json_path: Path | None
+) -> None:
+    """Renders the page and writes it atomically (temporary file, then rename)."""
+    text = render(results, page, command=command, date=date, json_path=json_path)
     files.write_atomic(page, text)
