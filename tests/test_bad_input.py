@@ -151,3 +151,25 @@ def test_absurdly_small_dt_is_refused_not_allocated(tmp_path, capsys) -> None:
 def test_tracking_bound_follows_dt(tmp_path, capsys) -> None:
     """Second order: at 2 ms the error is 4x that at 1 ms, and so is the bound (2 C dt^2)."""
     assert main(["example3a", "--dt", "0.002", "--no-report", "--out", str(tmp_path)]) == 0
+
+
+def test_crosscheck_of_a_model_without_joints(tmp_path, capsys) -> None:
+    urdf = tmp_path / "rigid.urdf"
+    urdf.write_text('<robot name="r"><link name="a"/></robot>')
+    assert main(["crosscheck", str(urdf), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "has no joints" in err and err.count("\n") == 1
+
+
+def test_crosscheck_samples_a_continuous_hinge_over_one_turn(tmp_path, capsys) -> None:
+    """URDF limits of +-1e308 overflowed the sampler; a hinge repeats every 2 pi."""
+    urdf = tmp_path / "wheel.urdf"
+    urdf.write_text(
+        '<robot name="w"><link name="base"/><link name="wheel"><inertial><mass value="1"/>'
+        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="spin" type="revolute"><parent link="base"/>'
+        '<child link="wheel"/><axis xyz="0 0 1"/><limit lower="-1e308" upper="1e308" '
+        'effort="1" velocity="1"/></joint></robot>'
+    )
+    code = main(["crosscheck", str(urdf), "--out", str(tmp_path / "out"), "--no-report"])
+    assert code == 0, capsys.readouterr().err  # the libraries agree to 2e-16 N*m on it

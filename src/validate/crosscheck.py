@@ -224,6 +224,25 @@ def model_format(path: Path) -> str:
     return formats[root]
 
 
+def _sample_range(joint: mujoco_generic.Joint) -> tuple[float, float]:
+    """Where to draw a joint's q: its limits when it has them, else [-pi, pi].
+
+    A hinge's dynamics repeat every 2 pi, so a hinge range wider than a turn (URDFs write
+    +-1e308 for "continuous") is sampled over one turn; unbounded numbers would overflow.
+    """
+    lo, hi = joint.range
+    if not joint.limited or not hi > lo:
+        return (-np.pi, np.pi)
+    if joint.kind == "hinge" and hi - lo > 2 * np.pi:
+        return (-np.pi, np.pi)
+    if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo < 1e6):
+        raise ValidateError(
+            f"joint {joint.name!r} has the range [{lo:g}, {hi:g}], too wide to sample; "
+            "give it real limits"
+        )
+    return (float(lo), float(hi))
+
+
 def sample_states(
     ranges: list[tuple[float, float]], *, n: int, seed: int, qd_max: float, qdd_max: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -280,10 +299,12 @@ def run(
     dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
     mj_model, load_warnings = mujoco_generic.load(path, package_dirs=dirs)
     joints = mujoco_generic.joints(mj_model)
+    if not joints:
+        raise ValidateError(f"model file {path} has no joints: there is no dynamics to compare")
     pin_model = pinocchio_generic.load(path, fmt=fmt)
     names = tuple(j.name for j in joints)
     _match_names(names, tuple(pinocchio_generic.layout(pin_model)), path)
-    ranges = [j.range if j.limited and j.range[1] > j.range[0] else (-np.pi, np.pi) for j in joints]
+    ranges = [_sample_range(j) for j in joints]
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
     pair = _Pair(mj_model, pin_model, names, states)
     scale = float(np.abs(pair.rnea(())).max())
