@@ -87,6 +87,7 @@ def test_unknown_option_is_a_usage_error(tmp_path) -> None:
     )  # fmt: skip
     assert proc.returncode == 2
     assert "unrecognized arguments: --colour" in proc.stderr
+    assert proc.stderr.count("\n") == 1, "a usage error is one line, like every refusal"
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "reports").exists()
 

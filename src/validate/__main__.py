@@ -16,6 +16,7 @@ import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from validate.errors import ValidateError
 from validate.scenario import Scenario, known_scenarios, load_file, load_named
@@ -33,8 +34,15 @@ def _positive_float(text: str) -> float:
     return value
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors on one line, like every other refusal of the CLI."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"error: {message}; see `{self.prog} --help`\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m validate",
         description="Validate a simulator against the textbook two-link arm: closed-form "
         "torques (3.14)/(3.21), Pinocchio's RNEA, MuJoCo's inverse dynamics, and MuJoCo "
