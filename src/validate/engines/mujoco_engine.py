@@ -38,14 +38,17 @@ def load(path: str | Path) -> mujoco.MjModel:
         raise ValidateError(f"model file {path} does not exist; pass --model PATH to an MJCF file")
     if not path.is_file():
         raise ValidateError(f"model file {path} is not a file; pass --model PATH to an MJCF file")
-    try:
-        model = mujoco.MjModel.from_xml_path(str(path))
-    except (ValueError, OSError) as exc:
-        why = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
-        raise ValidateError(
-            f"model file {path} does not compile in MuJoCo: {why or type(exc).__name__}"
-        ) from None
-    _check_structure(model, path)
+    # Compiling a model MuJoCo finds odd (a singular inertia, say) can warn: caught here,
+    # not printed to the terminal and appended to MUJOCO_LOG.TXT in the user's folder.
+    with warning_texts():
+        try:
+            model = mujoco.MjModel.from_xml_path(str(path))
+        except (ValueError, OSError) as exc:
+            why = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+            raise ValidateError(
+                f"model file {path} does not compile in MuJoCo: {why or type(exc).__name__}"
+            ) from None
+        _check_structure(model, path)
     return model
 
 
@@ -58,7 +61,9 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
 
     hinge = mujoco.mjtJoint.mjJNT_HINGE
     if model.njnt != 2 or model.nv != 2 or any(model.jnt_type != hinge):
-        refuse(f"it has {model.njnt} joints of types {list(model.jnt_type)}, not 2 hinges")
+        kinds = ", ".join(mujoco.mjtJoint(int(t)).name.removeprefix("mjJNT_").lower()
+                          for t in model.jnt_type)  # fmt: skip
+        refuse(f"it has {model.njnt} joints ({kinds or 'none'}), not 2 hinges")
     body1, body2 = (int(b) for b in model.jnt_bodyid)
     if model.body_parentid[body2] != body1:
         refuse("joint 2's body is not a child of joint 1's body")
