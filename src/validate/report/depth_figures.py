@@ -6,7 +6,7 @@ an SvgFigure with a stable id; plots.FIGURES lists them in page order.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from validate.report.figures import (
     svg_figure,
 )
 from validate.results import Results
+
+if TYPE_CHECKING:  # the type only: the report computes nothing
+    from validate.convergence import ConvergenceStudy
 
 # One colour and marker per variant, in convergence.VARIANTS order (colour-blind safe).
 _VARIANT_STYLE = {
@@ -91,9 +94,8 @@ def convergence_figure(results: Results) -> SvgFigure:
             "for each way of simulating the path, at each timestep; the observed order is "
             "the least-squares slope over the filled markers (open ones sit at or below the "
             "round-off floor and are not fitted). Dashed: reference slopes 1, 2 and 4. "
-            "Euler and implicitfast coincide: without damping, implicitfast has nothing to "
-            "treat implicitly. "
-            f"{study.explanation} The full study, down to 0.25 ms, is the command "
+            + _coincide_note(study)
+            + f"{study.explanation} The full study, down to 0.25 ms, is the command "
             "python -m validate convergence."
         )
         return svg_figure(fig_id, fig, title="Convergence study", caption=caption)
@@ -141,10 +143,29 @@ def energy_figure(results: Results) -> SvgFigure:
             "its step's change of angle, exact for a held torque) and the change of kinetic "
             "plus potential energy, by the book's point-mass formulas (the scenario's "
             "parameters) and by MuJoCo: the three must coincide. Bottom, on a log scale: "
-            "what is left, which for RK4 is its fourth-order error "
-            f"(max {sci(float(np.abs(balance.residual_mujoco).max()))} J) under the tolerance "
-            "(red dashed). A residual that grows steadily means energy appears or vanishes: "
+            f"what is left (max {sci(float(np.abs(balance.residual_mujoco).max()))} J), "
+            + (
+                "under the tolerance (red dashed): for RK4, its fourth-order error. "
+                if bound is not None and bound.passed
+                else "above the tolerance (red dashed): energy is not conserved in this run. "
+            )
+            + "A residual that grows steadily means energy appears or vanishes: "
             "damping, friction, contacts, a first-order integrator; one in the point-mass "
             "curve alone means the model's masses, lengths or g are not the scenario's."
         )
         return svg_figure(fig_id, fig, title="Energy balance", caption=caption)
+
+
+def _coincide_note(study: ConvergenceStudy) -> str:
+    """Says that Euler and implicitfast coincide, only where they do (no damping)."""
+    errors = {
+        r.variant.integrator: r.errors
+        for r in study.results
+        if r.variant.integrator in ("euler", "implicitfast")
+    }
+    if len(errors) == 2 and np.allclose(errors["euler"], errors["implicitfast"], rtol=1e-6, atol=0):
+        return (
+            "Euler and implicitfast coincide: without damping, implicitfast has nothing to "
+            "treat implicitly. "
+        )
+    return ""
