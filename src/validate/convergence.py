@@ -33,6 +33,7 @@ from validate import analytic, checks, simulate, trajectory
 from validate.arrays import FloatArray
 from validate.engines import mujoco_engine, mujoco_sim
 from validate.errors import ValidateError
+from validate.jsonable import finite, finite_fields
 from validate.path import StraightLinePath
 from validate.results import Environment
 from validate.scenario import Arm
@@ -154,10 +155,10 @@ class ConvergenceStudy:
                     "integrator": r.variant.integrator,
                     "controls": r.variant.controls,
                     "expected_order": r.variant.expected_order,
-                    "observed_order": _finite(r.observed_order),
-                    "max_error_m": [_finite(e) for e in r.errors],
+                    "observed_order": finite(r.observed_order),
+                    "max_error_m": [finite(e) for e in r.errors],
                     "fitted": list(r.fitted),
-                    "fit_residual_decades": _finite(r.fit_residual),
+                    "fit_residual_decades": finite(r.fit_residual),
                     "warnings": list(r.warnings),
                 }
                 for r in self.results
@@ -343,11 +344,6 @@ def reference_rk4(
     return out
 
 
-def _finite(x: float) -> float | None:
-    # JSON has no NaN or infinity: an order that could not be fitted is written as null.
-    return x if np.isfinite(x) else None
-
-
 def checks_of(study: ConvergenceStudy) -> tuple[checks.Check, ...]:
     """One order check per variant, and the continuous-time runs' accuracy at 1 ms."""
     found = []
@@ -420,7 +416,7 @@ class StudyResults:
         doc = {
             "passed": self.passed,
             "settings": {"scenario": self.scenario, "title": self.title, "elbow": self.elbow},
-            "checks": [_finite_check(c) for c in self.checks],
+            "checks": [finite_fields(asdict(c)) for c in self.checks],
             "convergence": self.study.to_dict(),
             "environment": asdict(self.environment),
         }
@@ -469,11 +465,3 @@ class StudyResults:
         else:
             lines.append(f"PASS: all {len(self.checks)} checks passed")
         return "\n".join(lines)
-
-
-def _finite_check(c: checks.Check) -> dict[str, Any]:
-    # JSON has no NaN or infinity; a non-finite measurement is written as null.
-    return {
-        k: (None if isinstance(v, float) and not np.isfinite(v) else v)
-        for k, v in asdict(c).items()
-    }

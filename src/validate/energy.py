@@ -27,6 +27,7 @@ import numpy as np
 
 from validate import checks, kinematics
 from validate.arrays import FloatArray
+from validate.jsonable import finite
 from validate.scenario import Arm
 
 
@@ -110,7 +111,7 @@ class EnergyBalance:
         return {
             "max_residual_point_mass_j": _max_abs(self.residual_point_mass),
             "max_residual_mujoco_j": _max_abs(self.residual_mujoco),
-            "series": {k: [_finite(x) for x in v.tolist()] for k, v in arrays.items()},
+            "series": {k: [finite(x) for x in v.tolist()] for k, v in arrays.items()},
         }
 
 
@@ -144,12 +145,7 @@ def balance(
 
 
 def _max_abs(x: FloatArray) -> float | None:
-    return _finite(float(np.abs(x).max()))
-
-
-def _finite(x: float) -> float | None:
-    # JSON has no NaN or infinity: a run that blew up is written as null.
-    return x if np.isfinite(x) else None
+    return finite(float(np.abs(x).max()))
 
 
 def checks_of(result: EnergyBalance, *, dt: float) -> tuple[checks.Check, ...]:

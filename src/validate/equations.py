@@ -30,6 +30,7 @@ import numpy as np
 
 from validate import analytic, checks
 from validate.arrays import FloatArray
+from validate.jsonable import finite
 from validate.scenario import Arm
 
 
@@ -345,11 +346,11 @@ class EquationResult:
             "quantity": self.quantity,
             "reading": self.reading,
             "consistent": self.consistent,
-            "max_deviation": _finite(self.max_deviation),
+            "max_deviation": finite(self.max_deviation),
             "corrected": self.corrected,
             "corrected_max_deviation": (
                 None if self.corrected_max_deviation is None
-                else _finite(self.corrected_max_deviation)
+                else finite(self.corrected_max_deviation)
             ),
             "tolerance": self.tolerance,
         }  # fmt: skip
@@ -402,10 +403,6 @@ def evaluate(
             )
         )
     return tuple(results)
-
-
-def _finite(x: float) -> float | None:
-    return x if np.isfinite(x) else None
 
 
 def check_of(results: tuple[EquationResult, ...]) -> checks.Check:

@@ -7,7 +7,6 @@ in the README; `series` holds the time series the report draws.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -15,6 +14,7 @@ import numpy as np
 
 from validate.arrays import FloatArray
 from validate.checks import Check
+from validate.jsonable import finite_fields
 
 if TYPE_CHECKING:
     # Annotations only: the convergence study imports the engines, and results (read by
@@ -161,7 +161,7 @@ class Results:
         return {
             "passed": self.passed,
             "settings": asdict(self.settings),
-            "checks": [_finite(asdict(c)) for c in self.checks],
+            "checks": [finite_fields(asdict(c)) for c in self.checks],
             "warnings": list(self.warnings),
             "tracking": asdict(self.tracking),
             "table": [asdict(r) for r in self.table],
@@ -179,8 +179,3 @@ class Results:
 
 def _list(a: FloatArray) -> list[Any]:
     return np.asarray(a, dtype=float).tolist()
-
-
-def _finite(d: dict[str, Any]) -> dict[str, Any]:
-    # JSON has no NaN or infinity; a non-finite measurement is written as null.
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
