@@ -75,9 +75,11 @@ ASSUMPTIONS = Tolerance(0.0, "violations", "each assumption either holds or it d
 # An assumption stated as "zero" or "at that point" is judged at this absolute bound:
 # float64 round-off of quantities of order 1.
 EXACT_ATOL = 1e-12
-# The pseudo-inertia that MuJoCo needs on each point mass adds I * alpha to the torques;
-# with |alpha| < 10 rad/s^2 here, 1e-10 kg*m^2 keeps that below 1e-9 N*m, the torque
-# cross-check's bound.
+# The pseudo-inertia that MuJoCo needs on each point mass adds to tau1 I1 alpha1 +
+# I2 (alpha1 + alpha2) and to tau2 I2 (alpha1 + alpha2), which the closed form lacks. In
+# Example 3A |alpha| < 6.5 rad/s^2, so 1e-10 kg*m^2 on each keeps that under 2e-9 N*m:
+# about the torque cross-check's bound, which a larger one fails (a task with much larger
+# accelerations needs pseudo-inertias below this bound, as the shipped model's 1e-12).
 PSEUDO_INERTIA_MAX = 1e-10
 TORQUE_CROSSCHECK = Tolerance(
     1e-9,
