@@ -53,7 +53,8 @@ def render(results: Results) -> str:
         f"final {t.final_error_m:.3g}, max cross-track {t.max_cross_track_m:.3g}, "
         f"max along-track {t.max_along_track_m:.3g}",
         "",
-        "Book-style table (analytic; angles in degrees; at the switch, left then right):",
+        "Book-style table (analytic, with the model's parameters; angles in degrees; at a "
+        "switch, left then right):",
         _table(results.table),
         "",
     ]
