@@ -183,7 +183,8 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
     cmd.add_argument(
         "--allow", action="append", default=[], metavar="EFFECT",
         choices=("contacts", "constraints", "damping", "springs", "armature", "gravity"),
-        help="with --strict: an effect the model means to have (repeatable)",
+        help="an effect the model means to have (repeatable); implies --strict: every "
+        "effect that explains part of the gap must then be allowed",
     )  # fmt: skip
     cmd.add_argument(
         "--package-dir", type=Path, action="append", default=[], metavar="DIR",
