@@ -65,10 +65,7 @@ def _add_run_options(
     default_model: str = "the shipped models/twolink.xml",
 ) -> None:
     """Options shared by every command that runs a scenario."""
-    cmd.add_argument("--model", type=Path, help=f"MJCF file of the arm (default: {default_model})")
-    cmd.add_argument(
-        "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
-    )
+    _add_arm_options(cmd, default_model=default_model)
     cmd.add_argument(
         "--dt",
         type=_positive_float,
@@ -78,17 +75,31 @@ def _add_run_options(
     cmd.add_argument(
         "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
     )
+    _add_output_options(cmd, default_json=f"{default_name}.json", report=True)
+
+
+def _add_arm_options(cmd: argparse.ArgumentParser, *, default_model: str) -> None:
+    """--model and --elbow, for the commands that run the two-link arm."""
+    cmd.add_argument("--model", type=Path, help=f"MJCF file of the arm (default: {default_model})")
+    cmd.add_argument(
+        "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
+    )
+
+
+def _add_output_options(cmd: argparse.ArgumentParser, *, default_json: str, report: bool) -> None:
+    """--out, --json and (where the command writes a page) --no-report."""
     cmd.add_argument(
         "--out", type=Path, default=Path("reports"), metavar="DIR",
         help="output folder (default: reports)",
     )  # fmt: skip
     cmd.add_argument(
-        "--json", type=Path, metavar="PATH", help=f"results file (default: DIR/{default_name}.json)"
+        "--json", type=Path, metavar="PATH", help=f"results file (default: DIR/{default_json})"
     )
-    cmd.add_argument(
-        "--no-report", action="store_true",
-        help="skip the HTML report (written by default next to the results, as .html)",
-    )  # fmt: skip
+    if report:
+        cmd.add_argument(
+            "--no-report", action="store_true",
+            help="skip the HTML report (written by default next to the results, as .html)",
+        )  # fmt: skip
 
 
 def _add_example3a(commands: argparse._SubParsersAction) -> None:
@@ -190,17 +201,7 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         "--package-dir", type=Path, action="append", default=[], metavar="DIR",
         help="folder holding the ROS packages of a URDF's package:// paths (repeatable)",
     )  # fmt: skip
-    cmd.add_argument(
-        "--out", type=Path, default=Path("reports"), metavar="DIR",
-        help="output folder (default: reports)",
-    )  # fmt: skip
-    cmd.add_argument(
-        "--json", type=Path, metavar="PATH",
-        help="results file (default: DIR/crosscheck-MODEL.json)",
-    )  # fmt: skip
-    cmd.add_argument(
-        "--no-report", action="store_true", help="skip the HTML page (default: beside the JSON)"
-    )
+    _add_output_options(cmd, default_json="crosscheck-MODEL.json", report=True)
     cmd.set_defaults(handler=_crosscheck)
 
 
@@ -213,19 +214,8 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
         "stage by mjcb_control) and the harness's reference RK4; fit the observed orders, "
         "check them against theory; write the JSON results.",
     )
-    cmd.add_argument(
-        "--model", type=Path, help="MJCF file of the arm (default: the shipped models/twolink.xml)"
-    )
-    cmd.add_argument(
-        "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
-    )
-    cmd.add_argument(
-        "--out", type=Path, default=Path("reports"), metavar="DIR",
-        help="output folder (default: reports)",
-    )  # fmt: skip
-    cmd.add_argument(
-        "--json", type=Path, metavar="PATH", help="results file (default: DIR/convergence.json)"
-    )
+    _add_arm_options(cmd, default_model="the shipped models/twolink.xml")
+    _add_output_options(cmd, default_json="convergence.json", report=False)
     cmd.set_defaults(handler=_convergence)
 
 
