@@ -1,6 +1,6 @@
 """Items 2 and 3: joint torques of many random states, three libraries, several batchings.
 
-Item 2 sets the vectorised closed form, `analytic.torques` ((3.14), (3.21)), against one
+Item 2 sets the vectorised closed form, `closed_form.torques` ((3.14), (3.21)), against one
 `pin.rnea` call per state from Python. Item 3 sets each engine's best batching from
 Python against its plain loop:
 
@@ -26,8 +26,10 @@ import pinocchio as pin
 from bench_common import Record, consistency, figure, interleaved, rate, ratio, target
 from mujoco import batch as mj_batch
 
-from validate import analytic, checks, pipeline
-from validate.engines import mujoco_engine, pinocchio_engine
+from validate.arm import closed_form
+from validate.checks import tolerances
+from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
+from validate.task import scenario
 
 TARGET_STATES_PER_S = 1e7
 # States per call of the blocked closed form: its ~40 temporaries stay in L2 (64 KiB each).
@@ -47,11 +49,11 @@ def random_states(n: int, *, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndar
     )
 
 
-def _models() -> tuple[mujoco.MjModel, pin.Model, analytic.Arm]:
-    path = pipeline.default_model_path()
-    model = mujoco_engine.load(path)
-    facts = mujoco_engine.facts(model)
-    return model, pinocchio_engine.load(path, gravity=np.array(facts.gravity)), facts.arm
+def _models() -> tuple[mujoco.MjModel, pin.Model, closed_form.Arm]:
+    path = scenario.default_model_path()
+    model = mujoco_arm.load(path)
+    facts = mujoco_arm.facts(model)
+    return model, pinocchio_model.load_arm(path, gravity=np.array(facts.gravity)), facts.arm
 
 
 def torques(*, n: int, rounds: int) -> Record:
@@ -63,26 +65,26 @@ def torques(*, n: int, rounds: int) -> Record:
         out = np.empty((n, 2))
         for s in range(0, n, BLOCK):
             e = min(s + BLOCK, n)
-            out[s:e] = analytic.torques(theta[s:e], omega[s:e], alpha[s:e], arm).total
+            out[s:e] = closed_form.torques(theta[s:e], omega[s:e], alpha[s:e], arm).total
         return out
 
     def trig() -> None:
-        # The four sines and cosines analytic.torques takes: a floor for any numpy form.
+        # The four sines and cosines closed_form.torques takes: a floor for any numpy form.
         theta1, theta2 = theta[:, 0], theta[:, 1]
         np.sin(theta2), np.cos(theta2), np.cos(theta1), np.cos(theta1 + theta2)
 
     samples = interleaved(
         {
-            "analytic": lambda: analytic.torques(theta, omega, alpha, arm).total,
+            "analytic": lambda: closed_form.torques(theta, omega, alpha, arm).total,
             "analytic_blocks": blocks,
             "trig": trig,
-            "rnea_loop": lambda: pinocchio_engine.rnea(pin_model, theta, omega, alpha),
+            "rnea_loop": lambda: pinocchio_model.rnea(pin_model, theta, omega, alpha),
         },
         rounds=rounds,
     )
     rates = {name: rate(s, n) for name, s in samples.items()}
-    one_call = analytic.torques(theta, omega, alpha, arm).total
-    rnea = pinocchio_engine.rnea(pin_model, theta, omega, alpha)
+    one_call = closed_form.torques(theta, omega, alpha, arm).total
+    rnea = pinocchio_model.rnea(pin_model, theta, omega, alpha)
     best = rates["analytic"]["value"]
     return {
         "title": "vectorised analytic torques vs one pin.rnea call per state",
@@ -121,9 +123,9 @@ def torques(*, n: int, rounds: int) -> Record:
             consistency(
                 "analytic vs pin.rnea",
                 float(np.abs(one_call - rnea).max()),
-                checks.TORQUE_CROSSCHECK.value,
+                tolerances.TORQUE_CROSSCHECK.value,
                 unit="N*m",
-                reason=checks.TORQUE_CROSSCHECK.reason,
+                reason=tolerances.TORQUE_CROSSCHECK.reason,
             ),
             consistency(
                 "analytic in blocks vs one call",
@@ -194,10 +196,10 @@ def cross_check(*, n: int, rounds: int) -> Record:
         return out
 
     variants = {
-        "rnea_loop": lambda: pinocchio_engine.rnea(pin_model, theta, omega, alpha),
+        "rnea_loop": lambda: pinocchio_model.rnea(pin_model, theta, omega, alpha),
         "rnea_pool_1": lambda: _rnea_pool(pin_model, 1, theta, omega, alpha),
         "rnea_pool_all": lambda: _rnea_pool(pin_model, threads, theta, omega, alpha),
-        "inverse_loop": lambda: mujoco_engine.inverse_dynamics(model, theta, omega, alpha)[0],
+        "inverse_loop": lambda: mujoco_model.inverse(model, theta, omega, alpha).tau,
         "inverse_loop_views_once": hoisted,
         "inverse_threads": lambda: _inverse_threads(model, threads, theta, omega, alpha),
         "batch_forward": lambda: _inverse_batch(model, threads, theta, omega, alpha),
@@ -225,8 +227,8 @@ def cross_check(*, n: int, rounds: int) -> Record:
         same("mj_inverse, threads vs loop", "inverse_threads", "inverse_loop", 0.0, inverse_twice),
         same("mujoco.batch M qacc + bias - passive vs mj_inverse", "batch_forward",
              "inverse_loop", MJ_BATCH_ATOL, "the fields mj_inverse combines, in another order"),
-        same("RNEA vs mj_inverse", "rnea_loop", "inverse_loop", checks.TORQUE_CROSSCHECK.value,
-             checks.TORQUE_CROSSCHECK.reason),
+        same("RNEA vs mj_inverse", "rnea_loop", "inverse_loop", tolerances.TORQUE_CROSSCHECK.value,
+             tolerances.TORQUE_CROSSCHECK.reason),
     ]  # fmt: skip
     return {
         "title": "RNEA and mj_inverse: best batching from Python vs a plain loop",

@@ -40,16 +40,20 @@ import json, sys, time
 from datetime import UTC, datetime
 from pathlib import Path
 t = [time.perf_counter()]
-from validate import pipeline, report, scenario
+from validate import pipeline
+from validate import outputs
+from validate.render import html
+from validate.task import scenario
 t.append(time.perf_counter())
-results = pipeline.run(scenario.load_named("example3a"), model_path=pipeline.default_model_path())
+results = pipeline.run(scenario.load_named("example3a"), model_path=scenario.default_model_path())
 t.append(time.perf_counter())
 results.to_json()
 t.append(time.perf_counter())
 import jinja2, matplotlib.figure, matplotlib.backends.backend_svg
 t.append(time.perf_counter())
 page = Path(sys.argv[1]) / "example3a.html"
-report.write(results, page, command="bench", date=datetime.now(UTC), json_path=None)
+page_text = html.run_page(results, page, command="bench", date=datetime.now(UTC), json_path=None)
+outputs.write_atomic(page, page_text)
 t.append(time.perf_counter())
 names = ("import_validate", "pipeline_run", "to_json", "import_report_modules", "report_draw")
 print(json.dumps(dict(zip(names, (b - a for a, b in zip(t, t[1:]))))))
@@ -161,10 +165,11 @@ def end_to_end(*, runs: int) -> Record:
 
 def _study_in_process() -> Callable[[], object]:
     """The study alone, without start-up: pipeline.convergence_study in this process."""
-    from validate import pipeline, scenario
+    from validate import pipeline
+    from validate.task import scenario
 
     example = scenario.load_named("example3a")
-    model_path = pipeline.default_model_path()
+    model_path = scenario.default_model_path()
     return lambda: pipeline.convergence_study(example, model_path=model_path)
 
 

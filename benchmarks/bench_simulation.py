@@ -3,7 +3,7 @@
 Three ways to run the same open-loop simulation (RK4, each step's torque taken at
 its midpoint and held, the end-effector site measured from the recorded qpos):
 
-* harness: `simulate.midpoint_controls` (path -> IK -> (2.13), (2.14) -> (3.14),
+* harness: `plan.midpoint_controls` (path -> IK -> (2.13), (2.14) -> (3.14),
   (3.21) at every midpoint) then `mujoco_sim.simulate` (a copy of the model,
   a new MjData, one `mujoco.rollout` call, the site recomputed per step);
 * rollout alone: the one `mujoco.rollout` call over the same precomputed controls,
@@ -24,9 +24,9 @@ import numpy as np
 from bench_common import Record, consistency, figure, interleaved, ratio, target
 from mujoco import rollout as mj_rollout
 
-from validate import analytic, pipeline, scenario, simulate, trajectory
-from validate.engines import mujoco_engine, mujoco_sim
-from validate.path import StraightLinePath
+from validate.arm import closed_form
+from validate.engines import mujoco_arm, mujoco_sim
+from validate.task import plan, scenario, trajectory
 
 TARGET_RATIO = 1.3
 # The naive loop evaluates the same equations one midpoint at a time. numpy may take
@@ -39,18 +39,20 @@ def run(*, quick: bool, rounds: int) -> Record:
     """Times the three ways (and the harness's parts) side by side; checks they agree."""
     sc = scenario.load_named("example3a")
     dt = 0.01 if quick else sc.dt
-    model = mujoco_engine.load(pipeline.default_model_path())
-    arm = mujoco_engine.facts(model).arm
-    path = StraightLinePath.from_scenario(sc)
-    start = trajectory.plan(path, arm, elbow=sc.elbow, t=[0.0])
+    model = mujoco_arm.load(scenario.default_model_path())
+    arm = mujoco_arm.facts(model).arm
+    path = sc.path
+    start = trajectory.sample(path, arm, elbow=sc.elbow, t=[0.0])
     qpos0, qvel0 = start.theta[0], start.omega[0]
 
     def harness() -> mujoco_sim.Rollout:
-        plan = simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
-        return mujoco_sim.simulate(model, qpos0, qvel0, plan.ctrl, dt=dt, integrator=sc.integrator)
+        controls = plan.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
+        return mujoco_sim.simulate(
+            model, qpos0, qvel0, controls.ctrl, dt=dt, integrator=sc.integrator
+        )
 
-    plan = simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
-    n = len(plan.ctrl)
+    controls = plan.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt)
+    n = len(controls.ctrl)
     run_model = copy.copy(model)
     run_model.opt.timestep = dt
     run_model.opt.integrator = mujoco_sim.INTEGRATORS[sc.integrator]
@@ -60,13 +62,13 @@ def run(*, quick: bool, rounds: int) -> Record:
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     initial = np.empty(mujoco.mj_stateSize(run_model, spec))
     mujoco.mj_getState(run_model, data, initial, spec)
-    initial_batch, ctrl_batch = initial[None], plan.ctrl[None]
+    initial_batch, ctrl_batch = initial[None], controls.ctrl[None]
 
     def rollout_alone() -> np.ndarray:
         state, _ = mj_rollout.rollout(run_model, data, initial_batch, ctrl_batch)
         return state
 
-    site_id = mujoco.mj_name2id(run_model, mujoco.mjtObj.mjOBJ_SITE, mujoco_engine.SITE_NAME)
+    site_id = mujoco.mj_name2id(run_model, mujoco.mjtObj.mjOBJ_SITE, mujoco_arm.SITE_NAME)
 
     def naive_loop() -> np.ndarray:
         d = mujoco.MjData(run_model)
@@ -75,10 +77,10 @@ def run(*, quick: bool, rounds: int) -> Record:
         site = np.empty((n + 1, 2))
         mujoco.mj_kinematics(run_model, d)
         site[0] = d.site_xpos[site_id, :2]
-        t = plan.t_grid
+        t = controls.t_grid
         for k in range(n):
-            mid = trajectory.plan(path, arm, elbow=sc.elbow, t=[0.5 * (t[k] + t[k + 1])])
-            d.ctrl[:] = analytic.torques(mid.theta, mid.omega, mid.alpha, arm).total[0]
+            mid = trajectory.sample(path, arm, elbow=sc.elbow, t=[0.5 * (t[k] + t[k + 1])])
+            d.ctrl[:] = closed_form.torques(mid.theta, mid.omega, mid.alpha, arm).total[0]
             mujoco.mj_step(run_model, d)
             # After an RK4 step site_xpos belongs to the last stage: recompute it.
             mujoco.mj_kinematics(run_model, d)
@@ -92,7 +94,7 @@ def run(*, quick: bool, rounds: int) -> Record:
             "harness": harness,
             "rollout": rollout_alone,
             "naive": naive_loop,
-            "controls": lambda: simulate.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt),
+            "controls": lambda: plan.midpoint_controls(path, arm, elbow=sc.elbow, dt=dt),
             "sites": lambda: mujoco_sim.site_positions(run_model, reference.qpos, data=scratch),
         },
         rounds=rounds,

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from validate import pipeline, scenario
+from validate import pipeline
 from validate.results import Results
+from validate.task import scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "twolink.xml"

@@ -26,7 +26,8 @@ from typing import Any
 import pytest
 from websockets.sync.client import ClientConnection, connect
 
-from validate import report
+from validate import outputs
+from validate.render import html
 
 FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -159,9 +160,10 @@ def page(tmp_path_factory: pytest.TempPathFactory, example3a_results) -> Path:
     folder = tmp_path_factory.mktemp("browser")
     json_path = folder / "example3a.json"
     json_path.write_text(example3a_results.to_json(), "utf-8")
-    path = report.page_path(json_path)
-    report.write(example3a_results, path, command="python -m validate example3a",
-                 date=datetime.now(UTC), json_path=json_path)  # fmt: skip
+    path = outputs.page_path(json_path)
+    page = html.run_page(example3a_results, path, command="python -m validate example3a",
+                         date=datetime.now(UTC), json_path=json_path)  # fmt: skip
+    outputs.write_atomic(path, page)
     return path
 
 

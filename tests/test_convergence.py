@@ -10,20 +10,21 @@ import numpy as np
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, convergence, pipeline, scenario, simulate, trajectory
+from validate import pipeline
 from validate.__main__ import main
-from validate.engines import mujoco_engine, mujoco_sim
-from validate.path import StraightLinePath
+from validate.checks import convergence, tolerances
+from validate.engines import mujoco_arm, mujoco_sim
+from validate.task import plan, scenario, trajectory
 
 ORDER_CHECKS = [f"convergence order: {v.label}" for v in convergence.VARIANTS]
 
 
 @pytest.fixture(scope="module")
 def setup(example3a):
-    model = mujoco_engine.load(MODEL)
-    arm = mujoco_engine.facts(model).arm
-    path = StraightLinePath.from_scenario(example3a)
-    start = trajectory.plan(path, arm, elbow="pos", t=[0.0])
+    model = mujoco_arm.load(MODEL)
+    arm = mujoco_arm.facts(model).arm
+    path = example3a.path
+    start = trajectory.sample(path, arm, elbow="pos", t=[0.0])
     return model, arm, path, start.theta[0], start.omega[0]
 
 
@@ -53,13 +54,13 @@ def test_fit_leaves_out_the_round_off_floor() -> None:
 def test_batched_rollout_equals_one_run_at_a_time(setup) -> None:
     """The same computation on two paths (one rollout of several models, or one each)."""
     model, arm, path, q0, qd0 = setup
-    plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=0.01)
+    controls = plan.midpoint_controls(path, arm, elbow="pos", dt=0.01)
     names = ("euler", "implicitfast", "rk4")
     batch = mujoco_sim.simulate_batch(
-        model, q0, qd0, np.stack([plan.ctrl] * 3), dt=0.01, integrators=names
+        model, q0, qd0, np.stack([controls.ctrl] * 3), dt=0.01, integrators=names
     )
     for name, run in zip(names, batch, strict=True):
-        one = mujoco_sim.simulate(model, q0, qd0, plan.ctrl, dt=0.01, integrator=name)
+        one = mujoco_sim.simulate(model, q0, qd0, controls.ctrl, dt=0.01, integrator=name)
         assert np.array_equal(run.qpos, one.qpos), name
         assert np.array_equal(run.site, one.site), name
 
@@ -68,7 +69,7 @@ def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup) -> None:
     """Both are classical RK4 over the same accelerations: equal to round-off."""
     model, arm, path, q0, qd0 = setup
     dt = 0.005
-    stages = convergence.stage_torques(path, arm, elbow="pos", t_grid=simulate.step_grid(path, dt))
+    stages = plan.stage_torques(path, arm, elbow="pos", t_grid=plan.step_grid(path, dt))
     by_callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
     by_harness = convergence.reference_rk4(mujoco_sim.ForwardDynamics(model), q0, qd0,
                                            *stages, dt=dt)  # fmt: skip
@@ -78,9 +79,7 @@ def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup) -> None:
 
 def test_callback_is_cleared_when_a_step_fails(setup, monkeypatch) -> None:
     model, arm, path, q0, qd0 = setup
-    stages = convergence.stage_torques(
-        path, arm, elbow="pos", t_grid=simulate.step_grid(path, 0.01)
-    )
+    stages = plan.stage_torques(path, arm, elbow="pos", t_grid=plan.step_grid(path, 0.01))
 
     def broken(m, d):
         raise RuntimeError("step failed")
@@ -97,8 +96,8 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
     dts = (0.01, 0.005, 0.0025)
     errors = []
     for dt in dts:
-        t_grid = simulate.step_grid(path, dt)
-        start, mid, end = convergence.stage_torques(path, arm, elbow="pos", t_grid=t_grid)
+        t_grid = plan.step_grid(path, dt)
+        start, mid, end = plan.stage_torques(path, arm, elbow="pos", t_grid=t_grid)
         wrong_end = np.concatenate([start[1:], end[-1:]])
         run = mujoco_sim.simulate_stage_torques(model, q0, qd0, start, mid, wrong_end, dt=dt)
         errors.append(float(np.linalg.norm(run.site - path.sample(t_grid).p, axis=1).max()))
@@ -110,7 +109,7 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
 def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
     c = next(c for c in example3a_results.checks if c.name == name)
     assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
-    tol = checks.CONTINUOUS_TIME if name.startswith("convergence:") else checks.ORDER
+    tol = tolerances.CONTINUOUS_TIME if name.startswith("convergence:") else tolerances.ORDER
     assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
 
 
@@ -171,10 +170,10 @@ def test_study_steps_divide_an_oddly_timed_task() -> None:
     """A 0.125 s move switches at 62.5 ms, which 10, 5 and 1 ms do not divide; the study
     takes the nearest steps that do, and keeps Example 3A's exactly."""
     example = scenario.load_named("example3a")
-    path = StraightLinePath.from_scenario(example)
+    path = example.path
     assert convergence.study_dts(path, example.dt) == (0.01, 0.005, 0.0025, 0.001)
     short = example.with_options(end=(1.5, 0.0625), duration=0.125, dt=0.0005)
-    path = StraightLinePath.from_scenario(short)
+    path = short.path
     dts = convergence.study_dts(path, short.dt)
     assert len(dts) == 4
     for h in dts:

@@ -14,12 +14,15 @@ import pinocchio as pin
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import analytic, analytic_inertia, crosscheck, erd
+from validate import crosscheck
 from validate.__main__ import main
-from validate.analytic_inertia import PlanarTwoLink
-from validate.engines import mujoco_generic, pinocchio_generic
+from validate.arm import closed_form
+from validate.arm import link_inertia as analytic_inertia
+from validate.arm.link_inertia import PlanarTwoLink
+from validate.arm.params import Arm
+from validate.crosscheck import erd
+from validate.engines import mujoco_model, pinocchio_model
 from validate.errors import ValidateError
-from validate.scenario import Arm
 
 PENDULUM = erd.find("double_pendulum_simple")
 # Both libraries' rigid-body torques on 1-dof chains: round-off of O(1) N*m torques.
@@ -102,19 +105,19 @@ def test_strict_fails_unless_the_effects_are_allowed(tmp_path, capsys) -> None:
 def test_joints_are_matched_by_name_not_position(tmp_path) -> None:
     path = tmp_path / "branch.urdf"
     path.write_text(BRANCH)
-    mj_model, _ = mujoco_generic.load(path)
+    mj_model, _ = mujoco_model.load(path)
     pin_model = pin.buildModelFromUrdf(str(path))
-    mj_names = [j.name for j in mujoco_generic.joints(mj_model)]
+    mj_names = [j.name for j in mujoco_model.joints(mj_model)]
     pin_names = list(pin_model.names)[1:]
     assert mj_names != pin_names and sorted(mj_names) == sorted(pin_names)  # orders differ
     result = crosscheck.run(path, n=200)
     assert result.plain.max <= ROUND_OFF and result.passed
     # Negative control: taking Pinocchio's joints in MuJoCo's positions is badly wrong.
     q, qd, qdd = crosscheck.sample_states([(-1, 1)] * 3, n=50, seed=1, qd_max=5, qdd_max=20)
-    by_name = pinocchio_generic.rnea(pin_model, mj_names, q, qd, qdd)
-    by_position = pinocchio_generic.rnea(pin_model, pin_names, q, qd, qdd)
+    by_name = pinocchio_model.rnea_by_name(pin_model, mj_names, q, qd, qdd)
+    by_position = pinocchio_model.rnea_by_name(pin_model, pin_names, q, qd, qdd)
     assert np.abs(by_name - by_position).max() > 1e-3
-    assert_close(mujoco_generic.inverse(mj_model, q, qd, qdd).tau, by_name, atol=ROUND_OFF,
+    assert_close(mujoco_model.inverse(mj_model, q, qd, qdd).tau, by_name, atol=ROUND_OFF,
                  rtol=0, msg="MuJoCo vs RNEA by name")  # fmt: skip
 
 
@@ -158,7 +161,7 @@ def test_closed_form_is_the_books_for_point_masses() -> None:
     rng = np.random.default_rng(3)
     theta, omega, alpha = (rng.uniform(-3, 3, (500, 2)) for _ in range(3))
     ours = analytic_inertia.torques(theta, omega, alpha, point)
-    books = analytic.torques(theta, omega, alpha, book)
+    books = closed_form.torques(theta, omega, alpha, book)
     # The same terms regrouped: round-off of torques up to ~300 N*m.
     for part in analytic_inertia.RIGID_PARTS:
         assert_close(getattr(ours, part), getattr(books, part), atol=1e-12, rtol=0, msg=part)

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, energy, pipeline, simulate, trajectory
-from validate.engines import mujoco_engine, mujoco_sim
-from validate.path import StraightLinePath
-from validate.scenario import Arm
+from validate import pipeline
+from validate.arm.params import Arm
+from validate.checks import energy, tolerances
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.task import plan, trajectory
 
 BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 NAMES = ("energy: work vs MuJoCo's energy", "energy: work vs point-mass energy")
@@ -26,7 +27,7 @@ def test_point_mass_energy_is_mujocos(example3a) -> None:
     rng = np.random.default_rng(7)
     theta, omega = rng.uniform(-np.pi, np.pi, (200, 2)), rng.uniform(-3, 3, (200, 2))
     ours = energy.point_mass_energy(theta, omega, BOOK)
-    mj = mujoco_engine.energies(mujoco_engine.load(MODEL), theta, omega)
+    mj = mujoco_model.energies(mujoco_arm.load(MODEL), theta, omega)
     # 1e-12 kg*m^2 on each body: kinetic energy 0.5 * 3e-12 * |omega|^2 <= 6e-11 J.
     assert_close(ours[:, 0], mj[:, 1], atol=1e-10, rtol=0, msg="kinetic energy")
     assert_close(ours[:, 1], mj[:, 0], atol=1e-12, rtol=0, msg="potential energy")
@@ -59,20 +60,20 @@ def test_example3a_energy_balance_passes(example3a_results, name) -> None:
     # Fourth order with the measured constant: 0.29 s^-4 * (1 ms)^4 * 62 J = 1.8e-11 J.
     assert 1e-11 < c.value < 3e-11, c.value
     work = np.array(example3a_results.to_dict()["energy"]["series"]["work"])
-    assert_close(c.tolerance, checks.energy_tolerance(1e-3, float(np.abs(work).max())).value,
+    assert_close(c.tolerance, tolerances.energy_tolerance(1e-3, float(np.abs(work).max())).value,
                  atol=0, rtol=0, msg="bound from the run's dt and work")  # fmt: skip
 
 
 def _balance(example3a, dt: float, integrator: str) -> energy.EnergyBalance:
-    model = mujoco_engine.load(MODEL)
-    arm = mujoco_engine.facts(model).arm
-    path = StraightLinePath.from_scenario(example3a)
-    start = trajectory.plan(path, arm, elbow="pos", t=[0.0])
-    plan = simulate.midpoint_controls(path, arm, elbow="pos", dt=dt)
-    run = mujoco_sim.simulate(model, start.theta[0], start.omega[0], plan.ctrl, dt=dt,
+    model = mujoco_arm.load(MODEL)
+    arm = mujoco_arm.facts(model).arm
+    path = example3a.path
+    start = trajectory.sample(path, arm, elbow="pos", t=[0.0])
+    controls = plan.midpoint_controls(path, arm, elbow="pos", dt=dt)
+    run = mujoco_sim.simulate(model, start.theta[0], start.omega[0], controls.ctrl, dt=dt,
                                  integrator=integrator)  # fmt: skip
-    mj = mujoco_engine.energies(model, run.qpos, run.qvel)
-    return energy.balance(run.t, run.qpos, run.qvel, plan.ctrl, arm=BOOK, mujoco_energy=mj)
+    mj = mujoco_model.energies(model, run.qpos, run.qvel)
+    return energy.balance(run.t, run.qpos, run.qvel, controls.ctrl, arm=BOOK, mujoco_energy=mj)
 
 
 @pytest.mark.parametrize(("integrator", "order"), [("rk4", 4), ("euler", 1)])

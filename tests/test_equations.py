@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, equations, kinematics, simulate, trajectory
-from validate.engines import pinocchio_engine
-from validate.path import StraightLinePath
-from validate.scenario import Arm
+from validate.arm import kinematics
+from validate.arm.params import Arm
+from validate.checks import equations, tolerances
+from validate.engines import pinocchio_model
+from validate.task import plan, trajectory
 
 BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 MISPRINTED = {"(3.13)", "(3.19)", "(3.20)"}
@@ -18,17 +19,17 @@ MISPRINTED = {"(3.13)", "(3.19)", "(3.20)"}
 
 @pytest.fixture(scope="module")
 def motion(example3a):
-    path = StraightLinePath.from_scenario(example3a)
-    t = simulate.step_grid(path, 0.01)
-    return trajectory.plan(path, BOOK, elbow="pos", t=t)
+    path = example3a.path
+    t = plan.step_grid(path, 0.01)
+    return trajectory.sample(path, BOOK, elbow="pos", t=t)
 
 
 @pytest.fixture(scope="module")
 def evaluated(motion):
-    model = pinocchio_engine.load(MODEL, gravity=np.array([0.0, -9.8, 0.0]))
-    tau = pinocchio_engine.rnea(model, motion.theta, motion.omega, motion.alpha)
+    model = pinocchio_model.load_arm(MODEL, gravity=np.array([0.0, -9.8, 0.0]))
+    tau = pinocchio_model.rnea(model, motion.theta, motion.omega, motion.alpha)
     return equations.evaluate(motion.theta, motion.omega, motion.alpha, BOOK, tau_rnea=tau,
-                              tolerance=checks.EQUATIONS.value)  # fmt: skip
+                              tolerance=tolerances.EQUATIONS.value)  # fmt: skip
 
 
 def test_every_equation_of_the_second_route_is_evaluated(evaluated) -> None:
@@ -43,12 +44,12 @@ def test_misprints_are_found_by_evaluation(evaluated) -> None:
     assert wrong == MISPRINTED
     for r in evaluated:
         if r.consistent:
-            assert r.max_deviation <= checks.EQUATIONS.value, r.id
+            assert r.max_deviation <= tolerances.EQUATIONS.value, r.id
             assert r.corrected is None, f"{r.id} is consistent but carries a correction"
         else:
             assert r.max_deviation > 1.0, f"{r.id} off by only {r.max_deviation}"
             assert r.corrected_max_deviation is not None
-            assert r.corrected_max_deviation <= checks.EQUATIONS.value, r.id
+            assert r.corrected_max_deviation <= tolerances.EQUATIONS.value, r.id
 
 
 def test_printed_text_is_kept_with_its_misprints() -> None:
@@ -96,7 +97,7 @@ def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
 
 def test_example3a_equations_check_and_json(example3a_results) -> None:
     c = next(c for c in example3a_results.checks if c.name.startswith("book equations"))
-    assert c.passed and c.tolerance == checks.EQUATIONS.value, c.detail
+    assert c.passed and c.tolerance == tolerances.EQUATIONS.value, c.detail
     assert "(3.13)" in c.detail and "(3.19)" in c.detail and "(3.20)" in c.detail
     rows = example3a_results.to_dict()["equations"]
     assert {"id", "printed", "consistent", "max_deviation", "corrected", "reading"} <= rows[
@@ -107,11 +108,12 @@ def test_example3a_equations_check_and_json(example3a_results) -> None:
 
 def test_report_shows_the_terms_and_equations(example3a_results) -> None:
     from datetime import UTC, datetime
+    from pathlib import Path
 
-    from validate.report import html
+    from validate.render import html
 
-    page = html.render(example3a_results, command="test", date=datetime(2026, 1, 1, tzinfo=UTC),
-                       json_href=None)  # fmt: skip
+    page = html.run_page(example3a_results, Path("page.html"), command="test",
+                         date=datetime(2026, 1, 1, tzinfo=UTC), json_path=None)  # fmt: skip
     assert page.count('<tr data-id="(3.') == 11
     for eq in MISPRINTED:
         assert f'<tr data-id="{eq}" class="fail">' in page

@@ -11,12 +11,15 @@ from pathlib import Path
 import pytest
 from conftest import MODEL
 
-from validate import checks, pipeline, scenario
+from validate import pipeline
 from validate.__main__ import main
-from validate.results import TABLE_KEYS
+from validate.checks import tolerances
+from validate.checks.check import Check
+from validate.results import TableRow
+from validate.task import scenario
 
 
-def check(results, name: str) -> checks.Check:
+def check(results, name: str) -> Check:
     by_name = {c.name: c for c in results.checks}
     assert name in by_name, f"no check {name!r}; have {sorted(by_name)}"
     return by_name[name]
@@ -25,16 +28,16 @@ def check(results, name: str) -> checks.Check:
 @pytest.mark.parametrize(
     ("name", "tolerance"),
     [
-        ("model audit: arm parameters", checks.ARM_PARAMETERS),
-        ("model audit: book assumptions", checks.ASSUMPTIONS),
-        ("torque: analytic vs RNEA", checks.TORQUE_CROSSCHECK),
-        ("torque: analytic vs mj_inverse", checks.TORQUE_CROSSCHECK),
+        ("model audit: arm parameters", tolerances.ARM_PARAMETERS),
+        ("model audit: book assumptions", tolerances.ASSUMPTIONS),
+        ("torque: analytic vs RNEA", tolerances.TORQUE_CROSSCHECK),
+        ("torque: analytic vs mj_inverse", tolerances.TORQUE_CROSSCHECK),
         # 2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms.
         (
             "tracking: max end-effector error",
             pipeline.tracking_tolerance(scenario.load_named("example3a")),
         ),
-        ("MuJoCo warnings", checks.WARNINGS),
+        ("MuJoCo warnings", tolerances.WARNINGS),
     ],
 )
 def test_check_passes_at_its_tolerance(example3a_results, name, tolerance) -> None:
@@ -67,7 +70,7 @@ def test_json_schema(example3a_results) -> None:
         assert {"name", "passed", "value", "tolerance", "unit", "detail"} <= c.keys()
     assert len(doc["table"]) == 12
     for row in doc["table"]:
-        assert set(TABLE_KEYS) <= row.keys()
+        assert set(TableRow.__dataclass_fields__) == row.keys()
     assert [r["side"] for r in doc["table"] if r["t"] == 0.5] == ["left", "right"]
     assert set(doc["tracking"]) >= {"max_error_m", "rms_error_m", "final_error_m",
                                     "max_cross_track_m"}  # fmt: skip

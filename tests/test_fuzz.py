@@ -12,12 +12,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from validate import kinematics, scenario
 from validate.__main__ import main
+from validate.arm import kinematics
+from validate.arm.params import Arm
 from validate.errors import ValidateError
-from validate.scenario import Arm
+from validate.task import scenario
 
-GOOD = (scenario.resources.files("validate") / "scenarios" / "example3a.toml").read_text()
+GOOD = (scenario.resources.files("validate.task") / "scenarios" / "example3a.toml").read_text()
 KEYS = [
     line.split("=")[0].strip()
     for line in GOOD.splitlines()

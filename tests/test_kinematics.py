@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from conftest import assert_close
 
-from validate import kinematics
+from validate.arm import kinematics
+from validate.arm.params import Arm
 from validate.errors import ValidateError
-from validate.scenario import Arm
 
 ARM = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 UNEQUAL = Arm(l1=1.2, l2=0.7, m1=1.0, m2=2.0, g=9.8)

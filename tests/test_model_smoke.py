@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 from conftest import MODEL
 
-from validate.engines import mujoco_engine
+from validate.engines import mujoco_model
 
 
 def test_model_steps_without_warnings() -> None:
@@ -16,7 +16,7 @@ def test_model_steps_without_warnings() -> None:
     for _ in range(2000):
         data.ctrl[:] = rng.uniform(-50, 50, model.nu)
         mujoco.mj_step(model, data)
-    assert mujoco_engine.warnings(data) == (), "MuJoCo warned while stepping the arm"
+    assert mujoco_model.warnings(data) == (), "MuJoCo warned while stepping the arm"
     assert np.all(np.isfinite(data.qpos))
 
 

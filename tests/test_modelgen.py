@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import modelgen, scenario
-from validate.engines import mujoco_engine
+from validate import outputs
+from validate.engines import mujoco_arm
 from validate.errors import ValidateError
+from validate.task import modelgen, scenario
 
 # Compiled arrays that carry every physical parameter and switch of the arm.
 FIELDS = (
@@ -37,8 +38,8 @@ def test_example3a_generates_the_shipped_model(tmp_path) -> None:
 @pytest.mark.parametrize("name", scenario.known_scenarios())
 def test_generated_model_reads_back_the_scenarios_arm(tmp_path, name) -> None:
     sc = scenario.load_named(name)
-    model = mujoco_engine.load(modelgen.write(sc, tmp_path / f"{name}.xml"))
-    arm = mujoco_engine.facts(model).arm
+    model = mujoco_arm.load(modelgen.write(sc, tmp_path / f"{name}.xml"))
+    arm = mujoco_arm.facts(model).arm
     # repr() writes the shortest decimal that parses to the same float64; the compiled
     # lengths are norms of axis-aligned offsets, so only the last ulp can move.
     for key in ("l1", "l2", "m1", "m2", "g"):
@@ -58,7 +59,7 @@ def test_awkward_decimals_survive_the_round_trip(tmp_path) -> None:
 def test_only_its_own_files_are_overwritten(tmp_path) -> None:
     sc = scenario.load_named("example3a")
     target = modelgen.write(sc, tmp_path / "m.xml")
-    assert target.read_text().splitlines()[0].startswith(f"<!-- {modelgen.MARKER}")
+    assert target.read_text().splitlines()[0].startswith(f"<!-- {outputs.MODEL_MARKER}")
     modelgen.write(sc, target)  # its own file: replaced
     foreign = tmp_path / "mine.xml"
     foreign.write_text("<mujoco/>")

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from conftest import assert_close
 
-from validate.path import StraightLinePath
+from validate.task.path import StraightLinePath
 
 
 @pytest.fixture
 def path(example3a) -> StraightLinePath:
-    return StraightLinePath.from_scenario(example3a)
+    return example3a.path
 
 
 def test_starts_and_ends_at_rest_on_the_points(path) -> None:

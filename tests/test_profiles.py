@@ -11,9 +11,9 @@ from conftest import assert_close
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from validate import feasibility, scenario
 from validate.errors import ValidateError
-from validate.path import Profile, StraightLinePath
+from validate.task import feasibility, scenario
+from validate.task.path import Profile, StraightLinePath
 
 A, B, T = np.array([0.4, -0.3]), np.array([1.2, 0.9]), 1.5
 L = float(np.linalg.norm(B - A))
@@ -107,7 +107,7 @@ def test_every_profile_is_monotone_and_bounded(kind, length, duration, ramp) -> 
     assert np.all(np.abs(sdd) <= peak * (1 + 1e-12))
 
 
-GOOD = (scenario.resources.files("validate") / "scenarios" / "example3a.toml").read_text()
+GOOD = (scenario.resources.files("validate.task") / "scenarios" / "example3a.toml").read_text()
 
 
 def variant(profile: str, **replace: str) -> str:

@@ -19,10 +19,12 @@ import numpy as np
 import pytest
 from conftest import assert_close
 
-from validate import files, report
+from validate import outputs, provenance
 from validate.__main__ import main
 from validate.errors import ValidateError
-from validate.report import figures, html, plots, provenance
+from validate.render import figures, html
+from validate.render import run_figures as plots
+from validate.render.table import TABLE_COLUMNS
 
 FIGURE_IDS = (
     "fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts", "fig-convergence",
@@ -105,10 +107,11 @@ def shown_number(text: str) -> float:
 
 def write_page(results, folder: Path) -> tuple[Path, dict[str, Any]]:
     json_path = folder / "example3a.json"
-    files.write_atomic(json_path, results.to_json())
-    page = report.page_path(json_path)
-    report.write(results, page, command="python -m validate example3a", date=DATE,
-                 json_path=json_path)  # fmt: skip
+    outputs.write_atomic(json_path, results.to_json())
+    page = outputs.page_path(json_path)
+    text = html.run_page(results, page, command="python -m validate example3a", date=DATE,
+                         json_path=json_path)  # fmt: skip
+    outputs.write_atomic(page, text)
     return page, json.loads(json_path.read_text("utf-8"))
 
 
@@ -171,7 +174,7 @@ def test_book_table_agrees_with_the_json_in_degrees(written) -> None:
     _, doc, tree = written
     rows = tree.by_id("book-table").find_all("tbody")[0].find_all("tr")
     assert len(rows) == len(doc["table"]) == 12
-    by_key = {c.key: c for c in html.TABLE_COLUMNS}
+    by_key = {c.key: c for c in TABLE_COLUMNS}
     for row, expected in zip(rows, doc["table"], strict=True):
         assert row.attrs["data-side"] == (expected["side"] or "")
         for cell in row.find_all("td"):
@@ -182,7 +185,7 @@ def test_book_table_agrees_with_the_json_in_degrees(written) -> None:
             half_digit = 0.51 * 10.0**-col.decimals  # the text is rounded to col.decimals
             assert_close(shown_number(number), expected[key] * col.scale, rtol=0,
                          atol=half_digit, msg=f"t = {expected['t']}: {key}")  # fmt: skip
-    degrees = [c for c in html.TABLE_COLUMNS if c.key.startswith(("theta", "omega", "alpha"))]
+    degrees = [c for c in TABLE_COLUMNS if c.key.startswith(("theta", "omega", "alpha"))]
     assert all(c.unit.startswith("deg") and c.scale == 180 / math.pi for c in degrees)
     sides = [r.find_all("td")[0].text() for r in rows if r.attrs["data-side"]]
     assert ["before switch" in sides[0], "after switch" in sides[1]] == [True, True]
@@ -211,7 +214,7 @@ def figures_version() -> str:
 def test_page_is_self_contained(written) -> None:
     page, _, tree = written
     text = page.read_text("utf-8")
-    assert report.MARKER in text
+    assert outputs.PAGE_MARKER in text
     assert "<script" not in text and "@import" not in text
     assert tree.find_all("link") == [] and tree.find_all("img") == []
     for node in tree.iter():
@@ -256,7 +259,9 @@ def test_strings_from_scenario_and_checks_are_escaped(example3a_results) -> None
         checks=(check, *r.checks[1:]),
         warnings=(evil,),
     )
-    text = html.render(results, command=f"python -m validate {evil}", date=DATE, json_href=None)
+    text = html.run_page(
+        results, Path("page.html"), command=f"python -m validate {evil}", date=DATE, json_path=None
+    )
     assert "<b onclick" not in text and "<i>" not in text
     assert "&lt;b onclick=&#34;x()&#34;&gt;bold&lt;/b&gt; &amp; &lt;i&gt;" in text
     tree = parse(text)
@@ -288,12 +293,16 @@ def test_write_is_atomic(written, example3a_results, tmp_path, monkeypatch) -> N
 
     monkeypatch.setattr(plots, "FIGURES", (broken, *plots.FIGURES))
     with pytest.raises(RuntimeError, match="figure failed"):
-        report.write(example3a_results, page, command="x", date=DATE, json_path=None)
+        outputs.write_atomic(
+            page, html.run_page(example3a_results, page, command="x", date=DATE, json_path=None)
+        )
     monkeypatch.undo()
     # So does a failure at the rename, and no temporary file is left behind.
-    monkeypatch.setattr(files.os, "replace", _raise_oserror)
+    monkeypatch.setattr(outputs.os, "replace", _raise_oserror)
     with pytest.raises(OSError, match="disk full"):
-        report.write(example3a_results, page, command="y", date=DATE, json_path=None)
+        outputs.write_atomic(
+            page, html.run_page(example3a_results, page, command="y", date=DATE, json_path=None)
+        )
     assert page.read_text("utf-8") == first
     assert [p.name for p in tmp_path.iterdir()] == ["example3a.html"]
 
@@ -315,7 +324,7 @@ def test_cli_no_report_and_foreign_page(tmp_path, capsys) -> None:
     assert foreign.read_text() == "<p>my notes</p>"
     assert not (foreign.parent / "example3a.json").exists()
     with pytest.raises(ValidateError, match=r"ends in \.html"):
-        report.page_path(tmp_path / "results.html")
+        outputs.page_path(tmp_path / "results.html")
 
 
 def test_numbers_for_people() -> None:

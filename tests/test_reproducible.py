@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from validate import files
+from validate import outputs
 from validate.__main__ import main
 
 
@@ -36,7 +36,7 @@ def test_interrupted_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path, 
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(KeyboardInterrupt):
-        files.write_atomic(target, "new")
+        outputs.write_atomic(target, "new")
     assert target.read_text() == "old, complete"
     assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
 
@@ -44,17 +44,17 @@ def test_interrupted_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path, 
 def test_write_atomic_replaces_completely(tmp_path) -> None:
     target = tmp_path / "results.json"
     target.write_text("x" * 10_000)
-    files.write_atomic(target, "short")
+    outputs.write_atomic(target, "short")
     assert target.read_text() == "short"
 
 
 def test_written_files_get_the_ordinary_mode(tmp_path) -> None:
     """Not mkstemp's private 0600: as open() would create them, and kept on replacement."""
     fresh = tmp_path / "fresh.json"
-    files.write_atomic(fresh, "{}")
+    outputs.write_atomic(fresh, "{}")
     umask = os.umask(0)
     os.umask(umask)
     assert fresh.stat().st_mode & 0o777 == 0o666 & ~umask
     fresh.chmod(0o640)
-    files.write_atomic(fresh, "{}")
+    outputs.write_atomic(fresh, "{}")
     assert fresh.stat().st_mode & 0o777 == 0o640

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from validate import scenario
 from validate.errors import ValidateError
+from validate.task import scenario
 
-GOOD = (scenario.resources.files("validate") / "scenarios" / "example3a.toml").read_text()
+GOOD = (scenario.resources.files("validate.task") / "scenarios" / "example3a.toml").read_text()
 
 
 def test_example3a_is_the_books(example3a) -> None:

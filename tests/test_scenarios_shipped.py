@@ -12,8 +12,9 @@ from pathlib import Path
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, scenario
 from validate.__main__ import main
+from validate.checks import tolerances
+from validate.task import scenario
 
 SHIPPED = scenario.known_scenarios()
 pytestmark = pytest.mark.slow
@@ -71,7 +72,7 @@ def test_declared_tracking_constant_is_the_measured_one(runs, name) -> None:
     c = next(c for c in doc["checks"] if c["name"] == "tracking: max end-effector error")
     constant = sc.tracking_error_constant
     assert constant is not None
-    bound = checks.tracking_tolerance(constant, sc.dt, scenario=name)
+    bound = tolerances.tracking_tolerance(constant, sc.dt, scenario=name)
     assert (c["tolerance"], c["reason"]) == (bound.value, bound.reason)
     assert_close(bound.value, 2 * constant * sc.dt**2, atol=0, rtol=1e-15, msg="2 C dt^2")
     assert 0.99 * constant <= c["value"] / sc.dt**2 <= constant
@@ -86,7 +87,7 @@ def test_the_book_beyond_90_degrees_is_a_warning_in_the_output(runs) -> None:
 
 
 def test_run_takes_a_toml_file_and_a_given_model(tmp_path, capsys) -> None:
-    source = scenario.resources.files("validate") / "scenarios" / "horizontal.toml"
+    source = scenario.resources.files("validate.task") / "scenarios" / "horizontal.toml"
     mine = tmp_path / "my-task.toml"
     mine.write_text(source.read_text("utf-8").replace('name = "horizontal"', 'name = "mine"'))
     assert main(["run", str(mine), "--model", str(MODEL), "--out", str(tmp_path)]) == 0
@@ -121,7 +122,7 @@ def test_euler_fails_tracking_on_a_smooth_profile(tmp_path, capsys) -> None:
     ids=["reach", "ramp", "dt"],
 )
 def test_bad_task_exits_2_before_writing_anything(tmp_path, replace, message) -> None:
-    source = scenario.resources.files("validate") / "scenarios" / "horizontal.toml"
+    source = scenario.resources.files("validate.task") / "scenarios" / "horizontal.toml"
     bad = tmp_path / "bad.toml"
     text = source.read_text("utf-8")
     assert replace[0] in text

@@ -17,12 +17,12 @@ import pytest
 from conftest import MODEL, assert_close
 from mujoco import rollout as mj_rollout
 
-from validate.engines import mujoco_engine, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_sim
 
 
 def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     """The site loop as it was written before the speed edit."""
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mujoco_engine.SITE_NAME)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mujoco_arm.SITE_NAME)
     data = mujoco.MjData(model)
     out = np.empty((len(qpos), 2))
     for k, q in enumerate(qpos):
@@ -33,7 +33,7 @@ def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
 
 
 def test_site_positions_in_a_used_mjdata_are_exact() -> None:
-    model = mujoco_engine.load(MODEL)
+    model = mujoco_arm.load(MODEL)
     qpos = np.random.default_rng(7).uniform(-np.pi, np.pi, (64, 2))
     used = mujoco.MjData(model)
     used.qvel[:] = 3.0
@@ -56,7 +56,7 @@ def test_site_positions_in_a_used_mjdata_are_exact() -> None:
 
 
 def test_simulate_measures_sites_from_its_recorded_qpos() -> None:
-    model = mujoco_engine.load(MODEL)
+    model = mujoco_arm.load(MODEL)
     ctrl = np.random.default_rng(8).uniform(-50.0, 50.0, (40, 2))
     run = mujoco_sim.simulate(
         model, np.array([-0.7, 1.4]), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
@@ -95,7 +95,7 @@ def _reference_run(model: mujoco.MjModel, qpos0, qvel0, ctrl, *, dt: float, inte
     ids=["model's own dt and integrator (no copy)", "other dt", "other integrator"],
 )
 def test_simulate_matches_the_code_before_the_speed_edits(dt: float, integrator: str) -> None:
-    model = mujoco_engine.load(MODEL)
+    model = mujoco_arm.load(MODEL)
     timestep, integrator_before = model.opt.timestep, model.opt.integrator
     qpos0, qvel0 = np.array([-0.7, 1.4]), np.array([0.3, -0.2])
     ctrl = np.random.default_rng(9).uniform(-50.0, 50.0, (30, 2))

@@ -12,9 +12,11 @@ import pinocchio as pin
 import pytest
 from conftest import MODEL, assert_close
 
-from validate import checks, pipeline, terms
-from validate.engines import mujoco_engine, pinocchio_engine
-from validate.scenario import Arm
+from validate import pipeline
+from validate.arm import closed_form
+from validate.arm.params import Arm
+from validate.checks import tolerances
+from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 
 BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 GRAVITY = np.array([0.0, -9.8, 0.0])
@@ -56,7 +58,7 @@ def states():
 
 def test_book_terms_are_lagrange(states) -> None:
     theta, omega, _ = states
-    book = terms.analytic_terms(theta, omega, BOOK)
+    book = closed_form.terms(theta, omega, BOOK)
     M, c, G = lagrange_terms(theta, omega, BOOK)
     assert_close(book.mass, M, atol=SAME_FORMULA_ATOL, rtol=0, msg="M from (3.14)/(3.21)")
     assert_close(book.velocity, c, atol=SAME_FORMULA_ATOL, rtol=0, msg="c from (3.14)/(3.21)")
@@ -64,12 +66,11 @@ def test_book_terms_are_lagrange(states) -> None:
 
 
 def test_book_terms_add_up_to_the_book_torques(states) -> None:
-    from validate import analytic
 
     theta, omega, alpha = states
-    book = terms.analytic_terms(theta, omega, BOOK)
+    book = closed_form.terms(theta, omega, BOOK)
     total = (book.mass @ alpha[:, :, None])[:, :, 0] + book.velocity + book.gravity
-    assert_close(total, analytic.torques(theta, omega, alpha, BOOK).total,
+    assert_close(total, closed_form.torques(theta, omega, alpha, BOOK).total,
                  atol=SAME_FORMULA_ATOL, rtol=0, msg="M alpha + c + G = (3.14)/(3.21)")  # fmt: skip
 
 
@@ -77,9 +78,9 @@ def test_pinocchio_terms_are_its_own_rnea(states) -> None:
     """Identities between Pinocchio's algorithms: nle = rnea(q, v, 0), G = rnea(q, 0, 0),
     M qdd + nle = rnea(q, v, qdd), and crba's M symmetric."""
     theta, omega, alpha = states
-    model = pinocchio_engine.load(MODEL, gravity=GRAVITY)
+    model = pinocchio_model.load_arm(MODEL, gravity=GRAVITY)
     data = model.createData()
-    got = pinocchio_engine.dynamics_terms(model, theta, omega)
+    got = pinocchio_model.dynamics_terms(model, theta, omega)
     zero = np.zeros(2)
     for k in range(0, len(theta), 10):
         q, v, a = theta[k], omega[k], alpha[k]
@@ -96,9 +97,9 @@ def test_pinocchio_terms_are_its_own_rnea(states) -> None:
 def test_mujoco_terms_are_its_own_bias(states) -> None:
     """qfrc_bias at (q, v) is the velocity terms plus gravity; M a + bias = mj_inverse."""
     theta, omega, alpha = states
-    model = mujoco_engine.load(MODEL)
-    got, passive = mujoco_engine.dynamics_terms(model, theta, omega)
-    tau, _ = mujoco_engine.inverse_dynamics(model, theta, omega, alpha)
+    model = mujoco_arm.load(MODEL)
+    got, passive = mujoco_model.dynamics_terms(model, theta, omega)
+    tau = mujoco_model.inverse(model, theta, omega, alpha).tau
     total = (got.mass @ alpha[:, :, None])[:, :, 0] + got.velocity + got.gravity
     assert_close(total, tau, atol=SAME_FORMULA_ATOL, rtol=0, msg="M a + c + G = mj_inverse")
     assert_close(passive, 0.0, atol=0, rtol=0, msg="the shipped arm has no passive forces")
@@ -109,10 +110,10 @@ def test_mujoco_terms_are_its_own_bias(states) -> None:
 def test_engine_terms_equal_the_book(states, engine) -> None:
     theta, omega, _ = states
     if engine == "MuJoCo":
-        got, _ = mujoco_engine.dynamics_terms(mujoco_engine.load(MODEL), theta, omega)
+        got, _ = mujoco_model.dynamics_terms(mujoco_arm.load(MODEL), theta, omega)
     else:
-        model = pinocchio_engine.load(MODEL, gravity=GRAVITY)
-        got = pinocchio_engine.dynamics_terms(model, theta, omega)
+        model = pinocchio_model.load_arm(MODEL, gravity=GRAVITY)
+        got = pinocchio_model.dynamics_terms(model, theta, omega)
     M, c, G = lagrange_terms(theta, omega, BOOK)
     assert_close(got.mass, M, atol=MASS_ATOL, rtol=0, msg=f"{engine} M")
     assert_close(got.velocity, c, atol=TORQUE_ATOL, rtol=0, msg=f"{engine} c")
@@ -121,9 +122,9 @@ def test_engine_terms_equal_the_book(states, engine) -> None:
 
 def test_round_trip_is_exact_to_round_off(states) -> None:
     theta, omega, alpha = states
-    model = mujoco_engine.load(MODEL)
-    tau, _ = mujoco_engine.inverse_dynamics(model, theta, omega, alpha)
-    trip = mujoco_engine.round_trip(model, theta, omega, tau)
+    model = mujoco_arm.load(MODEL)
+    tau = mujoco_model.inverse(model, theta, omega, alpha).tau
+    trip = mujoco_model.round_trip(model, theta, omega, tau)
     # cond(M) up to ~1e2 at these states times eps times |tau| up to ~3e2 N*m.
     assert_close(trip.qfrc_inverse, tau, atol=1e-11, rtol=0, msg="inverse(forward(tau)) = tau")
     assert_close(trip.qacc, alpha, atol=1e-11, rtol=0, msg="forward(inverse(alpha)) = alpha")
@@ -131,11 +132,11 @@ def test_round_trip_is_exact_to_round_off(states) -> None:
 
 
 TERM_CHECKS = [
-    ("term: mass matrix", checks.TERM_MASS),
-    ("term: velocity terms", checks.TERM_TORQUE),
-    ("term: gravity", checks.TERM_TORQUE),
-    ("term: passive forces", checks.PASSIVE_FORCES),
-    ("round trip: mj_forward -> mj_inverse", checks.ROUND_TRIP),
+    ("term: mass matrix", tolerances.TERM_MASS),
+    ("term: velocity terms", tolerances.TERM_TORQUE),
+    ("term: gravity", tolerances.TERM_TORQUE),
+    ("term: passive forces", tolerances.PASSIVE_FORCES),
+    ("round trip: mj_forward -> mj_inverse", tolerances.ROUND_TRIP),
 ]
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from conftest import MODEL
 
-from validate.erd import find
+from validate.crosscheck.erd import find
 from validate.errors import ValidateError
 from validate.testing import assert_inverse_dynamics_agree, assert_scenario_passes
 

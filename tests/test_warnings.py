@@ -7,12 +7,12 @@ import os
 import numpy as np
 from conftest import MODEL
 
-from validate import checks
-from validate.engines import mujoco_engine, mujoco_sim
+from validate.checks import warnings as warning_checks
+from validate.engines import mujoco_arm, mujoco_sim
 
 
 def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
-    model = mujoco_engine.load(MODEL)
+    model = mujoco_arm.load(MODEL)
     ctrl = np.zeros((100, 2))
     ctrl[50] = np.nan
     cwd = os.getcwd()
@@ -21,7 +21,7 @@ def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
         run = mujoco_sim.simulate(model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4")
     finally:
         os.chdir(cwd)
-    check = checks.mujoco_warnings(run.warnings)
+    check = warning_checks.mujoco_warnings(run.warnings)
     assert not check.passed and check.value == 1
     assert "mjWARN_BADCTRL" in check.detail
     assert "Nan, Inf or huge value in CTRL at ACTUATOR 0" in check.detail
@@ -29,7 +29,7 @@ def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
 
 
 def test_no_warnings_passes() -> None:
-    check = checks.mujoco_warnings(())
+    check = warning_checks.mujoco_warnings(())
     assert check.passed and check.value == 0 and check.detail == "none"
 
 
@@ -39,7 +39,7 @@ def test_a_callers_control_callback_is_kept_and_does_not_drive_held_runs() -> No
 
     from validate.engines import mujoco_sim
 
-    model = mujoco_engine.load(MODEL)
+    model = mujoco_arm.load(MODEL)
     calls = []
 
     def users_callback(m, d) -> None:
@@ -61,5 +61,5 @@ def test_a_callers_control_callback_is_kept_and_does_not_drive_held_runs() -> No
 
 
 def test_a_warning_text_alone_fails_the_check() -> None:
-    check = checks.mujoco_warnings(("Nan, Inf or huge value in QACC at DOF 0.",))
+    check = warning_checks.mujoco_warnings(("Nan, Inf or huge value in QACC at DOF 0.",))
     assert not check.passed and check.value == 1 and "QACC" in check.detail

@@ -3,25 +3,24 @@
 Exit status: 0 when every check passes, 1 when any fails, 2 for bad usage or bad input
 (one line on stderr, no traceback, no output file written).
 
-Each subcommand is one `_add_<name>` function that registers its arguments and sets
-`handler`; handlers return the exit status and raise ValidateError for bad input.
+Each subcommand is one `_add_<name>` function that registers its arguments and a
+`handler` that calls the command's function in :mod:`validate.app`.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
+from validate import app
+from validate.app import EXIT_BAD_INPUT
 from validate.errors import ValidateError
-from validate.scenario import Scenario, known_scenarios, load_file, load_named
-
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+from validate.task.scenario import load_named
 
 
 def _positive_float(text: str) -> float:
@@ -110,7 +109,7 @@ def _add_example3a(commands: argparse._SubParsersAction) -> None:
         "tracking; print the checks and the book-style table; write the JSON results.",
     )
     _add_run_options(cmd, default_name="example3a")
-    cmd.set_defaults(handler=_example3a)
+    cmd.set_defaults(handler=lambda a: app.run_scenario(load_named("example3a"), **_run_options(a)))
 
 
 def _add_run(commands: argparse._SubParsersAction) -> None:
@@ -125,14 +124,18 @@ def _add_run(commands: argparse._SubParsersAction) -> None:
     _add_run_options(
         cmd, default_name="NAME", default_model="generated from the scenario, DIR/NAME.xml"
     )
-    cmd.set_defaults(handler=_run)
+    cmd.set_defaults(
+        handler=lambda a: app.run_scenario(
+            app.load_scenario(a.scenario), **_run_options(a), generate=True
+        )
+    )
 
 
 def _add_list(commands: argparse._SubParsersAction) -> None:
     cmd = commands.add_parser(
         "list", help="the shipped scenarios", description="List the shipped scenarios."
     )
-    cmd.set_defaults(handler=_list)
+    cmd.set_defaults(handler=lambda a: app.list_scenarios())
 
 
 def _nonnegative_float(text: str) -> float:
@@ -202,7 +205,15 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         help="folder holding the ROS packages of a URDF's package:// paths (repeatable)",
     )  # fmt: skip
     _add_output_options(cmd, default_json="crosscheck-MODEL.json", report=True)
-    cmd.set_defaults(handler=_crosscheck)
+    cmd.set_defaults(
+        handler=lambda a: app.crosscheck(
+            a.model, erd_name=a.erd, states=a.states, seed=a.seed, qd_max=a.qd_max,
+            qdd_max=a.qdd_max, atol=a.atol, rtol=a.rtol,
+            allow=tuple(a.allow) if a.strict or a.allow else None,
+            package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,
+            report=not a.no_report,
+        )
+    )  # fmt: skip
 
 
 def _add_convergence(commands: argparse._SubParsersAction) -> None:
@@ -216,7 +227,18 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
     )
     _add_arm_options(cmd, default_model="the shipped models/twolink.xml")
     _add_output_options(cmd, default_json="convergence.json", report=False)
-    cmd.set_defaults(handler=_convergence)
+    cmd.set_defaults(
+        handler=lambda a: app.convergence(model=a.model, elbow=a.elbow, out=a.out, json_path=a.json)
+    )
+
+
+def _run_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of every command that runs a scenario, as app.run_scenario takes them."""
+    return {
+        "model": args.model, "elbow": args.elbow, "dt": args.dt,
+        "integrator": args.integrator, "out": args.out, "json_path": args.json,
+        "report": not args.no_report, "command": args.command_line,
+    }  # fmt: skip
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -228,145 +250,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValidateError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-
-
-def _example3a(args: argparse.Namespace) -> int:
-    return _run_scenario(load_named("example3a"), args)
-
-
-def _run(args: argparse.Namespace) -> int:
-    text = args.scenario
-    by_file = text.endswith(".toml") or Path(text).is_file()
-    return _run_scenario(load_file(text) if by_file else load_named(text), args, generate=True)
-
-
-def _list(args: argparse.Namespace) -> int:
-    names = known_scenarios()
-    width = max(len(n) for n in names)
-    for name in names:
-        sc = load_named(name)
-        print(f"{name:<{width}}  {sc.profile:<9}  {sc.title}")
-    return EXIT_PASS
-
-
-def _crosscheck(args: argparse.Namespace) -> int:
-    from validate import crosscheck, crosscheck_page, crosscheck_text, erd, files, report
-
-    model = erd.find(args.erd) if args.erd is not None else args.model
-    json_path = args.json if args.json is not None else args.out / f"crosscheck-{model.stem}.json"
-    _refuse_clobber(json_path, protected=[model])
-    page = None if args.no_report else report.page_path(json_path)
-    if page is not None:
-        report.refuse_foreign(page)
-    crosscheck.model_format(model)  # refuses a missing or foreign file before any output
-    files.ensure_writable_dir(json_path.parent)
-    result = crosscheck.run(
-        model, n=args.states, seed=args.seed, qd_max=args.qd_max, qdd_max=args.qdd_max,
-        atol=args.atol, rtol=args.rtol, package_dirs=tuple(args.package_dir),
-        allow=tuple(args.allow) if args.strict or args.allow else None,
-    )  # fmt: skip
-    files.write_atomic(json_path, result.to_json())
-    if page is not None:
-        crosscheck_page.write(result, page, json_path=json_path)
-    print(crosscheck_text.render(result))
-    print(f"\nwrote {json_path}")
-    if page is not None:
-        print(f"wrote {page}")
-    return EXIT_PASS if result.passed else EXIT_FAIL
-
-
-def _run_scenario(base: Scenario, args: argparse.Namespace, *, generate: bool = False) -> int:
-    """Runs one scenario; with `generate` and no --model, on a model generated from it."""
-    # Heavy imports (MuJoCo, Pinocchio) only once the arguments are known to be sane.
-    from datetime import UTC, datetime
-
-    from validate import feasibility, files, modelgen, pipeline, report, text_report
-
-    sc = base.with_options(elbow=args.elbow, dt=args.dt, integrator=args.integrator)
-    json_path = args.json if args.json is not None else args.out / f"{sc.name}.json"
-    generated = generate and args.model is None
-    if args.model is not None:
-        model_path = args.model
-    elif generated:
-        model_path = json_path.parent / f"{sc.name}.xml"
-        if json_path.resolve() == model_path.resolve():
-            raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
-    else:
-        model_path = pipeline.default_model_path()
-    _refuse_clobber(json_path, protected=[model_path])
-    page = None if args.no_report else report.page_path(json_path)
-    if page is not None:
-        report.refuse_foreign(page)
-    feasibility.check(sc)  # refuses an infeasible task before anything is written
-    files.ensure_writable_dir(json_path.parent)
-    new_model = generated and not model_path.exists()
-    if generated:
-        modelgen.write(sc, model_path)
-
-    started = datetime.now(UTC)
-    try:
-        results = pipeline.run(sc, model_path=model_path)
-    except ValidateError:
-        if new_model:  # a refused run leaves nothing behind
-            model_path.unlink(missing_ok=True)
-        raise
-    # Both outputs are made before either is written, so a failure while drawing cannot
-    # leave a new JSON beside an old page; a failing run gets its page too.
-    json_text = results.to_json()
-    page_text = None
-    if page is not None:
-        page_text = report.render(
-            results, page, command=args.command_line, date=started, json_path=json_path
-        )
-    files.write_atomic(json_path, json_text)
-    if page is not None and page_text is not None:
-        files.write_atomic(page, page_text)
-    print(text_report.render(results))
-    for warning in results.warnings:
-        print(f"warning: {warning}")
-    if generated:
-        print(f"\nwrote {model_path} (generated from the scenario's [arm])")
-    print(f"\nwrote {json_path}")
-    if page is not None:
-        print(f"wrote {page}")
-    return EXIT_PASS if results.passed else EXIT_FAIL
-
-
-def _convergence(args: argparse.Namespace) -> int:
-    from validate import files, pipeline
-
-    sc = load_named("example3a").with_options(elbow=args.elbow)
-    model_path = args.model if args.model is not None else pipeline.default_model_path()
-    json_path = args.json if args.json is not None else args.out / "convergence.json"
-    _refuse_clobber(json_path, protected=[model_path])
-    files.ensure_writable_dir(json_path.parent)
-
-    results = pipeline.convergence_study(sc, model_path=model_path)
-
-    files.write_atomic(json_path, results.to_json())
-    print(results.render())
-    print(f"\nwrote {json_path}")
-    return EXIT_PASS if results.passed else EXIT_FAIL
-
-
-def _refuse_clobber(target: Path, *, protected: list[Path]) -> None:
-    """Output may replace an earlier results file, never anything else of the user's."""
-    if target.is_dir():
-        raise ValidateError(f"--json {target} is a directory; give a file path")
-    for p in protected:
-        if p.exists() and target.exists() and target.resolve() == p.resolve():
-            raise ValidateError(f"--json {target} is the input file {p}; choose another path")
-    if target.exists():
-        try:
-            old = json.loads(target.read_text("utf-8"))
-            ours = isinstance(old, dict) and "checks" in old and "passed" in old
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-            ours = False
-        if not ours:
-            raise ValidateError(
-                f"refusing to overwrite {target}: it is not a validate results file; "
-                "choose another --json path or move it away"
-            )
 
 
 if __name__ == "__main__":

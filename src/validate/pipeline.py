@@ -6,46 +6,31 @@ scenario's declared parameters are what the model audit holds the model to.
 
 from __future__ import annotations
 
-import hashlib
-import platform
-from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-import validate
-from validate import (
-    analytic,
-    checks,
-    convergence,
-    energy,
-    equations,
-    feasibility,
-    kinematics,
-    simulate,
-    terms,
-    trajectory,
-)
+from validate import provenance
+from validate.arm import closed_form, kinematics
+from validate.arm.params import Arm
 from validate.arrays import FloatArray
-from validate.engines import mujoco_engine, mujoco_sim, pinocchio_engine
+from validate.checks import audit as audit_checks
+from validate.checks import convergence, energy, equations, terms, tolerances
+from validate.checks import torques as torque_checks
+from validate.checks import tracking as tracking_checks
+from validate.checks import warnings as warning_checks
+from validate.checks.check import Check, Tolerance
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, pinocchio_model
+from validate.engines.mujoco_arm import ArmFacts
 from validate.errors import ValidateError
-from validate.facts import ModelFacts
-from validate.path import StraightLinePath
-from validate.results import Environment, Results, Series, Settings, TableRow, Tracking
-from validate.scenario import Arm, Scenario
+from validate.results import Results, Series, Settings, StudyResults, TableRow, Tracking
+from validate.task import feasibility, plan, trajectory
+from validate.task.path import StraightLinePath
+from validate.task.scenario import Scenario
 
 # The book's table (which the source breaks off before printing) at these times [s].
 TABLE_TIMES = tuple(round(0.1 * k, 1) for k in range(11))
-
-
-def default_model_path() -> Path:
-    """The shipped models/twolink.xml: inside the installed package, or the source tree."""
-    packaged = resources.files("validate") / "models" / "twolink.xml"
-    if packaged.is_file():
-        return Path(str(packaged))
-    # An editable install leaves the model at the repository root.
-    return Path(__file__).resolve().parents[2] / "models" / "twolink.xml"
 
 
 def run(scenario: Scenario, *, model_path: Path) -> Results:
@@ -59,19 +44,19 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
         ValidateError: bad model file, or a task the arm cannot follow.
     """
     feasible = feasibility.check(scenario)
-    model = mujoco_engine.load(model_path)
-    facts = mujoco_engine.facts(model)
+    model = mujoco_arm.load(model_path)
+    facts = mujoco_arm.facts(model)
     arm = facts.arm
-    path = StraightLinePath.from_scenario(scenario)
-    t_grid = simulate.step_grid(path, scenario.dt)
+    path = scenario.path
+    t_grid = plan.step_grid(path, scenario.dt)
 
     # The states of the cross-check: every step time, plus the left side of each switch.
     # Planned first, so an infeasible path is refused at the first step time it fails.
     t_states = np.concatenate([t_grid, path.switch_times])
     sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
-    audit = checks.audit_parameters(arm, scenario.arm)
+    audit = audit_checks.audit_parameters(arm, scenario.arm)
     try:
-        states = trajectory.plan(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
+        states = trajectory.sample(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
     except ValidateError as exc:
         if audit.passed:
             raise
@@ -80,20 +65,19 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             f"the model's arm cannot follow the task because it is not the scenario's "
             f"({audit.detail}): {exc}"
         ) from None
-    plan = simulate.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
-    parts = analytic.torques(states.theta, states.omega, states.alpha, arm)
+    controls = plan.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
+    parts = closed_form.torques(states.theta, states.omega, states.alpha, arm)
     tau_analytic = parts.total
-    tau_mujoco, inverse_warnings = mujoco_engine.inverse_dynamics(
-        model, states.theta, states.omega, states.alpha
-    )
-    pin_model = pinocchio_engine.load(model_path, gravity=np.array(facts.gravity))
-    tau_rnea = pinocchio_engine.rnea(pin_model, states.theta, states.omega, states.alpha)
+    inverse = mujoco_model.inverse(model, states.theta, states.omega, states.alpha)
+    tau_mujoco, inverse_warnings = inverse.tau, inverse.warnings
+    pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
+    tau_rnea = pinocchio_model.rnea(pin_model, states.theta, states.omega, states.alpha)
 
     run_ = mujoco_sim.simulate(
         model,
         states.theta[0],
         states.omega[0],
-        plan.ctrl,
+        controls.ctrl,
         dt=scenario.dt,
         integrator=scenario.integrator,
     )
@@ -105,12 +89,12 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     norm = np.linalg.norm(error, axis=1)
     worst = int(np.argmax(norm))
 
-    check_list: tuple[checks.Check, ...] = (
+    check_list: tuple[Check, ...] = (
         audit,
-        checks.audit_assumptions(facts),
-        checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
-        checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
-        checks.tracking(
+        audit_checks.audit_assumptions(facts),
+        torque_checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
+        torque_checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
+        tracking_checks.tracking(
             float(norm[worst]),
             float(t_grid[worst]),
             scenario.integrator,
@@ -120,13 +104,13 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     )
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
-    with mujoco_engine.warning_texts() as other_warnings:
+    with mujoco_model.warning_texts() as other_warnings:
         depth_checks, depth = verification_depth(
             scenario, model=model, facts=facts, pin_model=pin_model, states=states,
-            tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=plan.ctrl, path=path,
+            tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=controls.ctrl, path=path,
         )  # fmt: skip
     found = inverse_warnings + run_.warnings + tuple(dict.fromkeys(other_warnings))
-    check_list = (*check_list, checks.mujoco_warnings(found))
+    check_list = (*check_list, warning_checks.mujoco_warnings(found))
     return Results(
         settings=Settings(
             scenario=scenario.name,
@@ -147,7 +131,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             max_cross_track_m=float(np.abs(cross).max()),
             max_along_track_m=float(np.abs(along).max()),
         ),
-        environment=environment(model_path),
+        environment=provenance.environment(model_path),
         series=Series(
             t=t_grid,
             p_cmd=p_cmd,
@@ -162,7 +146,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             tau_analytic=tau_analytic[:n],
             tau_rnea=tau_rnea[:n],
             tau_mujoco=tau_mujoco[:n],
-            parts={name: getattr(parts, name)[:n] for name in analytic.PART_NAMES},
+            parts={name: getattr(parts, name)[:n] for name in closed_form.PART_NAMES},
         ),
         warnings=feasible.warnings,
         **depth,
@@ -172,16 +156,16 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
 def verification_depth(
     scenario: Scenario,
     *,
-    model: mujoco_engine.Model,
-    facts: ModelFacts,
-    pin_model: pinocchio_engine.Model,
+    model: mujoco_model.Model,
+    facts: ArmFacts,
+    pin_model: pinocchio_model.Model,
     states: trajectory.JointTrajectory,
     tau_analytic: FloatArray,
     tau_rnea: FloatArray,
     run_: mujoco_sim.Rollout,
     ctrl: FloatArray,
     path: StraightLinePath,
-) -> tuple[tuple[checks.Check, ...], dict[str, Any]]:
+) -> tuple[tuple[Check, ...], dict[str, Any]]:
     """Term by term, the book's printed equations, the energy balance, the convergence study.
 
     The book's terms and the point-mass energy use the scenario's parameters, so a model
@@ -195,22 +179,22 @@ def verification_depth(
         and equations.
     """
     q, qd = states.theta, states.omega
-    mj_terms, passive = mujoco_engine.dynamics_terms(model, q, qd)
+    mj_terms, passive = mujoco_model.dynamics_terms(model, q, qd)
     comparison = terms.compare(
         states.t,
-        terms.analytic_terms(q, qd, scenario.arm),
-        {"Pinocchio": pinocchio_engine.dynamics_terms(pin_model, q, qd), "MuJoCo": mj_terms},
+        closed_form.terms(q, qd, scenario.arm),
+        {"Pinocchio": pinocchio_model.dynamics_terms(pin_model, q, qd), "MuJoCo": mj_terms},
         passive=passive,
         tau=tau_analytic,
         alpha=states.alpha,
-        trip=mujoco_engine.round_trip(model, q, qd, tau_analytic),
+        trip=mujoco_model.round_trip(model, q, qd, tau_analytic),
     )
     printed = equations.evaluate(
-        q, qd, states.alpha, facts.arm, tau_rnea=tau_rnea, tolerance=checks.EQUATIONS.value
+        q, qd, states.alpha, facts.arm, tau_rnea=tau_rnea, tolerance=tolerances.EQUATIONS.value
     )
     balance = energy.balance(
         run_.t, run_.qpos, run_.qvel, ctrl, arm=scenario.arm,
-        mujoco_energy=mujoco_engine.energies(model, run_.qpos, run_.qvel),
+        mujoco_energy=mujoco_model.energies(model, run_.qpos, run_.qvel),
     )  # fmt: skip
     dts = convergence.study_dts(path, scenario.dt)
     study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts)
@@ -224,31 +208,31 @@ def verification_depth(
     return found, fields
 
 
-def convergence_study(scenario: Scenario, *, model_path: Path) -> convergence.StudyResults:
+def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
     """The full convergence study (every variant at every timestep of convergence.DTS).
 
     Raises:
         ValidateError: bad model file, or a task the arm cannot follow.
     """
-    model = mujoco_engine.load(model_path)
-    facts = mujoco_engine.facts(model)
-    path = StraightLinePath.from_scenario(scenario)
+    model = mujoco_arm.load(model_path)
+    facts = mujoco_arm.facts(model)
+    path = scenario.path
     study = convergence.run(model, path, facts.arm, elbow=scenario.elbow)
-    return convergence.StudyResults(
+    return StudyResults(
         scenario=scenario.name,
         title=scenario.title,
         elbow=scenario.elbow,
         study=study,
         checks=convergence.checks_of(study),
-        environment=environment(model_path),
+        environment=provenance.environment(model_path),
     )
 
 
-def tracking_tolerance(scenario: Scenario) -> checks.Tolerance:
+def tracking_tolerance(scenario: Scenario) -> Tolerance:
     """Example 3A's bound, or 2 C dt^2 with the C the scenario declares it measured."""
     if scenario.tracking_error_constant is None:
-        return checks.TRACKING
-    return checks.tracking_tolerance(
+        return tolerances.TRACKING
+    return tolerances.tracking_tolerance(
         scenario.tracking_error_constant, scenario.dt, scenario=scenario.name
     )
 
@@ -274,8 +258,8 @@ def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRo
             times.append(t)
             sides.append(-1 if t >= path.duration else 1)
             labels.append(None)
-    motion = trajectory.plan(path, arm, elbow=elbow, t=times, side=sides)
-    tau = analytic.torques(motion.theta, motion.omega, motion.alpha, arm).total
+    motion = trajectory.sample(path, arm, elbow=elbow, t=times, side=sides)
+    tau = closed_form.torques(motion.theta, motion.omega, motion.alpha, arm).total
     return tuple(
         TableRow(
             t=float(motion.t[k]),
@@ -291,18 +275,4 @@ def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRo
             tau2=float(tau[k, 1]),
         )
         for k in range(len(times))
-    )
-
-
-def environment(model_path: Path) -> Environment:
-    """Versions and the model file's hash."""
-    return Environment(
-        validate=validate.__version__,
-        python=platform.python_version(),
-        numpy=np.__version__,
-        mujoco=metadata.version("mujoco"),
-        pinocchio=metadata.version("pin"),
-        platform=f"{platform.system()} {platform.machine()}",
-        model_path=str(model_path),
-        model_sha256=hashlib.sha256(model_path.read_bytes()).hexdigest(),
     )

@@ -13,20 +13,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import Check
+from validate.checks.check import Check
 from validate.jsonable import finite_fields
+from validate.provenance import Environment
 
 if TYPE_CHECKING:
     # Annotations only: the convergence study imports the engines, and results (read by
     # the report) must load without them.
-    from validate.convergence import ConvergenceStudy
-    from validate.energy import EnergyBalance
-    from validate.equations import EquationResult
-    from validate.terms import TermsComparison
-
-TABLE_KEYS = (
-    "t", "y", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "tau1", "tau2",
-)  # fmt: skip
+    from validate.checks.convergence import ConvergenceStudy
+    from validate.checks.energy import EnergyBalance
+    from validate.checks.equations import EquationResult
+    from validate.checks.terms import TermsComparison
 
 
 @dataclass(frozen=True)
@@ -58,20 +55,6 @@ class Tracking:
     final_error_m: float
     max_cross_track_m: float
     max_along_track_m: float
-
-
-@dataclass(frozen=True)
-class Environment:
-    """Where the numbers came from."""
-
-    validate: str
-    python: str
-    numpy: str
-    mujoco: str
-    pinocchio: str
-    platform: str
-    model_path: str
-    model_sha256: str
 
 
 @dataclass(frozen=True)
@@ -179,3 +162,36 @@ class Results:
 
 def _list(a: FloatArray) -> list[Any]:
     return np.asarray(a, dtype=float).tolist()
+
+
+@dataclass(frozen=True)
+class StudyResults:
+    """What `python -m validate convergence` found: the study, its checks, provenance.
+
+    Attributes:
+        scenario, title, elbow: The scenario studied.
+        study: The errors and orders.
+        checks: From :func:`validate.checks.convergence.checks_of`.
+        environment: Versions and the model file's hash.
+    """
+
+    scenario: str
+    title: str
+    elbow: str
+    study: ConvergenceStudy
+    checks: tuple[Check, ...]
+    environment: Environment
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def to_json(self) -> str:
+        doc = {
+            "passed": self.passed,
+            "settings": {"scenario": self.scenario, "title": self.title, "elbow": self.elbow},
+            "checks": [finite_fields(asdict(c)) for c in self.checks],
+            "convergence": self.study.to_dict(),
+            "environment": asdict(self.environment),
+        }
+        return json.dumps(doc, indent=1, allow_nan=False) + "\n"

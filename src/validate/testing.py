@@ -15,10 +15,12 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from validate import crosscheck, modelgen, pipeline
+from validate import crosscheck, pipeline
+from validate.checks.check import CROSSCHECK_ALLOWED_PREFIX
 from validate.crosscheck import Crosscheck
 from validate.results import Results
-from validate.scenario import Scenario, load_file, load_named
+from validate.task import modelgen
+from validate.task.scenario import Scenario, load_file, load_named
 
 
 def assert_inverse_dynamics_agree(
@@ -81,9 +83,7 @@ def _message(r: Crosscheck) -> str:
         lines.append(f"if the model means to have them, pass allow={tuple(r.explained_by)!r}")
     # The first line already states the gap of the "mj_inverse vs RNEA" check.
     failed = [
-        c
-        for c in r.checks
-        if not c.passed and not c.name.startswith("crosscheck: mj_inverse vs RNEA")
+        c for c in r.checks if not c.passed and not c.name.startswith(CROSSCHECK_ALLOWED_PREFIX)
     ]
     lines += [f"{c.name}: {c.value:.3g} > {c.tolerance:.3g} {c.unit}; {c.detail}" for c in failed]
     return "\n".join(lines)

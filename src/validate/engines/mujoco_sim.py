@@ -19,7 +19,8 @@ import numpy as np
 from mujoco import rollout as mj_rollout
 
 from validate.arrays import FloatArray
-from validate.engines.mujoco_engine import SITE_NAME, warning_texts, warnings
+from validate.engines.mujoco_arm import SITE_NAME
+from validate.engines.mujoco_model import warning_texts, warnings
 
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,

@@ -1,0 +1,195 @@
+"""One function per command: resolve the inputs, run, render, write the outputs, print.
+
+The CLI (:mod:`validate.__main__`) parses arguments and calls these. Each returns the
+exit status, 0 when every check passes and 1 when any fails, and raises
+:class:`~validate.errors.ValidateError` for bad input before it writes anything.
+Heavy imports (MuJoCo, Pinocchio, matplotlib) happen inside, once the arguments are known
+to be sane, so refusals stay fast.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+
+from validate import outputs
+from validate.errors import ValidateError
+from validate.task.scenario import (
+    Scenario,
+    default_model_path,
+    known_scenarios,
+    load_file,
+    load_named,
+)
+
+EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def load_scenario(text: str) -> Scenario:
+    """A scenario from a TOML file's path, or a shipped scenario's name."""
+    by_file = text.endswith(".toml") or Path(text).is_file()
+    return load_file(text) if by_file else load_named(text)
+
+
+def list_scenarios() -> int:
+    """Prints the shipped scenarios, one a line: name, profile, title."""
+    names = known_scenarios()
+    width = max(len(n) for n in names)
+    for name in names:
+        sc = load_named(name)
+        print(f"{name:<{width}}  {sc.profile:<9}  {sc.title}")
+    return EXIT_PASS
+
+
+def run_scenario(
+    base: Scenario,
+    *,
+    model: Path | None,
+    elbow: str | None,
+    dt: float | None,
+    integrator: str | None,
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+    command: str,
+    generate: bool = False,
+) -> int:
+    """Runs one scenario end to end and writes its JSON (and page).
+
+    Args:
+        base: The scenario, before the command line's overrides.
+        model: The MJCF arm; None for the shipped model, or with `generate` for one
+            generated from the scenario's [arm] and written next to the results.
+        elbow, dt, integrator: Overrides of the scenario's settings (None keeps them).
+        out: Output folder.
+        json_path: The results file (default: out/NAME.json).
+        report: Whether to write the HTML page beside the JSON.
+        generate: Generate the model when `model` is None.
+        command: The command line, for the page's provenance.
+    """
+    from validate import pipeline
+    from validate.render import html, text
+    from validate.task import feasibility, modelgen
+
+    sc = base.with_options(elbow=elbow, dt=dt, integrator=integrator)
+    json_path = json_path if json_path is not None else out / f"{sc.name}.json"
+    generated = generate and model is None
+    if model is not None:
+        model_path = model
+    elif generated:
+        model_path = json_path.parent / f"{sc.name}.xml"
+        if json_path.resolve() == model_path.resolve():
+            raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
+    else:
+        model_path = default_model_path()
+    outputs.refuse_foreign_results(json_path, inputs=[model_path])
+    page = outputs.page_path(json_path) if report else None
+    if page is not None:
+        outputs.refuse_foreign_page(page)
+    feasibility.check(sc)  # refuses an infeasible task before anything is written
+    outputs.ensure_writable_dir(json_path.parent)
+    new_model = generated and not model_path.exists()
+    if generated:
+        modelgen.write(sc, model_path)
+
+    started = datetime.now(UTC)
+    try:
+        results = pipeline.run(sc, model_path=model_path)
+    except ValidateError:
+        if new_model:  # a refused run leaves nothing behind
+            model_path.unlink(missing_ok=True)
+        raise
+    # Both outputs are made before either is written, so a failure while drawing cannot
+    # leave a new JSON beside an old page; a failing run gets its page too.
+    json_text = results.to_json()
+    page_text = None
+    if page is not None:
+        page_text = html.run_page(results, page, command=command, date=started, json_path=json_path)
+    outputs.write_atomic(json_path, json_text)
+    if page is not None and page_text is not None:
+        outputs.write_atomic(page, page_text)
+    print(text.run(results))
+    for warning in results.warnings:
+        print(f"warning: {warning}")
+    if generated:
+        print(f"\nwrote {model_path} (generated from the scenario's [arm])")
+    _print_written(json_path, page)
+    return EXIT_PASS if results.passed else EXIT_FAIL
+
+
+def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: Path | None) -> int:
+    """Runs the full convergence study of Example 3A and writes its JSON."""
+    from validate import pipeline
+    from validate.render import text
+
+    sc = load_named("example3a").with_options(elbow=elbow)
+    model_path = model if model is not None else default_model_path()
+    json_path = json_path if json_path is not None else out / "convergence.json"
+    outputs.refuse_foreign_results(json_path, inputs=[model_path])
+    outputs.ensure_writable_dir(json_path.parent)
+
+    results = pipeline.convergence_study(sc, model_path=model_path)
+
+    outputs.write_atomic(json_path, results.to_json())
+    print(text.study(results))
+    _print_written(json_path, None)
+    return EXIT_PASS if results.passed else EXIT_FAIL
+
+
+def crosscheck(
+    model: Path | None,
+    *,
+    erd_name: str | None,
+    states: int,
+    seed: int,
+    qd_max: float,
+    qdd_max: float,
+    atol: float,
+    rtol: float,
+    allow: Sequence[str] | None,
+    package_dirs: Sequence[Path],
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+) -> int:
+    """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
+
+    Args:
+        model: The MJCF or URDF file; None with `erd_name`.
+        erd_name: A URDF of example-robot-data by name, instead of `model`.
+        allow: None to judge only what remains after the attribution; else the effects
+            the model means to have (also require agreement with only those off).
+        Others: as `validate.crosscheck.run` takes them; out, json_path and report as
+            for :func:`run_scenario`.
+    """
+    from validate import crosscheck as xc
+    from validate.crosscheck import erd
+    from validate.render import html, text
+
+    if model is None:
+        assert erd_name is not None, "give a model file or an example-robot-data name"
+        model = erd.find(erd_name)
+    json_path = json_path if json_path is not None else out / f"crosscheck-{model.stem}.json"
+    outputs.refuse_foreign_results(json_path, inputs=[model])
+    page = outputs.page_path(json_path) if report else None
+    if page is not None:
+        outputs.refuse_foreign_page(page)
+    xc.model_format(model)  # refuses a missing or foreign file before any output
+    outputs.ensure_writable_dir(json_path.parent)
+    result = xc.run(
+        model, n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+        package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+    )  # fmt: skip
+    outputs.write_atomic(json_path, result.to_json())
+    if page is not None:
+        outputs.write_atomic(page, html.crosscheck_page(result, page, json_path=json_path))
+    print(text.crosscheck(result))
+    _print_written(json_path, page)
+    return EXIT_PASS if result.passed else EXIT_FAIL
+
+
+def _print_written(json_path: Path, page: Path | None) -> None:
+    print(f"\nwrote {json_path}")
+    if page is not None:
+        print(f"wrote {page}")

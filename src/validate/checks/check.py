@@ -1,0 +1,111 @@
+"""Checks: a value, a tolerance, a unit, a verdict, and why the tolerance is what it is.
+
+Every check has an identity in :class:`CheckId` (or a family function such as
+:func:`convergence_order_id`): producers, figures, `validate.testing` and tests name
+checks through these, never by typing the string again.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+
+class CheckId(StrEnum):
+    """The name of every check that has one fixed name; the value is what the JSON holds."""
+
+    ARM_PARAMETERS = "model audit: arm parameters"
+    ASSUMPTIONS = "model audit: book assumptions"
+    TORQUE_RNEA = "torque: analytic vs RNEA"
+    TORQUE_MJ_INVERSE = "torque: analytic vs mj_inverse"
+    TRACKING = "tracking: max end-effector error"
+    WARNINGS = "MuJoCo warnings"
+    TERM_MASS = "term: mass matrix"
+    TERM_VELOCITY = "term: velocity terms"
+    TERM_GRAVITY = "term: gravity"
+    TERM_PASSIVE = "term: passive forces"
+    ROUND_TRIP = "round trip: mj_forward -> mj_inverse"
+    BOOK_EQUATIONS = "book equations: printed or corrected vs RNEA"
+    ENERGY_MUJOCO = "energy: work vs MuJoCo's energy"
+    ENERGY_POINT_MASS = "energy: work vs point-mass energy"
+    CONTINUOUS_TIME = "convergence: continuous-time runs at 1 ms"
+    CROSSCHECK_RIGID_BODY = "crosscheck: rigid-body dynamics after attribution"
+    CROSSCHECK_CLOSED_FORM_RNEA = "crosscheck: closed form vs RNEA"
+    CROSSCHECK_CLOSED_FORM_MJ_INVERSE = "crosscheck: closed form vs mj_inverse"
+
+
+def convergence_order_id(label: str) -> str:
+    """The order check of the convergence variant labelled `label`."""
+    return f"convergence order: {label}"
+
+
+# The family of cross-check names "mj_inverse vs RNEA as loaded / with ... off".
+CROSSCHECK_ALLOWED_PREFIX = "crosscheck: mj_inverse vs RNEA"
+
+
+def crosscheck_allowed_id(allow: tuple[str, ...]) -> str:
+    """The cross-check of the two libraries with only the effects `allow` switched off."""
+    what = f"with {', '.join(allow)} off" if allow else "as loaded"
+    return f"{CROSSCHECK_ALLOWED_PREFIX} {what}"
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """A bound with its unit and the reason for its size."""
+
+    value: float
+    unit: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verdict of the harness.
+
+    Attributes:
+        name: Stable identifier, e.g. "torque: analytic vs RNEA".
+        value: What was measured, in `unit`.
+        tolerance: The bound `value` must not exceed.
+        unit: Unit of value and tolerance.
+        passed: value <= tolerance (and value is finite).
+        meaning: One line on what the check establishes.
+        detail: What this run found, naming the culprit when it fails.
+        reason: Why the tolerance has its size.
+    """
+
+    name: str
+    value: float
+    tolerance: float
+    unit: str
+    passed: bool
+    meaning: str
+    detail: str
+    reason: str
+
+
+def make_check(name: str, value: float, tol: Tolerance, *, meaning: str, detail: str) -> Check:
+    """A check that passes when `value` is finite and at most `tol.value`."""
+    value = float(value)
+    return Check(
+        name=str(name),
+        value=value,
+        tolerance=tol.value,
+        unit=tol.unit,
+        passed=bool(math.isfinite(value) and value <= tol.value),
+        meaning=meaning,
+        detail=detail,
+        reason=tol.reason,
+    )
+
+
+def find(checks: tuple[Check, ...], name: str) -> Check:
+    """The check called `name`.
+
+    Raises:
+        LookupError: when no check has that name (a renamed or dropped check).
+    """
+    for c in checks:
+        if c.name == name:
+            return c
+    raise LookupError(f"no check named {name!r} among {[c.name for c in checks]}")

@@ -1,0 +1,385 @@
+"""Convergence study: the observed order of accuracy of each way of simulating the path.
+
+The commanded path is a manufactured solution: the exact motion is known, so the error
+of a run is measured, not guessed. Each variant runs at every timestep of DTS (each
+divides the switch time 0.5 s, so no step straddles the jump of the acceleration); its
+error is the largest distance of the simulated end effector from the commanded point
+over the step times, and its observed order is the least-squares slope of log(error)
+against log(dt).
+
+The variants, and the order theory gives each:
+
+* MuJoCo's Euler (semi-implicit) and implicitfast, torque held at each step's midpoint: 1.
+* MuJoCo's RK4, torque held at the step's start: 1 (see EXPLANATION).
+* MuJoCo's RK4, torque held at the step's midpoint (the midpoint rule): 2.
+* MuJoCo's RK4 with the torque of each stage's own time, set by `mjcb_control`: 4.
+* The harness's reference integrator, classical RK4 over MuJoCo's `mj_forward`
+  accelerations with the exact stage torques: 4.
+
+At a stage on a switch time the torque is the one-sided limit from inside the step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from validate.arm.params import Arm
+from validate.arrays import FloatArray
+from validate.checks import tolerances
+from validate.checks.check import Check, CheckId, convergence_order_id, make_check
+from validate.engines import mujoco_model, mujoco_sim
+from validate.errors import ValidateError
+from validate.jsonable import finite
+from validate.task import plan, trajectory
+from validate.task.path import StraightLinePath
+
+DTS = (0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
+# The subset `python -m validate example3a` runs: the four largest steps cost 1700 of the
+# 7700 steps per variant, and they are the only ones where the fourth-order errors stand
+# above the round-off floor anyway.
+QUICK_DTS = DTS[:4]
+# Errors at or below this are round-off, not truncation, and are left out of the fit.
+# float64 round-off in positions of 1.5 m is eps * 1.5 m = 3e-16 m a step and grows to
+# about N eps * 1.5 m = 1.3e-12 m over the N = 4000 steps of 0.25 ms; the measured
+# fourth-order errors stop falling there (8.9e-13 m at 1 ms, 1.1e-13 m at 0.5 ms,
+# 1.4e-13 m at 0.25 ms). A point within 10x of the bound has up to 10 % round-off in it,
+# which bends a fourth-order slope by more than the 0.15 the check allows.
+ROUNDOFF_FLOOR_M = 1e-11
+# Two points always lie on a line; a third tests that the errors follow a power law.
+MIN_FIT_POINTS = 3
+# The timestep at which the continuous-time runs must stay within 1e-9 m [s].
+ACCURACY_DT = 0.001
+EXPLANATION = (
+    "Held at the step's start, the torque is off from its average over the step by "
+    "τ′·Δt/2, an O(Δt) error in every step's impulse that always has the same sign, so the "
+    "path error is O(Δt) whatever the integrator: RK4 falls from its fourth order to the "
+    "first, one order below the midpoint hold, where the first-order term cancels and "
+    "O(Δt²) is left. Only a torque evaluated at each RK4 stage's own time (the two "
+    "continuous-time runs) lets RK4 keep its fourth order."
+)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One way of simulating the commanded motion.
+
+    Attributes:
+        key: Stable identifier (JSON, check names).
+        label: For people.
+        integrator: MuJoCo integrator, or "reference" for the harness's own RK4.
+        controls: "start" or "midpoint" (held over the step) or "stages" (each stage's own).
+        expected_order: What theory gives.
+    """
+
+    key: str
+    label: str
+    integrator: str
+    controls: str
+    expected_order: int
+
+
+VARIANTS = (
+    Variant("euler", "MuJoCo Euler, held at midpoints", "euler", "midpoint", 1),
+    Variant(
+        "implicitfast", "MuJoCo implicitfast, held at midpoints", "implicitfast", "midpoint", 1
+    ),
+    Variant("rk4_start", "MuJoCo RK4, held at step starts", "rk4", "start", 1),
+    Variant("rk4_midpoint", "MuJoCo RK4, held at midpoints", "rk4", "midpoint", 2),
+    Variant("rk4_mjcb_control", "MuJoCo RK4, stage torques by mjcb_control", "rk4", "stages", 4),
+    Variant(
+        "reference_rk4", "harness RK4 over mj_forward, stage torques", "reference", "stages", 4
+    ),
+)
+CONTINUOUS_TIME = tuple(v.key for v in VARIANTS if v.controls == "stages")
+
+
+@dataclass(frozen=True)
+class VariantResult:
+    """One variant's errors over the timesteps and its observed order.
+
+    Attributes:
+        variant: What was run.
+        errors: Max end-effector error [m] per timestep of the study, in its order.
+        observed_order: Least-squares slope of log(error) vs log(dt) over `fitted`; NaN
+            when fewer than MIN_FIT_POINTS errors stand above the round-off floor.
+        fitted: Per timestep, whether its error entered the fit.
+        fit_residual: Largest distance of a fitted point from the line, in decades.
+        warnings: MuJoCo warnings raised during the runs.
+    """
+
+    variant: Variant
+    errors: tuple[float, ...]
+    observed_order: float
+    fitted: tuple[bool, ...]
+    fit_residual: float
+    warnings: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class ConvergenceStudy:
+    """Every variant at every timestep.
+
+    Attributes:
+        dts: Timesteps [s], largest first.
+        results: One per variant, in VARIANTS order.
+        roundoff_floor_m: Errors at or below it were left out of the fits [m].
+        explanation: Why holding the torque at the step's start costs RK4 its order.
+    """
+
+    dts: tuple[float, ...]
+    results: tuple[VariantResult, ...]
+    roundoff_floor_m: float = ROUNDOFF_FLOOR_M
+    explanation: str = EXPLANATION
+
+    def result(self, key: str) -> VariantResult:
+        return next(r for r in self.results if r.variant.key == key)
+
+    def error_at(self, key: str, dt: float) -> float:
+        """The max error [m] of variant `key` at timestep `dt`."""
+        return self.result(key).errors[self.dts.index(dt)]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "dts": list(self.dts),
+            "roundoff_floor_m": self.roundoff_floor_m,
+            "explanation": self.explanation,
+            "runs": [
+                {
+                    "key": r.variant.key,
+                    "label": r.variant.label,
+                    "integrator": r.variant.integrator,
+                    "controls": r.variant.controls,
+                    "expected_order": r.variant.expected_order,
+                    "observed_order": finite(r.observed_order),
+                    "max_error_m": [finite(e) for e in r.errors],
+                    "fitted": list(r.fitted),
+                    "fit_residual_decades": finite(r.fit_residual),
+                    "warnings": list(r.warnings),
+                }
+                for r in self.results
+            ],
+        }
+
+
+def observed_order(
+    dts: tuple[float, ...], errors: tuple[float, ...], *, floor: float = ROUNDOFF_FLOOR_M
+) -> tuple[float, tuple[bool, ...], float]:
+    """Least-squares slope of log(error) against log(dt), over errors above `floor`.
+
+    Returns:
+        (order, fitted, residual): the slope (NaN with fewer than MIN_FIT_POINTS usable
+        points); which points entered; their largest distance from the line [decades].
+    """
+    e = np.asarray(errors, dtype=float)
+    fitted = np.isfinite(e) & (e > floor)
+    if fitted.sum() < MIN_FIT_POINTS:
+        return float("nan"), tuple(bool(f) for f in fitted), float("nan")
+    x, y = np.log10(np.asarray(dts)[fitted]), np.log10(e[fitted])
+    slope, intercept = np.polyfit(x, y, 1)
+    residual = float(np.abs(y - (slope * x + intercept)).max())
+    return float(slope), tuple(bool(f) for f in fitted), residual
+
+
+def run(
+    model: mujoco_model.Model,
+    path: StraightLinePath,
+    arm: Arm,
+    *,
+    elbow: str,
+    dts: tuple[float, ...] = DTS,
+) -> ConvergenceStudy:
+    """Runs every variant at every timestep.
+
+    Args:
+        model: The compiled arm.
+        path: The commanded motion.
+        arm: Parameters of the torques (the model's, so only the integration is tested).
+        elbow: Inverse-kinematics branch.
+        dts: Timesteps [s]; those that do not divide the duration and every switch time
+            are left out.
+
+    Raises:
+        ValidateError: a path the arm cannot follow.
+    """
+    dts = usable_dts(path, dts)
+    start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
+    q0, qd0 = start.theta[0], start.omega[0]
+    held = [v for v in VARIANTS if v.controls != "stages"]
+    errors: dict[str, list[float]] = {v.key: [] for v in VARIANTS}
+    found: dict[str, list[str]] = {v.key: [] for v in VARIANTS}
+    for dt in dts:
+        t_grid = plan.step_grid(path, dt)
+        stages = plan.stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
+        p_cmd = path.sample(t_grid).p
+        held_ctrl = {"start": stages[0], "midpoint": stages[1]}
+        runs = mujoco_sim.simulate_batch(
+            model, q0, qd0, np.stack([held_ctrl[v.controls] for v in held]),
+            dt=dt, integrators=[v.integrator for v in held],
+        )  # fmt: skip
+        sites = {v.key: (r.site, r.warnings) for v, r in zip(held, runs, strict=True)}
+        callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
+        sites["rk4_mjcb_control"] = (callback.site, callback.warnings)
+        forward = mujoco_sim.ForwardDynamics(model)
+        qpos = reference_rk4(forward, q0, qd0, *stages, dt=dt)
+        sites["reference_rk4"] = (mujoco_sim.site_positions(model, qpos), forward.warnings())
+        for key, (site, warnings) in sites.items():
+            errors[key].append(float(np.linalg.norm(site - p_cmd, axis=1).max()))
+            found[key].extend(w for w in warnings if w not in found[key])
+    results = []
+    for v in VARIANTS:
+        order, fitted, residual = observed_order(dts, tuple(errors[v.key]))
+        results.append(
+            VariantResult(v, tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
+        )
+    return ConvergenceStudy(dts=tuple(dts), results=tuple(results))
+
+
+def study_dts(
+    path: StraightLinePath, dt: float, targets: tuple[float, ...] = QUICK_DTS
+) -> tuple[float, ...]:
+    """Timesteps [s] near `targets` that divide the duration and every switch time.
+
+    The scenario's own `dt` divides them all (the step grid requires it), so in units of
+    dt the times are integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too.
+    Each target h becomes T_c / round(T_c / h): Example 3A keeps exactly 10, 5, 2.5 and
+    1 ms, and a short or oddly timed task gets steps close to them instead of none.
+
+    Args:
+        path: The task.
+        dt: The scenario's timestep [s], which divides every time of the task.
+        targets: The timesteps wanted [s], largest first.
+    """
+    times = (path.duration, *path.switch_times)
+    counts = [round(t / dt) for t in times]
+    common = math.gcd(*counts) * dt
+    chosen = [common / max(1, round(common / h)) for h in targets]
+    return tuple(sorted(set(chosen), reverse=True))
+
+
+def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, ...]:
+    """The timesteps [s] of `dts` that divide the path's duration and every switch time.
+
+    A step that straddled a jump of the acceleration would cost every variant its order,
+    so the others are left out of the study (and the checks say how many remain).
+    """
+    usable = []
+    for dt in dts:
+        try:
+            plan.step_grid(path, dt)
+        except ValidateError:
+            continue
+        usable.append(dt)
+    return tuple(usable)
+
+
+def reference_rk4(
+    forward: mujoco_sim.ForwardDynamics,
+    q0: FloatArray,
+    qd0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> FloatArray:
+    """Classical RK4 on y = (q, qd), y' = (qd, f(q, qd, tau(t))), with exact stage torques.
+
+    Args:
+        forward: The acceleration f [rad/s^2] (MuJoCo's `mj_forward`).
+        q0, qd0: Initial state [rad], [rad/s], shape (2,).
+        tau_start, tau_mid, tau_end: Stage torques [N*m], shape (N, 2), as from
+            :func:`validate.task.plan.stage_torques`.
+        dt: Timestep [s].
+
+    Returns:
+        Joint angles at the step times [rad], shape (N + 1, 2).
+    """
+    h = dt
+    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out = np.empty((len(tau_start) + 1, len(q)))
+    out[0] = q
+    for k in range(len(tau_start)):
+        a1 = forward(q, qd, tau_start[k])
+        v2 = qd + 0.5 * h * a1
+        a2 = forward(q + 0.5 * h * qd, v2, tau_mid[k])
+        v3 = qd + 0.5 * h * a2
+        a3 = forward(q + 0.5 * h * v2, v3, tau_mid[k])
+        v4 = qd + h * a3
+        a4 = forward(q + h * v3, v4, tau_end[k])
+        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
+        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        out[k + 1] = q
+    return out
+
+
+def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
+    """One order check per variant, and the continuous-time runs' accuracy at 1 ms."""
+    found = []
+    span = f"{study.dts[0] * 1e3:g} to {study.dts[-1] * 1e3:g} ms" if study.dts else "none usable"
+    for r in study.results:
+        used = sum(r.fitted)
+        if np.isfinite(r.observed_order):
+            detail = (
+                f"observed {r.observed_order:.3f}, expected {r.variant.expected_order}: fit over "
+                f"{used} of {len(study.dts)} timesteps ({span}), error "
+                f"{r.errors[0]:.3g} m down to {_last_fitted(r):.3g} m"
+            )
+        else:
+            detail = (
+                f"only {used} of {len(study.dts)} errors ({span}) stand above the round-off "
+                f"floor {study.roundoff_floor_m:g} m: at least {MIN_FIT_POINTS} are needed"
+            )
+        if r.warnings:
+            detail += f"; MuJoCo warned: {'; '.join(r.warnings)}"
+        found.append(
+            convergence_order(
+                r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
+            )
+        )
+    # The study's step nearest 1 ms (exactly 1 ms unless the task's switch times forbid
+    # it; the fourth-order error at a step within a few per cent of 1 ms differs by less
+    # than the round-off floor).
+    near = min(study.dts, key=lambda h: abs(h - ACCURACY_DT))
+    at_1ms = {key: study.error_at(key, near) for key in CONTINUOUS_TIME}
+    where = "" if near == ACCURACY_DT else f" (at dt = {near * 1e3:.4g} ms, the study's nearest)"
+    found.append(
+        continuous_time_accuracy(
+            max(at_1ms.values()),
+            detail=", ".join(
+                f"{study.result(key).variant.label} {e:.3g} m" for key, e in at_1ms.items()
+            )
+            + where,
+        )
+    )
+    return tuple(found)
+
+
+def _last_fitted(r: VariantResult) -> float:
+    return [e for e, f in zip(r.errors, r.fitted, strict=True) if f][-1]
+
+
+def convergence_order(label: str, observed: float, expected: int, *, detail: str) -> Check:
+    """Observed order of accuracy of one variant against theory's."""
+    return make_check(
+        convergence_order_id(label),
+        abs(observed - expected),
+        tolerances.ORDER,
+        meaning=f"the error of '{label}' shrinks as dt^{expected}, as theory says",
+        detail=detail,
+    )
+
+
+def continuous_time_accuracy(value: float, *, detail: str) -> Check:
+    """Both continuous-time runs at dt = 1 ms."""
+    return make_check(
+        CheckId.CONTINUOUS_TIME,
+        value,
+        tolerances.CONTINUOUS_TIME,
+        meaning="with the torque at each RK4 stage's own time, MuJoCo's RK4 and the "
+        "harness's reference RK4 stay on the path to 1e-9 m at dt = 1 ms",
+        detail=detail,
+    )

@@ -1,0 +1,22 @@
+"""The torques three ways: (3.14)/(3.21) against RNEA and against MuJoCo's mj_inverse."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from validate.arrays import FloatArray
+from validate.checks import tolerances
+from validate.checks.check import Check, CheckId, make_check
+
+
+def torque_agreement(name: str, reference: FloatArray, other: FloatArray, t: FloatArray) -> Check:
+    """Max |reference - other| over all states and both joints."""
+    diff = np.abs(reference - other)
+    k, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    return make_check(
+        CheckId.TORQUE_RNEA if name == "RNEA" else CheckId.TORQUE_MJ_INVERSE,
+        float(diff[k, j]),
+        tolerances.TORQUE_CROSSCHECK,
+        meaning=f"(3.14)/(3.21) and {name} give the same joint torques on every state",
+        detail=f"largest at tau{j + 1}, t = {t[k]:.3f} s, over {len(t)} states",
+    )

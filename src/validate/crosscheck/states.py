@@ -1,0 +1,74 @@
+"""The cross-check's inputs: which format a file is, and seeded random joint states."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from validate.arrays import FloatArray
+from validate.engines import mujoco_model
+from validate.errors import ValidateError
+
+# Random states: q uniform over each joint's range (or [-pi, pi] without limits),
+# qd and qdd uniform in [-max, max]: speeds and accelerations a robot joint reaches.
+QD_MAX = 5.0  # [rad/s]
+QDD_MAX = 20.0  # [rad/s^2]
+STATES = 1000
+
+
+def model_format(path: Path) -> str:
+    """ "urdf" or "mjcf", from the file's root element.
+
+    Raises:
+        ValidateError: a missing file, or XML whose root is neither <robot> nor <mujoco>.
+    """
+    if not path.is_file():
+        raise ValidateError(f"model file {path} does not exist; give an MJCF or URDF file")
+    try:
+        root = next(ET.iterparse(path, events=("start",)))[1].tag
+    except (ET.ParseError, StopIteration, OSError) as exc:
+        raise ValidateError(f"model file {path} is not readable XML: {exc}") from None
+    formats = {"robot": "urdf", "mujoco": "mjcf"}
+    if root not in formats:
+        raise ValidateError(
+            f"model file {path} has root element <{root}>; expected <robot> (URDF) or "
+            "<mujoco> (MJCF)"
+        )
+    return formats[root]
+
+
+def sample_range(joint: mujoco_model.Joint) -> tuple[float, float]:
+    """Where to draw a joint's q: its limits when it has them, else [-pi, pi].
+
+    A hinge's dynamics repeat every 2 pi, so a hinge range wider than a turn (URDFs write
+    +-1e308 for "continuous") is sampled over one turn; unbounded numbers would overflow.
+    """
+    lo, hi = joint.range
+    if not joint.limited or not hi > lo:
+        return (-np.pi, np.pi)
+    if joint.kind == "hinge" and hi - lo > 2 * np.pi:
+        return (-np.pi, np.pi)
+    if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo < 1e6):
+        raise ValidateError(
+            f"joint {joint.name!r} has the range [{lo:g}, {hi:g}], too wide to sample; "
+            "give it real limits"
+        )
+    return (float(lo), float(hi))
+
+
+def sample_states(
+    ranges: list[tuple[float, float]], *, n: int, seed: int, qd_max: float, qdd_max: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Seeded uniform states: q in each range, qd in [-qd_max, qd_max], qdd likewise.
+
+    Returns:
+        q, qd, qdd, each shape (n, len(ranges)).
+    """
+    rng = np.random.default_rng(seed)
+    lo, hi = np.array(ranges, dtype=float).T
+    q = rng.uniform(lo, hi, size=(n, len(ranges)))
+    qd = rng.uniform(-qd_max, qd_max, size=(n, len(ranges)))
+    qdd = rng.uniform(-qdd_max, qdd_max, size=(n, len(ranges)))
+    return q, qd, qdd

@@ -1,0 +1,366 @@
+"""MuJoCo adapter for any model with hinge or slide joints (MJCF or URDF).
+
+The base of the MuJoCo side: compile a file, list its joints, and evaluate over many
+states `mj_inverse` (with chosen effects switched off), M, c, G and the passive forces,
+the forward -> inverse round trip and MuJoCo's energy. Every `mj_inverse` call of the
+harness is in this module. The book's arm (:mod:`validate.engines.mujoco_arm`) and the
+open-loop runs (:mod:`validate.engines.mujoco_sim`) build on it. Only the modules of
+:mod:`validate.engines` import an engine; what they return is numpy arrays and frozen
+dataclasses of plain numbers.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import re
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from validate.arm.closed_form import DynamicsTerms
+from validate.arrays import FloatArray
+from validate.errors import ValidateError
+
+# The compiled model's type, for annotations outside the engines.
+Model = mujoco.MjModel
+
+_D = mujoco.mjtDisableBit
+# Effect name -> the disable flag that switches it off in MuJoCo. "armature" is switched
+# off by zeroing dof_armature. With both DAMPER and SPRING set MuJoCo also drops gravity
+# compensation and fluid forces (its passive forces are off altogether).
+DISABLE_FLAGS = {
+    "contacts": _D.mjDSBL_CONTACT,
+    # Every constraint but contacts (mjDSBL_CONSTRAINT would take contacts along).
+    "constraints": _D.mjDSBL_LIMIT | _D.mjDSBL_FRICTIONLOSS | _D.mjDSBL_EQUALITY,
+    "damping": _D.mjDSBL_DAMPER,
+    "springs": _D.mjDSBL_SPRING,
+    "gravity": _D.mjDSBL_GRAVITY,
+}
+EFFECTS = (*DISABLE_FLAGS, "armature")
+_KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
+# Constraint rows of this type and later are contacts (mjtConstraint's order).
+_FIRST_CONTACT_ROW = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
+_PACKAGE = re.compile(r"package://([^/\"']+)/")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One 1-dof joint as MuJoCo compiled it.
+
+    Attributes:
+        name: The joint's name (matched against Pinocchio's by name).
+        kind: "hinge" or "slide".
+        limited: Whether a limit constraint acts.
+        range: Limits (lower, upper) in [rad] or [m].
+        damping: Viscous damping in [N*m*s/rad] (or [N*s/m]).
+        armature: Rotor inertia in [kg*m^2] (or [kg]).
+        stiffness: Spring stiffness in [N*m/rad] (or [N/m]).
+        frictionloss: Dry friction in [N*m] (or [N]), a constraint in MuJoCo.
+    """
+
+    name: str
+    kind: str
+    limited: bool
+    range: tuple[float, float]
+    damping: float
+    armature: float
+    stiffness: float
+    frictionloss: float
+
+
+def load(
+    path: Path, *, package_dirs: Iterable[Path] = ()
+) -> tuple[mujoco.MjModel, tuple[str, ...]]:
+    """Compiles an MJCF or URDF file.
+
+    A URDF's `package://NAME/...` mesh paths are resolved against the folders in
+    `package_dirs` that hold a NAME folder (MuJoCo knows no ROS packages).
+
+    Returns:
+        (model, warnings): the compiled model; the texts of MuJoCo's compile warnings.
+
+    Raises:
+        ValidateError: unreadable file or compile error.
+    """
+    with warning_texts() as texts:
+        try:
+            text = path.read_text("utf-8")
+            if _PACKAGE.search(text):
+                model = mujoco.MjModel.from_xml_string(_resolve_packages(text, package_dirs))
+            else:
+                model = mujoco.MjModel.from_xml_path(str(path))
+        except (ValueError, OSError, UnicodeDecodeError) as exc:
+            why = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+            raise ValidateError(f"model file {path} does not compile in MuJoCo: {why}") from None
+    return model, tuple(texts)
+
+
+def _resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
+    dirs = list(package_dirs)
+
+    def absolute(match: re.Match[str]) -> str:
+        for folder in dirs:
+            if (folder / match[1]).is_dir():
+                return f"{(folder / match[1]).resolve()}/"
+        raise ValidateError(
+            f"mesh path package://{match[1]}/ names a package found in none of "
+            f"{[str(d) for d in dirs]}; give meshes as plain file paths"
+        )
+
+    return _PACKAGE.sub(absolute, text)
+
+
+def joints(model: mujoco.MjModel) -> tuple[Joint, ...]:
+    """The model's joints in MuJoCo's dof order.
+
+    Raises:
+        ValidateError: a joint that is not a named hinge or slide (free and ball joints
+            have quaternion coordinates the cross-check does not sample).
+    """
+    found = []
+    for j in range(model.njnt):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        kind = _KINDS.get(int(model.jnt_type[j]))
+        if kind is None or not name:
+            raise ValidateError(
+                f"joint {j} ({name or 'unnamed'}) is a {mujoco.mjtJoint(model.jnt_type[j]).name}; "
+                "the cross-check takes models whose joints are all named hinges or slides"
+            )
+        dof = int(model.jnt_dofadr[j])
+        found.append(
+            Joint(
+                name=name,
+                kind=kind,
+                limited=bool(model.jnt_limited[j]),
+                range=(float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])),
+                damping=float(model.dof_damping[dof]),
+                armature=float(model.dof_armature[dof]),
+                stiffness=float(model.jnt_stiffness[j]),
+                frictionloss=float(model.dof_frictionloss[dof]),
+            )
+        )
+    return tuple(found)
+
+
+def gravity(model: mujoco.MjModel) -> tuple[float, float, float]:
+    """The model's gravity vector in [m/s^2]."""
+    g = model.opt.gravity
+    return (float(g[0]), float(g[1]), float(g[2]))
+
+
+@dataclass(frozen=True)
+class Inverse:
+    """`mj_inverse` over many states.
+
+    Attributes:
+        tau: Generalized forces qfrc_inverse in [N*m] (or [N]), shape (n, nv).
+        contact_states: Number of states with at least one contact.
+        constraint_states: Number of states with a constraint row other than contacts
+            (a limit, friction loss or equality).
+        warnings: MuJoCo warnings raised.
+    """
+
+    tau: FloatArray
+    contact_states: int
+    constraint_states: int
+    warnings: tuple[str, ...]
+
+
+def inverse(
+    model: mujoco.MjModel,
+    q: FloatArray,
+    qd: FloatArray,
+    qdd: FloatArray,
+    *,
+    off: Iterable[str] = (),
+) -> Inverse:
+    """`mj_inverse` at each state, with the named effects switched off (a copy of the model).
+
+    `mj_inverse` reads whatever `qacc` holds, so it is set for every state. The result
+    is `qfrc_inverse`: the generalized force the actuators must supply, i.e. the joint
+    torque for a gear-1 motor.
+
+    Args:
+        model: The compiled model; not changed.
+        q, qd, qdd: Joint positions, velocities, accelerations, shape (n, nv).
+        off: Names from EFFECTS.
+    """
+    n = _same_shape(model, q=q, qd=qd, qdd=qdd)
+    off = tuple(off)
+    switched = copy.copy(model) if off else model
+    for effect in off:
+        if effect == "armature":
+            switched.dof_armature[:] = 0.0
+        else:
+            switched.opt.disableflags |= DISABLE_FLAGS[effect]
+    data = mujoco.MjData(switched)
+    tau = np.empty((n, model.nv))
+    contact_states = constraint_states = 0
+    with warning_texts() as texts:
+        for k in range(n):
+            data.qpos[:] = q[k]
+            data.qvel[:] = qd[k]
+            data.qacc[:] = qdd[k]
+            mujoco.mj_inverse(switched, data)
+            tau[k] = data.qfrc_inverse
+            contact_rows = int(np.sum(data.efc_type >= _FIRST_CONTACT_ROW))
+            contact_states += data.ncon > 0
+            constraint_states += data.nefc - contact_rows > 0
+    return Inverse(
+        tau=tau,
+        contact_states=int(contact_states),
+        constraint_states=int(constraint_states),
+        warnings=warnings(data, texts),
+    )
+
+
+@contextlib.contextmanager
+def warning_texts() -> Iterator[list[str]]:
+    """Collects the text of MuJoCo's warnings while the block runs.
+
+    MuJoCo's default handler prints each warning and appends it to MUJOCO_LOG.TXT in the
+    working directory; the harness reports warnings as a failing check instead.
+    """
+    texts: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(texts.append)
+    try:
+        yield texts
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def warnings(data: mujoco.MjData, texts: Sequence[str] = ()) -> tuple[str, ...]:
+    """MuJoCo warnings counted in `data`, as 'mjWARN_NAME (count)', then each distinct text."""
+    found = []
+    for w in mujoco.mjtWarning.__members__.values():
+        if int(w) >= len(data.warning):
+            continue
+        count = int(data.warning[int(w)].number)
+        if count:
+            found.append(f"{w.name} ({count}x)")
+    return tuple(found) + tuple(dict.fromkeys(t.strip() for t in texts))
+
+
+def subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    bodies = {root}
+    for b in range(root + 1, model.nbody):
+        if model.body_parentid[b] in bodies:
+            bodies.add(b)
+    return bodies
+
+
+def _same_shape(model: mujoco.MjModel, **arrays: FloatArray) -> int:
+    """The common length n of arrays that must all have shape (n, nv)."""
+    shapes = {name: np.shape(a) for name, a in arrays.items()}
+    first = next(iter(shapes.values()))
+    if len(first) != 2 or first[1] != model.nv or any(s != first for s in shapes.values()):
+        raise ValueError(f"expected equal shapes (n, {model.nv}), got {shapes}")
+    return first[0]
+
+
+@dataclass(frozen=True)
+class RoundTrip:
+    """MuJoCo's forward then inverse dynamics of given torques; arrays of shape (n, 2).
+
+    Attributes:
+        qacc: `mj_forward`'s joint acceleration for ctrl = tau [rad/s^2].
+        qfrc_actuator: The joint force the actuators made of ctrl [N*m].
+        qfrc_inverse: `mj_inverse` of that qacc: the joint force it takes [N*m].
+    """
+
+    qacc: FloatArray
+    qfrc_actuator: FloatArray
+    qfrc_inverse: FloatArray
+
+
+def energies(model: mujoco.MjModel, qpos: FloatArray, qvel: FloatArray) -> FloatArray:
+    """MuJoCo's own potential and kinetic energy of each state (flag `mjENBL_ENERGY`).
+
+    Computed by `mj_forward` on each recorded state: after an RK4 step `data.energy`
+    belongs to the last stage, not to the new state.
+
+    Args:
+        model: The compiled arm (a copy gets the energy flag).
+        qpos, qvel: States [rad], [rad/s], shape (n, 2).
+
+    Returns:
+        (potential, kinetic) per state in [J], shape (n, 2).
+    """
+    _same_shape(model, qpos=qpos, qvel=qvel)
+    energy_model = copy.copy(model)
+    energy_model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    data = mujoco.MjData(energy_model)
+    out = np.empty((len(qpos), 2))
+    for k in range(len(qpos)):
+        data.qpos[:] = qpos[k]
+        data.qvel[:] = qvel[k]
+        mujoco.mj_forward(energy_model, data)
+        out[k] = data.energy
+    return out
+
+
+def dynamics_terms(
+    model: mujoco.MjModel, q: FloatArray, qd: FloatArray
+) -> tuple[DynamicsTerms, FloatArray]:
+    """MuJoCo's mass matrix, velocity terms, gravity and passive forces, state by state.
+
+    tau = M(q) qdd + c(q, qd) + G(q) (+ the passive forces MuJoCo adds on its own side):
+    M is `mj_fullM` of `qM`; G is `qfrc_bias` at zero velocity; c is `qfrc_bias` at qd
+    with gravity switched off (`mjDSBL_GRAVITY`); passive is `qfrc_passive` at (q, qd).
+
+    Args:
+        model: The compiled arm.
+        q, qd: Joint positions [rad] and velocities [rad/s], shape (n, 2).
+
+    Returns:
+        (terms, passive): M [kg*m^2] (n, 2, 2), c and G [N*m] (n, 2); passive [N*m] (n, 2).
+    """
+    n = _same_shape(model, q=q, qd=qd)
+    no_gravity = copy.copy(model)
+    no_gravity.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    data, data0 = mujoco.MjData(model), mujoco.MjData(no_gravity)
+    mass = np.empty((n, model.nv, model.nv))
+    velocity, gravity, passive = (np.empty((n, model.nv)) for _ in range(3))
+    for k in range(n):
+        data.qpos[:] = q[k]
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        gravity[k] = data.qfrc_bias
+        mujoco.mj_fullM(model, data, mass[k])
+        data.qvel[:] = qd[k]
+        mujoco.mj_forward(model, data)
+        passive[k] = data.qfrc_passive
+        data0.qpos[:] = q[k]
+        data0.qvel[:] = qd[k]
+        mujoco.mj_forward(no_gravity, data0)
+        velocity[k] = data0.qfrc_bias
+    return DynamicsTerms(mass=mass, velocity=velocity, gravity=gravity), passive
+
+
+def round_trip(model: mujoco.MjModel, q: FloatArray, qd: FloatArray, tau: FloatArray) -> RoundTrip:
+    """`mj_forward` with ctrl = tau, then `mj_inverse` of the resulting `qacc`.
+
+    Args:
+        model: The compiled arm.
+        q, qd: Joint positions [rad] and velocities [rad/s], shape (n, 2).
+        tau: Motor controls [N*m], shape (n, 2).
+    """
+    n = _same_shape(model, q=q, qd=qd, tau=tau)
+    data = mujoco.MjData(model)
+    qacc, actuator, inverse = (np.empty((n, model.nv)) for _ in range(3))
+    for k in range(n):
+        data.qpos[:] = q[k]
+        data.qvel[:] = qd[k]
+        data.ctrl[:] = tau[k]
+        mujoco.mj_forward(model, data)
+        qacc[k] = data.qacc
+        actuator[k] = data.qfrc_actuator
+        # mj_inverse reads qacc, which mj_forward has just left in data.
+        mujoco.mj_inverse(model, data)
+        inverse[k] = data.qfrc_inverse
+    return RoundTrip(qacc=qacc, qfrc_actuator=actuator, qfrc_inverse=inverse)

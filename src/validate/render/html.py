@@ -1,0 +1,111 @@
+"""The HTML pages: jinja2 templates, autoescaped, filled from the results and the figures.
+
+Each page is self-contained (inline SVG figures, inline styles, no script) and reads only
+the results; no physics is computed here."""
+
+from __future__ import annotations
+
+import math
+import os
+from datetime import datetime
+from pathlib import Path
+from urllib.parse import quote
+
+import jinja2
+from markupsafe import Markup
+
+from validate import provenance
+from validate.crosscheck import Crosscheck
+from validate.render import run_figures
+from validate.render.table import TABLE_COLUMNS
+from validate.results import Results
+
+_DEG = 180.0 / math.pi
+_MINUS = "\N{MINUS SIGN}"
+
+
+def number(x: float, digits: int = 3) -> Markup:
+    """A measured value for people: 3 significant digits, powers of ten as superscripts."""
+    x = float(x)
+    if not math.isfinite(x):
+        return Markup("not finite") if math.isnan(x) else Markup("infinite")
+    if x.is_integer() and abs(x) < 1e6:
+        return Markup(f"{x:.0f}")
+    if 1e-3 <= abs(x) < 1e4:
+        return Markup(f"{x:.{digits}g}".replace("-", _MINUS))
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".").replace("-", _MINUS)
+    power = str(int(exponent)).replace("-", _MINUS)
+    return Markup(f"{mantissa}&#8239;×&#8239;10<sup>{power}</sup>")
+
+
+def fixed(x: float, decimals: int) -> str:
+    """A table entry with fixed decimals and a true minus sign; -0.000 is shown as 0.000."""
+    text = f"{x:.{decimals}f}"
+    if text.startswith("-") and float(text) == 0:
+        return text[1:]
+    return text.replace("-", _MINUS)
+
+
+def unit(text: str) -> str:
+    """Unit as typeset: N*m -> N·m, m/s^2 -> m/s²."""
+    return text.replace("*", "·").replace("^2", "²")
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("validate.render", "templates"),
+        # Always on: model paths, titles and details come from the user's files.
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters.update(number=number, fixed=fixed, unit=unit)
+    return env
+
+
+def run_page(
+    results: Results, page: Path, *, command: str, date: datetime, json_path: Path | None
+) -> str:
+    """The report page of a run, as HTML for writing at `page`.
+
+    Args:
+        results: The run to show; a failing run gets its page too, marked FAIL.
+        page: Where the HTML will be written (the JSON link is relative to it).
+        command: The command line of the run, for provenance.
+        date: When the run was made (aware datetime).
+        json_path: The JSON results to link to, or None.
+    """
+    json_href = json_link(page, json_path) if json_path is not None else None
+    # (row number, name) of each failing check, for the banner's links to its row.
+    failed = [(k, c.name) for k, c in enumerate(results.checks, start=1) if not c.passed]
+    template = _environment().get_template("report.html.j2")
+    return template.render(
+        results=results,
+        settings=results.settings,
+        checks=results.checks,
+        failed=failed,
+        tracking=results.tracking,
+        environment=results.environment,
+        model_name=Path(results.environment.model_path).name,
+        provenance=provenance.collect(command=command, date=date),
+        figures=run_figures.figures(results),
+        columns=TABLE_COLUMNS,
+        table=results.table,
+        json_href=json_href,
+    )
+
+
+def json_link(page: Path, json_path: Path) -> str:
+    """Relative URL from the page to the JSON file."""
+    relative = os.path.relpath(json_path.resolve(), page.resolve().parent)
+    return quote(Path(relative).as_posix())
+
+
+def crosscheck_page(result: Crosscheck, page: Path, *, json_path: Path | None) -> str:
+    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the JSON."""
+    from validate.render import crosscheck_page as xc_page
+
+    href = None if json_path is None else os.path.relpath(json_path, page.parent)
+    return xc_page.render(result, json_href=href)

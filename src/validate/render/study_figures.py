@@ -1,0 +1,171 @@
+"""Figures of the verification depth: the convergence study and the energy balance.
+
+Like :mod:`validate.render.run_figures`, each function draws from the Results alone and returns
+an SvgFigure with a stable id; run_figures.FIGURES lists them in page order.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from validate.checks.check import CheckId, find
+from validate.render.figures import (
+    TOLERANCE,
+    SvgFigure,
+    line,
+    log_axis,
+    mark_switches,
+    new_figure,
+    power_of_ten,
+    sci,
+    style,
+    svg_figure,
+)
+from validate.results import Results
+
+if TYPE_CHECKING:  # the type only: the report computes nothing
+    from validate.checks.convergence import ConvergenceStudy
+
+# One colour and marker per variant, in convergence.VARIANTS order (colour-blind safe).
+_VARIANT_STYLE = {
+    "euler": ("#E69F00", "o"),
+    "implicitfast": ("#56B4E9", "s"),
+    "rk4_start": ("#D55E00", "v"),
+    "rk4_midpoint": ("#CC79A7", "D"),
+    "rk4_mjcb_control": ("#009E73", "^"),
+    "reference_rk4": ("#0072B2", "x"),
+}
+_REFERENCE: dict[str, Any] = {"color": "#999999", "lw": 1.0, "ls": (0, (5, 3)), "zorder": 1}
+_FLOOR: dict[str, Any] = {"color": "#999999", "lw": 0.9, "ls": ":", "zorder": 0}
+_LEGEND_RIGHT: dict[str, Any] = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5)}
+_MS = 1e3  # [s] -> [ms], for people
+_OFFSET = 0.2
+
+
+def convergence_figure(results: Results) -> SvgFigure:
+    fig_id = "fig-convergence"
+    study = results.convergence
+    with style(fig_id):
+        fig = new_figure(10.0, 4.6, right=4.1, top=0.3)
+        ax = fig.subplots()
+        if study is None:
+            ax.set_axis_off()
+            return svg_figure(fig_id, fig, title="Convergence study", caption="Not run.")
+        dts = np.array(study.dts) * _MS
+        anchors: dict[int, tuple[float, float]] = {}
+        for run in study.results:
+            v = run.variant
+            color, marker = _VARIANT_STYLE.get(v.key, ("#555555", "o"))
+            errors = np.array(run.errors, dtype=float)
+            fitted = np.array(run.fitted, dtype=bool)
+            order = run.observed_order
+            label = f"{v.label}: {f'{order:.2f}' if np.isfinite(order) else 'not fitted'}"
+            ax.plot(dts, errors, color=color, lw=1.2, zorder=2)
+            ax.plot(dts[fitted], errors[fitted], marker, color=color, ms=6, zorder=3, label=label)
+            ax.plot(dts[~fitted], errors[~fitted], marker, color=color, ms=6, mfc="white", zorder=3)
+            if fitted.any():
+                anchors.setdefault(v.expected_order, (dts[0], errors[0]))
+        # Reference slopes beside (a factor _OFFSET under) the largest step of the first
+        # variant expecting each order, so they do not hide the data they are compared with.
+        span = np.array([dts.min(), dts.max()])
+        for order, (x0, y0) in sorted(anchors.items()):
+            ref = _OFFSET * y0 * (span / x0) ** order
+            ax.plot(span, ref, **_REFERENCE)
+            ax.annotate(f"slope {order}", (span[0], ref[0]), xytext=(4, -2),
+                        textcoords="offset points", fontsize=8.5, color="#777777",
+                        va="top")  # fmt: skip
+        floor = study.roundoff_floor_m
+        ax.axhline(floor, **_FLOOR, label=f"round-off floor {power_of_ten(floor)} m")
+        accuracy = find(results.checks, CheckId.CONTINUOUS_TIME)
+        ax.plot([1.0], [accuracy.tolerance], "_", ms=22, mew=2, color=TOLERANCE["color"],
+                label=f"1 ms bound, continuous time: {sci(accuracy.tolerance)} m")  # fmt: skip
+        ax.set_xscale("log")
+        ax.set_xticks(dts, [f"{x:g}" for x in dts])
+        ax.minorticks_off()
+        log_axis(ax)
+        ax.set_xlabel("timestep dt [ms]")
+        ax.set_ylabel("max end-effector error [m]")
+        ax.set_title("Error vs timestep, log–log; legend: observed order")
+        ax.legend(**_LEGEND_RIGHT, fontsize=8.5)
+        caption = (
+            "The largest distance of the simulated end effector from the commanded point, "
+            "for each way of simulating the path, at each timestep; the observed order is "
+            "the least-squares slope over the filled markers (open ones sit at or below the "
+            "round-off floor and are not fitted). Dashed: reference slopes 1, 2 and 4. "
+            + _coincide_note(study)
+            + f"{study.explanation} The full study, down to 0.25 ms, is the command "
+            "python -m validate convergence."
+        )
+        return svg_figure(fig_id, fig, title="Convergence study", caption=caption)
+
+
+def energy_figure(results: Results) -> SvgFigure:
+    fig_id = "fig-energy"
+    balance = results.energy
+    with style(fig_id):
+        fig = new_figure(10.0, 5.2, right=2.6, top=0.3, hspace=0.5)
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        if balance is None:
+            top.set_axis_off()
+            bottom.set_axis_off()
+            return svg_figure(fig_id, fig, title="Energy balance", caption="Not run.")
+        t = balance.t
+        point_mass = balance.kinetic + balance.potential
+        mujoco = balance.mujoco_kinetic + balance.mujoco_potential
+        line(top, t, balance.work, color="#000000", lw=3.0, alpha=0.35, label="work ∫τ·ω dt")
+        line(top, t, point_mass - point_mass[0], color="#0072B2", lw=1.4,
+             label="ΔE, point-mass formulas")  # fmt: skip
+        line(top, t, mujoco - mujoco[0], color="#009E73", lw=1.4, ls=(0, (1, 2)),
+             label="ΔE, MuJoCo (mjENBL_ENERGY)")  # fmt: skip
+        for ax in (top, bottom):
+            mark_switches(ax, results.settings.switch_times)
+        top.set_ylabel("energy [J]")
+        top.set_title("Work of the joint torques and the change of K + V")
+        top.legend(**_LEGEND_RIGHT)
+        residuals = (
+            (balance.residual_point_mass, "#0072B2", "point-mass"),
+            (balance.residual_mujoco, "#009E73", "MuJoCo"),
+        )
+        for residual, color, label in residuals:
+            line(bottom, t, np.abs(residual), color=color, lw=1.2, label=label)
+        # Both energy checks share one bound.
+        bound = find(results.checks, CheckId.ENERGY_MUJOCO)
+        bottom.axhline(bound.tolerance, **TOLERANCE, label="tolerance")
+        log_axis(bottom)
+        bottom.set_ylabel("|ΔE − W| [J]")
+        bottom.set_xlabel("t [s]")
+        bottom.set_title("The balance's residual")
+        bottom.legend(**_LEGEND_RIGHT)
+        caption = (
+            "Top: the work done by the joint torques since t = 0 (each held torque times "
+            "its step's change of angle, exact for a held torque) and the change of kinetic "
+            "plus potential energy, by the book's point-mass formulas (the scenario's "
+            "parameters) and by MuJoCo: the three must coincide. Bottom, on a log scale: "
+            f"what is left (max {sci(float(np.abs(balance.residual_mujoco).max()))} J), "
+            + (
+                "under the tolerance (red dashed): for RK4, its fourth-order error. "
+                if bound is not None and bound.passed
+                else "above the tolerance (red dashed): energy is not conserved in this run. "
+            )
+            + "A residual that grows steadily means energy appears or vanishes: "
+            "damping, friction, contacts, a first-order integrator; one in the point-mass "
+            "curve alone means the model's masses, lengths or g are not the scenario's."
+        )
+        return svg_figure(fig_id, fig, title="Energy balance", caption=caption)
+
+
+def _coincide_note(study: ConvergenceStudy) -> str:
+    """Says that Euler and implicitfast coincide, only where they do (no damping)."""
+    errors = {
+        r.variant.integrator: r.errors
+        for r in study.results
+        if r.variant.integrator in ("euler", "implicitfast")
+    }
+    if len(errors) == 2 and np.allclose(errors["euler"], errors["implicitfast"], rtol=1e-6, atol=0):
+        return (
+            "Euler and implicitfast coincide: without damping, implicitfast has nothing to "
+            "treat implicitly. "
+        )
+    return ""

@@ -1,0 +1,175 @@
+"""Every command's terminal text: one table of checks, one verdict line, and each command's
+own numbers (the book-style table, the convergence study's errors, the cross-check's gap)."""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Sequence
+
+from validate.checks.check import Check
+from validate.crosscheck import Crosscheck, Gap
+from validate.render.table import TABLE_COLUMNS
+from validate.results import Results, StudyResults, TableRow
+
+
+def _value(c: Check) -> str:
+    if c.unit in ("violations", "warnings"):
+        return f"{c.value:.0f}"
+    return f"{c.value:.3g}"
+
+
+def checks_table(checks: Sequence[Check]) -> list[str]:
+    """One row per check (name, value, tolerance, unit, verdict), its detail beneath."""
+    width = max(len(c.name) for c in checks)
+    lines = [f"  {'check':<{width}}  {'value':>10}  {'tolerance':>10}  {'unit':<10}  verdict"]
+    for c in checks:
+        verdict = "PASS" if c.passed else "FAIL"
+        lines.append(
+            f"  {c.name:<{width}}  {_value(c):>10}  {c.tolerance:>10.3g}  {c.unit:<10}  {verdict}"
+        )
+        lines.append(f"  {'':<{width}}    {c.detail}")
+    return lines
+
+
+def verdict_line(checks: Sequence[Check]) -> str:
+    """PASS: all N checks passed, or FAIL: k of N checks failed, naming each."""
+    failed = [c.name for c in checks if not c.passed]
+    if failed:
+        return f"FAIL: {len(failed)} of {len(checks)} checks failed: {', '.join(failed)}"
+    return f"PASS: all {len(checks)} checks passed"
+
+
+def run(results: Results) -> str:
+    """The checks (value, tolerance, unit, verdict, detail) and the book-style table."""
+    s, env = results.settings, results.environment
+    lines = [
+        s.title,
+        f"model {env.model_path} (sha256 {env.model_sha256[:12]}), {s.integrator}, "
+        f"dt = {s.dt:g} s, elbow {s.elbow}",
+        "",
+    ]
+    lines += checks_table(results.checks)
+    t = results.tracking
+    lines += [
+        "",
+        f"tracking error [m]: max {t.max_error_m:.3g}, rms {t.rms_error_m:.3g}, "
+        f"final {t.final_error_m:.3g}, max cross-track {t.max_cross_track_m:.3g}, "
+        f"max along-track {t.max_along_track_m:.3g}",
+        "",
+        "Book-style table (analytic, with the model's parameters; angles in degrees; at a "
+        "switch, left then right):",
+        _table(results.table),
+        "",
+        verdict_line(results.checks),
+    ]
+    return "\n".join(lines)
+
+
+def _table(rows: tuple[TableRow, ...]) -> str:
+    head = "  ".join(f"{c.key:>{c.width}}" for c in TABLE_COLUMNS)
+    units = "  ".join(f"{'[' + c.unit.replace('^', '') + ']':>{c.width}}" for c in TABLE_COLUMNS)
+    body = [
+        "  ".join(
+            _number(f"{{:{c.width}.{c.decimals}f}}", getattr(r, c.key) * c.scale)
+            for c in TABLE_COLUMNS
+        )
+        + ("  (" + r.side + ")" if r.side else "")
+        for r in rows
+    ]
+    return "\n".join(["  " + head, "  " + units] + ["  " + b for b in body])
+
+
+def _number(fmt: str, value: float) -> str:
+    """`value` in `fmt`, without the minus sign of a value that rounds to zero (-0.000)."""
+    text = fmt.format(value)
+    return fmt.format(0.0) if float(text) == 0 else text
+
+
+def study(results: StudyResults) -> str:
+    """The error table, the orders and the checks, as terminal text."""
+    s = results.study
+    head = "".join(f"{dt * 1e3:>10g}" for dt in s.dts)
+    width = max(len(r.variant.label) for r in s.results)
+    lines = [
+        f"Convergence study: {results.title}",
+        f"model {results.environment.model_path} (sha256 {results.environment.model_sha256[:12]}), "
+        f"elbow {results.elbow}",
+        "",
+        f"  {'max end-effector error [m] at dt [ms] =':<{width}}{head}  observed  expected",
+    ]
+    for r in s.results:
+        cells = "".join(
+            f"{e:>10.2e}" if f else f"{'(' + format(e, '.1e') + ')':>10}"
+            for e, f in zip(r.errors, r.fitted, strict=True)
+        )
+        lines.append(
+            f"  {r.variant.label:<{width}}{cells}  {r.observed_order:>8.3f}  "
+            f"{r.variant.expected_order:>8d}"
+        )
+    lines += [
+        f"  (in parentheses: at or below the round-off floor {s.roundoff_floor_m:g} m, not fitted)",
+        "",
+        textwrap.fill(s.explanation, width=96, initial_indent="  ", subsequent_indent="  "),
+        "",
+    ]
+    lines += [*checks_table(results.checks), "", verdict_line(results.checks)]
+    return "\n".join(lines)
+
+
+def _gap_row(label: str, gap: Gap, width: int) -> str:
+    return (
+        f"  {label:<{width}}  {gap.max:>10.3g}  {gap.p50:>10.3g}  {gap.p90:>10.3g}  "
+        f"{gap.p99:>10.3g}  {gap.worst_joint}, state {gap.worst_state}"
+    )
+
+
+def crosscheck(r: Crosscheck) -> str:
+    """The settings, the gap as loaded, each attribution step, the closed form, the checks."""
+    env = r.environment
+    lines = [
+        f"crosscheck of {r.model_path} ({r.model_format.upper()}, sha256 "
+        f"{env.model_sha256[:12]}): joints {', '.join(r.joints)}",
+        f"{r.n_states} random states, seed {r.seed}: q uniform over each joint's range (or "
+        f"[-pi, pi]), |qd| <= {r.qd_max:g} rad/s, |qdd| <= {r.qdd_max:g} rad/s^2",
+        f"gravity: MuJoCo {r.gravity_mujoco}, Pinocchio {r.gravity_pinocchio}",
+        "",
+    ]
+    width = 24
+    lines.append(
+        f"  {'|tau_MuJoCo - tau_RNEA| [N*m]':<{width}}  {'max':>10}  {'p50':>10}  {'p90':>10}  "
+        f"{'p99':>10}  worst"
+    )
+    lines.append(_gap_row("as loaded", r.plain, width))
+    lines.append("  then switched off in turn (each row: the gap with it and all above it off):")
+    for s in r.steps:
+        lines.append(_gap_row(f"- {s.effect}", s.after, width))
+        mark = "EXPLAINS part of the gap" if s.explains else "no part of the gap"
+        lines.append(
+            f"      {s.what}: {s.model_has}; {s.how}; moves the torques by up to "
+            f"{s.torque:.3g} N*m; {mark}"
+        )
+    lines.append(_gap_row("remaining", r.remaining, width))
+    lines.append("")
+    cf = r.closed_form
+    if cf.arm is None:
+        lines.append(f"closed form with link inertias: not applied ({cf.reason})")
+    else:
+        a = cf.arm
+        lines += [
+            "closed form with link inertias (analytic_inertia), parameters read from the model:",
+            f"  l1 = {a.l1:.6g} m; m1 = {a.m1:.6g} kg, COM {_pair(a.a1)} m, I1 = {a.I1:.6g} "
+            f"kg*m^2; m2 = {a.m2:.6g} kg, COM {_pair(a.a2)} m, I2 = {a.I2:.6g} kg*m^2; gravity "
+            f"in the plane {_pair(a.gravity)} m/s^2",
+            f"  vs RNEA {cf.vs_rnea:.3g} N*m; vs mj_inverse with constraints off (joint terms "
+            f"added) {cf.vs_mujoco:.3g} N*m",
+        ]
+    lines.append("")
+    lines += checks_table(r.checks)
+    for note in r.notes:
+        lines.append(f"note: {note}")
+    lines += ["", r.verdict()]
+    return "\n".join(lines)
+
+
+def _pair(xy: tuple[float, float]) -> str:
+    return f"({xy[0]:.6g}, {xy[1]:.6g})"

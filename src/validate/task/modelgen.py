@@ -1,0 +1,56 @@
+"""An MJCF model of the scenario's arm, written from one template.
+
+`python -m validate run SCENARIO.toml` without `--model` simulates the arm the scenario
+declares: its [arm] parameters l1, l2, m1, m2, g are written into
+templates/twolink.xml.template (the structure of models/twolink.xml: two z hinges,
+point masses at joint 2 and at the `end_effector` site, gravity along -y, everything
+the book does not have switched off). The file lands next to the results, and its path
+and sha256 go into the results' environment like any other model's. The model audit
+then reads the parameters back from the compiled model, so a template error fails it.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from string import Template
+
+from validate import outputs
+from validate.task.scenario import Scenario
+
+_MJCF_INTEGRATORS = {"euler": "Euler", "implicitfast": "implicitfast", "rk4": "RK4"}
+
+
+def _number(x: float) -> str:
+    """Shortest decimal that parses back to the same float64 (repr), so nothing rounds."""
+    return repr(float(x))
+
+
+def render(scenario: Scenario) -> str:
+    """The MJCF text of the scenario's arm, with its timestep and integrator."""
+    template = (resources.files("validate.task") / "templates" / "twolink.xml.template").read_text(
+        "utf-8"
+    )
+    arm = scenario.arm
+    return Template(template).substitute(
+        marker=outputs.MODEL_MARKER,
+        scenario=scenario.name,
+        l1=_number(arm.l1),
+        l2=_number(arm.l2),
+        m1=_number(arm.m1),
+        m2=_number(arm.m2),
+        g=_number(arm.g),
+        timestep=_number(scenario.dt),
+        integrator=_MJCF_INTEGRATORS[scenario.integrator],
+    )
+
+
+def write(scenario: Scenario, path: Path) -> Path:
+    """Writes the generated model to `path` (atomically) and returns the path.
+
+    Raises:
+        ValidateError: when `path` holds a file this module did not write.
+    """
+    outputs.refuse_foreign_model(path)
+    outputs.write_atomic(path, render(scenario))
+    return path
