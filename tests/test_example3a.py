@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from conftest import MODEL
 
-from validate import pipeline
 from validate.__main__ import main
 from validate.checks import tolerances
+from validate.checks import tracking as tracking_checks
 from validate.checks.check import Check
 from validate.results import TableRow
 from validate.task import scenario
@@ -35,7 +35,7 @@ def check(results, name: str) -> Check:
         # 2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms.
         (
             "tracking: max end-effector error",
-            pipeline.tracking_tolerance(scenario.load_named("example3a")),
+            tracking_checks.tracking_tolerance(scenario.load_named("example3a")),
         ),
         ("MuJoCo warnings", tolerances.WARNINGS),
     ],

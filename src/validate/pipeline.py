@@ -1,4 +1,5 @@
-"""The whole chain for one scenario: model -> torques three ways -> simulation -> checks.
+"""The whole chain for one scenario: model -> plan -> torques three ways -> simulation,
+then a loop over the stages of checks (:mod:`validate.checks.stage`) -> Results.
 
 The arm's parameters come from the compiled model (the one source of them); the
 scenario's declared parameters are what the model audit holds the model to.
@@ -14,23 +15,38 @@ import numpy as np
 from validate import provenance
 from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
-from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence, energy, equations, terms, tolerances
-from validate.checks import torques as torque_checks
-from validate.checks import tracking as tracking_checks
+from validate.checks import convergence
 from validate.checks import warnings as warning_checks
-from validate.checks.check import Check, Tolerance
+from validate.checks.audit import AuditStage
+from validate.checks.check import Check
+from validate.checks.convergence import ConvergenceStage
+from validate.checks.energy import EnergyStage
+from validate.checks.equations import EquationsStage
+from validate.checks.stage import Evidence, Stage
+from validate.checks.terms import TermsStage
+from validate.checks.torques import TorqueStage
+from validate.checks.tracking import TrackingError, TrackingStage
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, pinocchio_model
-from validate.engines.mujoco_arm import ArmFacts
 from validate.errors import ValidateError
-from validate.results import Results, Series, Settings, StudyResults, TableRow, Tracking
+from validate.results import Results, Series, Settings, StudyResults, TableRow
 from validate.task import feasibility, plan, trajectory
 from validate.task.path import StraightLinePath
 from validate.task.scenario import Scenario
 
 # The book's table (which the source breaks off before printing) at these times [s].
 TABLE_TIMES = tuple(round(0.1 * k, 1) for k in range(11))
+
+
+# The stages of a run, in the order their checks are listed. The warnings check follows
+# the core stages: it judges every MuJoCo call of the run, the later stages' included.
+CORE_STAGES: tuple[Stage, ...] = (AuditStage(), TorqueStage(), TrackingStage())
+DEPTH_STAGES: tuple[Stage, ...] = (
+    TermsStage(),
+    EquationsStage(),
+    EnergyStage(),
+    ConvergenceStage(),
+)
 
 
 def run(scenario: Scenario, *, model_path: Path) -> Results:
@@ -44,73 +60,21 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
         ValidateError: bad model file, or a task the arm cannot follow.
     """
     feasible = feasibility.check(scenario)
-    model = mujoco_arm.load(model_path)
-    facts = mujoco_arm.facts(model)
-    arm = facts.arm
-    path = scenario.path
-    t_grid = plan.step_grid(path, scenario.dt)
-
-    # The states of the cross-check: every step time, plus the left side of each switch.
-    # Planned first, so an infeasible path is refused at the first step time it fails.
-    t_states = np.concatenate([t_grid, path.switch_times])
-    sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
-    audit = audit_checks.audit_parameters(arm, scenario.arm)
-    try:
-        states = trajectory.sample(path, arm, elbow=scenario.elbow, t=t_states, side=sides)
-    except ValidateError as exc:
-        if audit.passed:
-            raise
-        # The task fits the scenario's arm (feasibility.check said so) but not the model's.
-        raise ValidateError(
-            f"the model's arm cannot follow the task because it is not the scenario's "
-            f"({audit.detail}): {exc}"
-        ) from None
-    controls = plan.midpoint_controls(path, arm, elbow=scenario.elbow, dt=scenario.dt)
-    parts = closed_form.torques(states.theta, states.omega, states.alpha, arm)
-    tau_analytic = parts.total
-    inverse = mujoco_model.inverse(model, states.theta, states.omega, states.alpha)
-    tau_mujoco, inverse_warnings = inverse.tau, inverse.warnings
-    pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
-    tau_rnea = pinocchio_model.rnea(pin_model, states.theta, states.omega, states.alpha)
-
-    run_ = mujoco_sim.simulate(
-        model,
-        states.theta[0],
-        states.omega[0],
-        controls.ctrl,
-        dt=scenario.dt,
-        integrator=scenario.integrator,
-    )
-    n = len(t_grid)
-    p_cmd = states.path.p[:n]
-    error = run_.site - p_cmd
-    along = error @ path.direction
-    cross = error @ path.normal
-    norm = np.linalg.norm(error, axis=1)
-    worst = int(np.argmax(norm))
-
-    check_list: tuple[Check, ...] = (
-        audit,
-        audit_checks.audit_assumptions(facts),
-        torque_checks.torque_agreement("RNEA", tau_analytic, tau_rnea, t_states),
-        torque_checks.torque_agreement("mj_inverse", tau_analytic, tau_mujoco, t_states),
-        tracking_checks.tracking(
-            float(norm[worst]),
-            float(t_grid[worst]),
-            scenario.integrator,
-            scenario.dt,
-            tol=tracking_tolerance(scenario),
-        ),
-    )
+    evidence = gather(scenario, model_path=model_path)
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
-    with mujoco_model.warning_texts() as other_warnings:
-        depth_checks, depth = verification_depth(
-            scenario, model=model, facts=facts, pin_model=pin_model, states=states,
-            tau_analytic=tau_analytic, tau_rnea=tau_rnea, run_=run_, ctrl=controls.ctrl, path=path,
-        )  # fmt: skip
-    found = inverse_warnings + run_.warnings + tuple(dict.fromkeys(other_warnings))
-    check_list = (*check_list, warning_checks.mujoco_warnings(found))
+    results: dict[Stage, Any] = {}
+    with mujoco_model.warning_texts() as texts:
+        for stage in (*CORE_STAGES, *DEPTH_STAGES):
+            results[stage] = stage.run(evidence)
+    found = evidence.inverse_warnings + evidence.rollout.warnings + tuple(dict.fromkeys(texts))
+    checks: list[Check] = []
+    for stage in CORE_STAGES:
+        checks += stage.checks(results[stage], evidence)
+    checks.append(warning_checks.mujoco_warnings(found))
+    for stage in DEPTH_STAGES:
+        checks += stage.checks(results[stage], evidence)
+    tracking = next(r for r in results.values() if isinstance(r, TrackingError))
     return Results(
         settings=Settings(
             scenario=scenario.name,
@@ -120,92 +84,79 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             elbow=scenario.elbow,
             controls="analytic torque at each step's midpoint, held over the step",
             profile=scenario.profile,
-            switch_times=tuple(float(ts) for ts in path.switch_times),
+            switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
         ),
-        checks=check_list + depth_checks,
-        table=book_table(path, arm, elbow=scenario.elbow),
-        tracking=Tracking(
-            max_error_m=float(norm.max()),
-            rms_error_m=float(np.sqrt(np.mean(norm**2))),
-            final_error_m=float(norm[-1]),
-            max_cross_track_m=float(np.abs(cross).max()),
-            max_along_track_m=float(np.abs(along).max()),
-        ),
+        checks=tuple(checks),
+        table=book_table(scenario.path, evidence.facts.arm, elbow=scenario.elbow),
+        tracking=tracking.summary,
         environment=provenance.environment(model_path),
-        series=Series(
-            t=t_grid,
-            p_cmd=p_cmd,
-            p_sim=run_.site,
-            p_elbow=kinematics.forward(states.theta[:n], arm)[0],
-            cross_track=cross,
-            along_track=along,
-            error=norm,
-            theta=states.theta[:n],
-            omega=states.omega[:n],
-            alpha=states.alpha[:n],
-            tau_analytic=tau_analytic[:n],
-            tau_rnea=tau_rnea[:n],
-            tau_mujoco=tau_mujoco[:n],
-            parts={name: getattr(parts, name)[:n] for name in closed_form.PART_NAMES},
-        ),
+        series=_series(evidence, tracking),
         warnings=feasible.warnings,
-        **depth,
+        **{stage.field: results[stage] for stage in DEPTH_STAGES if stage.field is not None},
     )
 
 
-def verification_depth(
-    scenario: Scenario,
-    *,
-    model: mujoco_model.Model,
-    facts: ArmFacts,
-    pin_model: pinocchio_model.Model,
-    states: trajectory.JointTrajectory,
-    tau_analytic: FloatArray,
-    tau_rnea: FloatArray,
-    run_: mujoco_sim.Rollout,
-    ctrl: FloatArray,
-    path: StraightLinePath,
-) -> tuple[tuple[Check, ...], dict[str, Any]]:
-    """Term by term, the book's printed equations, the energy balance, the convergence study.
+def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
+    """The evidence every stage reads: the model in both engines, the plan, the three
+    torque computations on the plan's states, and the open-loop simulation.
 
-    The book's terms and the point-mass energy use the scenario's parameters, so a model
-    that is not the scenario's arm fails the term it spoils; the printed equations and
-    the convergence study's torques use the model's, like RNEA and the simulation. The
-    study runs at timesteps near convergence.QUICK_DTS that divide the task's switch times
-    (exactly those for Example 3A; `python -m validate convergence` runs all DTS).
-
-    Returns:
-        (checks, fields): the checks, and the Results fields convergence, energy, terms
-        and equations.
+    Raises:
+        ValidateError: bad model file, or a task the model's arm cannot follow.
     """
-    q, qd = states.theta, states.omega
-    mj_terms, passive = mujoco_model.dynamics_terms(model, q, qd)
-    comparison = terms.compare(
-        states.t,
-        closed_form.terms(q, qd, scenario.arm),
-        {"Pinocchio": pinocchio_model.dynamics_terms(pin_model, q, qd), "MuJoCo": mj_terms},
-        passive=passive,
-        tau=tau_analytic,
-        alpha=states.alpha,
-        trip=mujoco_model.round_trip(model, q, qd, tau_analytic),
-    )
-    printed = equations.evaluate(
-        q, qd, states.alpha, facts.arm, tau_rnea=tau_rnea, tolerance=tolerances.EQUATIONS.value
-    )
-    balance = energy.balance(
-        run_.t, run_.qpos, run_.qvel, ctrl, arm=scenario.arm,
-        mujoco_energy=mujoco_model.energies(model, run_.qpos, run_.qvel),
+    model = mujoco_arm.load(model_path)
+    facts = mujoco_arm.facts(model)
+    try:
+        run_plan = plan.build(scenario.path, facts.arm, elbow=scenario.elbow, dt=scenario.dt)
+    except ValidateError as exc:
+        audit = audit_checks.audit_parameters(facts.arm, scenario.arm)
+        if audit.passed:
+            raise
+        # The task fits the scenario's arm (feasibility.check said so) but not the model's.
+        raise ValidateError(
+            f"the model's arm cannot follow the task because it is not the scenario's "
+            f"({audit.detail}): {exc}"
+        ) from None
+    s = run_plan.states
+    inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
+    pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
+    rollout = mujoco_sim.simulate(
+        model, s.theta[0], s.omega[0], run_plan.controls.ctrl,
+        dt=scenario.dt, integrator=scenario.integrator,
     )  # fmt: skip
-    dts = convergence.study_dts(path, scenario.dt)
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts)
-    found = (
-        *terms.checks_of(comparison, facts, scenario.arm),
-        equations.check_of(printed),
-        *energy.checks_of(balance, dt=scenario.dt),
-        *convergence.checks_of(study),
+    return Evidence(
+        scenario=scenario,
+        facts=facts,
+        plan=run_plan,
+        model=model,
+        pin_model=pin_model,
+        parts=closed_form.torques(s.theta, s.omega, s.alpha, facts.arm),
+        tau_rnea=pinocchio_model.rnea(pin_model, s.theta, s.omega, s.alpha),
+        tau_mujoco=inverse.tau,
+        inverse_warnings=inverse.warnings,
+        rollout=rollout,
     )
-    fields = {"convergence": study, "energy": balance, "terms": comparison, "equations": printed}
-    return found, fields
+
+
+def _series(evidence: Evidence, tracking: TrackingError) -> Series:
+    """The time series on the step grid that the report draws."""
+    p, n = evidence.plan, evidence.plan.n_grid
+    s = p.states
+    return Series(
+        t=p.t_grid,
+        p_cmd=s.path.p[:n],
+        p_sim=evidence.rollout.site,
+        p_elbow=kinematics.forward(s.theta[:n], p.arm)[0],
+        cross_track=tracking.cross,
+        along_track=tracking.along,
+        error=tracking.norm,
+        theta=s.theta[:n],
+        omega=s.omega[:n],
+        alpha=s.alpha[:n],
+        tau_analytic=evidence.tau_analytic[:n],
+        tau_rnea=evidence.tau_rnea[:n],
+        tau_mujoco=evidence.tau_mujoco[:n],
+        parts={name: getattr(evidence.parts, name)[:n] for name in closed_form.PART_NAMES},
+    )
 
 
 def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
@@ -225,15 +176,6 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
         study=study,
         checks=convergence.checks_of(study),
         environment=provenance.environment(model_path),
-    )
-
-
-def tracking_tolerance(scenario: Scenario) -> Tolerance:
-    """Example 3A's bound, or 2 C dt^2 with the C the scenario declares it measured."""
-    if scenario.tracking_error_constant is None:
-        return tolerances.TRACKING
-    return tolerances.tracking_tolerance(
-        scenario.tracking_error_constant, scenario.dt, scenario=scenario.name
     )
 
 

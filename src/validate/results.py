@@ -14,6 +14,7 @@ import numpy as np
 
 from validate.arrays import FloatArray
 from validate.checks.check import Check
+from validate.checks.tracking import Tracking
 from validate.jsonable import finite_fields
 from validate.provenance import Environment
 
@@ -44,17 +45,6 @@ class TableRow:
     alpha2: float
     tau1: float
     tau2: float
-
-
-@dataclass(frozen=True)
-class Tracking:
-    """End-effector error of the simulation against the commanded path, in [m]."""
-
-    max_error_m: float
-    rms_error_m: float
-    final_error_m: float
-    max_cross_track_m: float
-    max_along_track_m: float
 
 
 @dataclass(frozen=True)
@@ -114,7 +104,7 @@ class Results:
     """Everything a run found.
 
     `warnings` are findings that do not fail the run, such as a task beyond the book's
-    |theta2| <= 90 deg assumption (validate.feasibility).
+    |theta2| <= 90 deg assumption (validate.task.feasibility).
     """
 
     settings: Settings
@@ -124,7 +114,8 @@ class Results:
     environment: Environment
     series: Series
     warnings: tuple[str, ...] = ()
-    # Verification depth (issue 4); None or () when not run.
+    # The verification in depth: terms, printed equations, energy, convergence; None or ()
+    # when not run.
     convergence: ConvergenceStudy | None = None
     energy: EnergyBalance | None = None
     terms: TermsComparison | None = None

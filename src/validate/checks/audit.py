@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from validate.arm.params import UNITS, Arm
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, make_check
+from validate.checks.stage import Evidence, Stage
 from validate.engines.mujoco_arm import ArmFacts
 
 
@@ -132,3 +135,24 @@ def audit_assumptions(f: ArmFacts) -> Check:
         "damping, armature, friction, springs or constraints",
         detail=detail,
     )
+
+
+@dataclass(frozen=True)
+class Audit:
+    """The model audit's two checks."""
+
+    parameters: Check
+    assumptions: Check
+
+
+class AuditStage(Stage):
+    """The model file encodes the scenario's arm and keeps the book's assumptions."""
+
+    def run(self, evidence: Evidence) -> Audit:
+        return Audit(
+            parameters=audit_parameters(evidence.facts.arm, evidence.scenario.arm),
+            assumptions=audit_assumptions(evidence.facts),
+        )
+
+    def checks(self, result: Audit, evidence: Evidence) -> tuple[Check, ...]:
+        return (result.parameters, result.assumptions)

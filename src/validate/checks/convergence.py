@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 
 from validate.arm.params import Arm
-from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, convergence_order_id, make_check
+from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model, mujoco_sim
 from validate.errors import ValidateError
 from validate.jsonable import finite
@@ -224,7 +224,7 @@ def run(
         callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
         sites["rk4_mjcb_control"] = (callback.site, callback.warnings)
         forward = mujoco_sim.ForwardDynamics(model)
-        qpos = reference_rk4(forward, q0, qd0, *stages, dt=dt)
+        qpos = mujoco_sim.reference_rk4(forward, q0, qd0, *stages, dt=dt)
         sites["reference_rk4"] = (mujoco_sim.site_positions(model, qpos), forward.warnings())
         for key, (site, warnings) in sites.items():
             errors[key].append(float(np.linalg.norm(site - p_cmd, axis=1).max()))
@@ -274,46 +274,6 @@ def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, .
             continue
         usable.append(dt)
     return tuple(usable)
-
-
-def reference_rk4(
-    forward: mujoco_sim.ForwardDynamics,
-    q0: FloatArray,
-    qd0: FloatArray,
-    tau_start: FloatArray,
-    tau_mid: FloatArray,
-    tau_end: FloatArray,
-    *,
-    dt: float,
-) -> FloatArray:
-    """Classical RK4 on y = (q, qd), y' = (qd, f(q, qd, tau(t))), with exact stage torques.
-
-    Args:
-        forward: The acceleration f [rad/s^2] (MuJoCo's `mj_forward`).
-        q0, qd0: Initial state [rad], [rad/s], shape (2,).
-        tau_start, tau_mid, tau_end: Stage torques [N*m], shape (N, 2), as from
-            :func:`validate.task.plan.stage_torques`.
-        dt: Timestep [s].
-
-    Returns:
-        Joint angles at the step times [rad], shape (N + 1, 2).
-    """
-    h = dt
-    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    out = np.empty((len(tau_start) + 1, len(q)))
-    out[0] = q
-    for k in range(len(tau_start)):
-        a1 = forward(q, qd, tau_start[k])
-        v2 = qd + 0.5 * h * a1
-        a2 = forward(q + 0.5 * h * qd, v2, tau_mid[k])
-        v3 = qd + 0.5 * h * a2
-        a3 = forward(q + 0.5 * h * v2, v3, tau_mid[k])
-        v4 = qd + h * a3
-        a4 = forward(q + h * v3, v4, tau_end[k])
-        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
-        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        out[k + 1] = q
-    return out
 
 
 def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
@@ -383,3 +343,20 @@ def continuous_time_accuracy(value: float, *, detail: str) -> Check:
         "harness's reference RK4 stay on the path to 1e-9 m at dt = 1 ms",
         detail=detail,
     )
+
+
+class ConvergenceStage(Stage):
+    """The observed orders at timesteps near QUICK_DTS that divide the task's times.
+
+    Exactly QUICK_DTS for Example 3A; `python -m validate convergence` runs all of DTS.
+    The torques are the model's, like RNEA's and the simulation's.
+    """
+
+    field = "convergence"
+
+    def run(self, evidence: Evidence) -> ConvergenceStudy:
+        p = evidence.plan
+        return run(evidence.model, p.path, p.arm, elbow=p.elbow, dts=study_dts(p.path, p.dt))
+
+    def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:
+        return checks_of(result)

@@ -17,6 +17,8 @@ from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
+from validate.checks.stage import Evidence, Stage
+from validate.engines import mujoco_model
 from validate.jsonable import finite
 
 
@@ -146,3 +148,19 @@ def energy_balance(source: str, value: float, tol: Tolerance, *, detail: str) ->
         f"energy ({source}) over the run",
         detail=detail,
     )
+
+
+class EnergyStage(Stage):
+    """The work of the held torques against the change of energy, MuJoCo's and the book's."""
+
+    field = "energy"
+
+    def run(self, evidence: Evidence) -> EnergyBalance:
+        run = evidence.rollout
+        return balance(
+            run.t, run.qpos, run.qvel, evidence.plan.controls.ctrl, arm=evidence.scenario.arm,
+            mujoco_energy=mujoco_model.energies(evidence.model, run.qpos, run.qvel),
+        )  # fmt: skip
+
+    def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
+        return checks_of(result, dt=evidence.plan.dt)

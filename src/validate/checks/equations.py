@@ -17,6 +17,7 @@ from validate.arm.printed_equations import EQUATIONS, Form, point_masses
 from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, make_check
+from validate.checks.stage import Evidence, Stage
 from validate.jsonable import finite
 
 
@@ -156,3 +157,19 @@ def book_equations(value: float, *, detail: str) -> Check:
         "form that does",
         detail=detail,
     )
+
+
+class EquationsStage(Stage):
+    """The book's printed (3.10)-(3.21), evaluated with the model's arm, against RNEA."""
+
+    field = "equations"
+
+    def run(self, evidence: Evidence) -> tuple[EquationResult, ...]:
+        s = evidence.plan.states
+        return evaluate(
+            s.theta, s.omega, s.alpha, evidence.facts.arm,
+            tau_rnea=evidence.tau_rnea, tolerance=tolerances.EQUATIONS.value,
+        )  # fmt: skip
+
+    def checks(self, result: tuple[EquationResult, ...], evidence: Evidence) -> tuple[Check, ...]:
+        return (check_of(result),)

@@ -17,11 +17,14 @@ from typing import Any
 
 import numpy as np
 
+from validate.arm import closed_form
 from validate.arm.closed_form import DynamicsTerms
 from validate.arm.params import UNITS, Arm
 from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
+from validate.checks.stage import Evidence, Stage
+from validate.engines import mujoco_model, pinocchio_model
 from validate.engines.mujoco_arm import ArmFacts
 from validate.engines.mujoco_model import RoundTrip
 
@@ -260,3 +263,27 @@ def round_trip(value: float, *, detail: str) -> Check:
         "its motors apply ctrl as the joint torque",
         detail=detail,
     )
+
+
+class TermsStage(Stage):
+    """M, c, G and the passive forces of the book against both engines; the round trip."""
+
+    field = "terms"
+
+    def run(self, evidence: Evidence) -> TermsComparison:
+        states, tau = evidence.plan.states, evidence.tau_analytic
+        q, qd = states.theta, states.omega
+        mj_terms, passive = mujoco_model.dynamics_terms(evidence.model, q, qd)
+        pin_terms = pinocchio_model.dynamics_terms(evidence.pin_model, q, qd)
+        return compare(
+            states.t,
+            closed_form.terms(q, qd, evidence.scenario.arm),
+            {"Pinocchio": pin_terms, "MuJoCo": mj_terms},
+            passive=passive,
+            tau=tau,
+            alpha=states.alpha,
+            trip=mujoco_model.round_trip(evidence.model, q, qd, tau),
+        )
+
+    def checks(self, result: TermsComparison, evidence: Evidence) -> tuple[Check, ...]:
+        return checks_of(result, evidence.facts, evidence.scenario.arm)

@@ -3,8 +3,8 @@
 `simulate` and `simulate_batch` drive MuJoCo through `mujoco.rollout` over precomputed
 controls, each row held over its step; `simulate_stage_torques` sets the torque of each
 RK4 stage through `mjcb_control`; `ForwardDynamics` is `mj_forward` as the right-hand side
-of the harness's own integrator. End-effector positions are always recomputed from the
-recorded `qpos`.
+of the harness's own integrator, `reference_rk4`. End-effector positions are always
+recomputed from the recorded `qpos`.
 """
 
 from __future__ import annotations
@@ -242,6 +242,46 @@ class ForwardDynamics:
     def warnings(self) -> tuple[str, ...]:
         """MuJoCo warnings counted over all calls so far."""
         return warnings(self._data)
+
+
+def reference_rk4(
+    forward: ForwardDynamics,
+    q0: FloatArray,
+    qd0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> FloatArray:
+    """Classical RK4 on y = (q, qd), y' = (qd, f(q, qd, tau(t))), with exact stage torques.
+
+    Args:
+        forward: The acceleration f [rad/s^2] (MuJoCo's `mj_forward`).
+        q0, qd0: Initial state [rad], [rad/s], shape (2,).
+        tau_start, tau_mid, tau_end: Stage torques [N*m], shape (N, 2), as from
+            :func:`validate.task.plan.stage_torques`.
+        dt: Timestep [s].
+
+    Returns:
+        Joint angles at the step times [rad], shape (N + 1, 2).
+    """
+    h = dt
+    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out = np.empty((len(tau_start) + 1, len(q)))
+    out[0] = q
+    for k in range(len(tau_start)):
+        a1 = forward(q, qd, tau_start[k])
+        v2 = qd + 0.5 * h * a1
+        a2 = forward(q + 0.5 * h * qd, v2, tau_mid[k])
+        v3 = qd + 0.5 * h * a2
+        a3 = forward(q + 0.5 * h * v2, v3, tau_mid[k])
+        v4 = qd + h * a3
+        a4 = forward(q + h * v3, v4, tau_end[k])
+        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
+        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        out[k + 1] = q
+    return out
 
 
 @contextlib.contextmanager

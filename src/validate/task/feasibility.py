@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arm import kinematics
-from validate.task import plan
 from validate.task.scenario import Scenario
 
 BOOK_THETA2_LIMIT_RAD = math.pi / 2
@@ -35,14 +34,10 @@ class Feasibility:
 
     Attributes:
         max_abs_theta2: Largest |theta2| over the move in [rad].
-        t_max_abs_theta2: When it is reached in [s].
-        min_singularity_distance: Smallest distance of theta2 from 0 or +-pi in [rad].
         warnings: One line each, for people and the JSON (e.g. the book's 90 deg bound).
     """
 
     max_abs_theta2: float
-    t_max_abs_theta2: float
-    min_singularity_distance: float
     warnings: tuple[str, ...]
 
 
@@ -53,11 +48,9 @@ def check(scenario: Scenario) -> Feasibility:
 
     Raises:
         ValidateError: a point outside the workspace, or within SINGULARITY_MARGIN_RAD of
-            theta2 = 0 or +-pi, naming the time and the point; or a dt that does not
-            divide the duration and every switch time.
+            theta2 = 0 or +-pi, naming the time and the point.
     """
     path = scenario.path
-    plan.step_grid(path, scenario.dt)  # dt must divide the duration and each switch
     # The point of the segment nearest joint 1 (the origin): project -A on the direction.
     s_near = float(np.clip(-np.dot(path.start, path.direction), 0.0, path.length))
     t = np.array([0.0, path.time_at_distance(s_near), path.duration])
@@ -65,7 +58,6 @@ def check(scenario: Scenario) -> Feasibility:
     theta = kinematics.inverse(samples.p, scenario.arm, elbow=scenario.elbow, t=t)
     abs_theta2 = np.abs(theta[:, 1])
     k = int(np.argmax(abs_theta2))
-    distance = float(np.minimum(abs_theta2, math.pi - abs_theta2).min())
     warnings: list[str] = []
     if abs_theta2[k] > BOOK_THETA2_LIMIT_RAD:
         x, y = samples.p[k]
@@ -76,7 +68,5 @@ def check(scenario: Scenario) -> Feasibility:
         )
     return Feasibility(
         max_abs_theta2=float(abs_theta2[k]),
-        t_max_abs_theta2=float(t[k]),
-        min_singularity_distance=distance,
         warnings=tuple(warnings),
     )

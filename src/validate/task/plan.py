@@ -1,4 +1,4 @@
-"""Open-loop simulation of the commanded motion: the step grid and the control plan.
+"""The run's plan, built once: the step grid, the cross-check states, the held controls.
 
 MuJoCo's integrators hold `ctrl` over a whole step. Holding the torque of the step's
 midpoint t_k + dt/2 makes the held control a second-order approximation of tau(t) over
@@ -30,18 +30,15 @@ GRID_RTOL = 1e-9
 MAX_STEPS = 10_000_000
 
 
-def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
-    """Step times 0, dt, ..., T, containing every switch time exactly.
+def check_timestep(path: StraightLinePath, dt: float) -> None:
+    """Refuses a timestep that does not divide the duration and every switch time.
 
-    Args:
-        path: The task; its duration and switch times must be multiples of dt.
-        dt: Timestep in [s].
-
-    Returns:
-        Times in [s], shape (N + 1,), with N = T / dt.
+    The one place where a timestep is judged: a scenario's dt when the scenario is made,
+    any other dt when a grid is built for it (:func:`step_grid`).
 
     Raises:
-        ValidateError: when dt does not divide the duration and each switch time.
+        ValidateError: naming the time dt does not divide and a dt that does, or when dt
+            makes more than MAX_STEPS steps.
     """
     if path.duration / dt > MAX_STEPS:
         raise ValidateError(
@@ -55,6 +52,22 @@ def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
                 f"dt = {dt:g} s does not divide the {name} {when:g} s ({when / dt:.6g} steps); "
                 f"choose a dt that does, such as {_suggest_dt(dt, [w for _, w in times]):g} s"
             )
+
+
+def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
+    """Step times 0, dt, ..., T, containing every switch time exactly.
+
+    Args:
+        path: The task; its duration and switch times must be multiples of dt.
+        dt: Timestep in [s].
+
+    Returns:
+        Times in [s], shape (N + 1,), with N = T / dt.
+
+    Raises:
+        ValidateError: when dt does not divide the duration and each switch time.
+    """
+    check_timestep(path, dt)
     n = round(path.duration / dt)
     # Integers times dt, not cumulative sums, so the switch time is hit exactly.
     t = np.arange(n + 1) * (path.duration / n)
@@ -95,7 +108,12 @@ class ControlPlan:
 
 def midpoint_controls(path: StraightLinePath, arm: Arm, *, elbow: str, dt: float) -> ControlPlan:
     """Analytic torques sampled at each step's midpoint, one row per step."""
-    t_grid = step_grid(path, dt)
+    return _held_at_midpoints(path, arm, elbow=elbow, t_grid=step_grid(path, dt))
+
+
+def _held_at_midpoints(
+    path: StraightLinePath, arm: Arm, *, elbow: str, t_grid: FloatArray
+) -> ControlPlan:
     t_mid = 0.5 * (t_grid[:-1] + t_grid[1:])
     midpoints = sample(path, arm, elbow=elbow, t=t_mid)
     ctrl = closed_form.torques(midpoints.theta, midpoints.omega, midpoints.alpha, arm).total
@@ -127,3 +145,50 @@ def stage_torques(
         tau(0.5 * (t_grid[:-1] + t_grid[1:]), +1),
         tau(t_grid[1:], -1),
     )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What one run computes before any engine runs, built once and handed down.
+
+    Attributes:
+        path: The task.
+        arm: The parameters of the torques and the IK (the model's).
+        elbow: Inverse-kinematics branch.
+        dt: Timestep [s].
+        t_grid: Step times [s], shape (N + 1,).
+        states: The cross-check states: the commanded motion at every step time, then the
+            left side of each switch time, length N + 1 + number of switches.
+        controls: The analytic torque of each step's midpoint, held over the step.
+    """
+
+    path: StraightLinePath
+    arm: Arm
+    elbow: str
+    dt: float
+    t_grid: FloatArray
+    states: JointTrajectory
+    controls: ControlPlan
+
+    @property
+    def n_grid(self) -> int:
+        """Number of step times N + 1: the first rows of `states` are on the grid."""
+        return len(self.t_grid)
+
+
+def build(path: StraightLinePath, arm: Arm, *, elbow: str, dt: float) -> Plan:
+    """The plan of a run of `path` at timestep `dt`, with the torques of `arm`.
+
+    The states are planned before the controls, so an infeasible path is refused at the
+    first step time it fails.
+
+    Raises:
+        ValidateError: a timestep that does not divide the task's times, or a state the
+            arm cannot reach.
+    """
+    t_grid = step_grid(path, dt)
+    t_states = np.concatenate([t_grid, path.switch_times])
+    sides = np.concatenate([np.ones_like(t_grid), -np.ones(len(path.switch_times))])
+    states = sample(path, arm, elbow=elbow, t=t_states, side=sides)
+    controls = _held_at_midpoints(path, arm, elbow=elbow, t_grid=t_grid)
+    return Plan(path, arm, elbow, dt, t_grid, states, controls)

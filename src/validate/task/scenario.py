@@ -17,7 +17,7 @@ constant of the tracking error C dt^2 measured on this scenario (RK4 with midpoi
 controls is second order), from which the tracking bound 2 C dt^2 is set.
 
 Whether the arm can follow the task (reach, singularities, the book's |theta2| <= 90 deg)
-is judged by :mod:`validate.feasibility`, which needs the kinematics.
+is judged by :mod:`validate.task.feasibility`, which needs the kinematics.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ import numpy as np
 
 from validate.arm.params import Arm
 from validate.errors import ValidateError
+from validate.task import plan
 from validate.task.path import Profile, StraightLinePath
 
 INTEGRATORS = ("euler", "implicitfast", "rk4")
@@ -272,6 +273,7 @@ def _validate(s: Scenario, *, source: str) -> None:
         raise ValidateError(
             f"{source}: dt = {s.dt} s is longer than {what} {first} s; use a smaller dt"
         )
+    plan.check_timestep(s.path, s.dt)
 
 
 # The keys of every table but [profile] (whose keys depend on its kind: PROFILE_KEYS).
