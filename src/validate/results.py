@@ -6,8 +6,11 @@ in the README; `series` holds the time series the report draws.
 
 from __future__ import annotations
 
+import dataclasses
 import json
-from dataclasses import asdict, dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -15,7 +18,6 @@ import numpy as np
 from validate.arrays import FloatArray
 from validate.checks.check import Check
 from validate.checks.tracking import Tracking
-from validate.jsonable import finite_fields
 from validate.provenance import Environment
 
 if TYPE_CHECKING:
@@ -125,34 +127,28 @@ class Results:
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
 
-    def to_dict(self) -> dict[str, Any]:
-        series: dict[str, Any] = {
-            name: _list(getattr(self.series, name))
-            for name in self.series.__dataclass_fields__
-            if name != "parts"
-        }
-        series["parts"] = {k: _list(v) for k, v in self.series.parts.items()}
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`jsonable`), in the order the README documents."""
         return {
             "passed": self.passed,
-            "settings": asdict(self.settings),
-            "checks": [finite_fields(asdict(c)) for c in self.checks],
-            "warnings": list(self.warnings),
-            "tracking": asdict(self.tracking),
-            "table": [asdict(r) for r in self.table],
-            "environment": asdict(self.environment),
-            "series": series,
-            "convergence": None if self.convergence is None else self.convergence.to_dict(),
-            "energy": None if self.energy is None else self.energy.to_dict(),
-            "terms": None if self.terms is None else self.terms.to_dict(),
-            "equations": [e.to_dict() for e in self.equations],
+            "settings": self.settings,
+            "checks": self.checks,
+            "warnings": self.warnings,
+            "tracking": self.tracking,
+            "table": self.table,
+            "environment": self.environment,
+            "series": self.series,
+            "convergence": self.convergence,
+            "energy": self.energy,
+            "terms": self.terms,
+            "equations": self.equations,
         }
 
+    def to_dict(self) -> dict[str, Any]:
+        return jsonable(self)
+
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n"
-
-
-def _list(a: FloatArray) -> list[Any]:
-    return np.asarray(a, dtype=float).tolist()
+        return to_json(self)
 
 
 @dataclass(frozen=True)
@@ -177,12 +173,46 @@ class StudyResults:
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
 
-    def to_json(self) -> str:
-        doc = {
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`jsonable`)."""
+        return {
             "passed": self.passed,
             "settings": {"scenario": self.scenario, "title": self.title, "elbow": self.elbow},
-            "checks": [finite_fields(asdict(c)) for c in self.checks],
-            "convergence": self.study.to_dict(),
-            "environment": asdict(self.environment),
+            "checks": self.checks,
+            "convergence": self.study,
+            "environment": self.environment,
         }
-        return json.dumps(doc, indent=1, allow_nan=False) + "\n"
+
+    def to_json(self) -> str:
+        return to_json(self)
+
+
+def jsonable(x: Any) -> Any:
+    """`x` in JSON's types: the one serializer of every result the harness writes.
+
+    A record that chooses its JSON form says so with a `json_fields()` method, whose dict
+    is serialized in turn; other dataclasses give their fields in order. Tuples and numpy
+    arrays become lists, numpy scalars Python numbers, and a non-finite float null (JSON
+    has no NaN or infinity).
+    """
+    view = getattr(x, "json_fields", None)
+    if view is not None:
+        return jsonable(view())
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, list | tuple):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return jsonable(x.item())
+    if isinstance(x, float):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def to_json(x: Any) -> str:
+    """The JSON text of `x` (see :func:`jsonable`), one space per indent level."""
+    return json.dumps(jsonable(x), indent=1, allow_nan=False) + "\n"

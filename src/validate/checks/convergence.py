@@ -33,7 +33,6 @@ from validate.checks.check import Check, CheckId, convergence_order_id, make_che
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model, mujoco_sim
 from validate.errors import ValidateError
-from validate.jsonable import finite
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
@@ -142,9 +141,10 @@ class ConvergenceStudy:
         """The max error [m] of variant `key` at timestep `dt`."""
         return self.result(key).errors[self.dts.index(dt)]
 
-    def to_dict(self) -> dict[str, Any]:
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`validate.results.jsonable`)."""
         return {
-            "dts": list(self.dts),
+            "dts": self.dts,
             "roundoff_floor_m": self.roundoff_floor_m,
             "explanation": self.explanation,
             "runs": [
@@ -154,11 +154,11 @@ class ConvergenceStudy:
                     "integrator": r.variant.integrator,
                     "controls": r.variant.controls,
                     "expected_order": r.variant.expected_order,
-                    "observed_order": finite(r.observed_order),
-                    "max_error_m": [finite(e) for e in r.errors],
-                    "fitted": list(r.fitted),
-                    "fit_residual_decades": finite(r.fit_residual),
-                    "warnings": list(r.warnings),
+                    "observed_order": r.observed_order,
+                    "max_error_m": r.errors,
+                    "fitted": r.fitted,
+                    "fit_residual_decades": r.fit_residual,
+                    "warnings": r.warnings,
                 }
                 for r in self.results
             ],

@@ -19,7 +19,6 @@ from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model
-from validate.jsonable import finite
 
 
 @dataclass(frozen=True)
@@ -52,7 +51,8 @@ class EnergyBalance:
         e = self.mujoco_kinetic + self.mujoco_potential
         return e - e[0] - self.work
 
-    def to_dict(self) -> dict[str, Any]:
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`validate.results.jsonable`)."""
         arrays = {
             "t": self.t,
             "work": self.work,
@@ -64,9 +64,9 @@ class EnergyBalance:
             "residual_mujoco": self.residual_mujoco,
         }
         return {
-            "max_residual_point_mass_j": _max_abs(self.residual_point_mass),
-            "max_residual_mujoco_j": _max_abs(self.residual_mujoco),
-            "series": {k: [finite(x) for x in v.tolist()] for k, v in arrays.items()},
+            "max_residual_point_mass_j": float(np.abs(self.residual_point_mass).max()),
+            "max_residual_mujoco_j": float(np.abs(self.residual_mujoco).max()),
+            "series": arrays,
         }
 
 
@@ -97,10 +97,6 @@ def balance(
         mujoco_kinetic=mujoco_energy[:, 1],
         mujoco_potential=mujoco_energy[:, 0],
     )
-
-
-def _max_abs(x: FloatArray) -> float | None:
-    return finite(float(np.abs(x).max()))
 
 
 def checks_of(result: EnergyBalance, *, dt: float) -> tuple[Check, ...]:

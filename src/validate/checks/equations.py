@@ -8,7 +8,6 @@ Pinocchio's RNEA.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -18,7 +17,6 @@ from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, make_check
 from validate.checks.stage import Evidence, Stage
-from validate.jsonable import finite
 
 
 @dataclass(frozen=True)
@@ -49,22 +47,6 @@ class EquationResult:
         if self.consistent or self.corrected_max_deviation is None:
             return self.max_deviation
         return self.corrected_max_deviation
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "id": self.id,
-            "printed": self.printed,
-            "quantity": self.quantity,
-            "reading": self.reading,
-            "consistent": self.consistent,
-            "max_deviation": finite(self.max_deviation),
-            "corrected": self.corrected,
-            "corrected_max_deviation": (
-                None if self.corrected_max_deviation is None
-                else finite(self.corrected_max_deviation)
-            ),
-            "tolerance": self.tolerance,
-        }  # fmt: skip
 
 
 def evaluate(

@@ -80,7 +80,8 @@ class TermsComparison:
     def for_term(self, term: str) -> tuple[TermGap, ...]:
         return tuple(g for g in self.gaps if g.term == term)
 
-    def to_dict(self) -> dict[str, Any]:
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`validate.results.jsonable`): each gap with its label."""
         return {
             "n_states": self.n_states,
             "gaps": [

@@ -17,8 +17,6 @@ and against `mj_inverse` with constraints off (its joint terms added).
 from __future__ import annotations
 
 import dataclasses
-import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,6 +39,7 @@ from validate.crosscheck.states import (
 from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
+from validate.results import to_json
 
 # The agreement bound is ATOL + RTOL * max|tau|. Round-off through two recursive
 # algorithms is ~1e-15 of the torques (measured: 3e-16 N*m on the double pendulum,
@@ -114,25 +113,18 @@ class Crosscheck:
         failed = [c.name for c in self.checks if not c.passed]
         return ("FAIL: " + ", ".join(failed) + "; " if failed else "PASS: ") + head
 
-    def to_dict(self) -> dict[str, Any]:
+    def json_fields(self) -> dict[str, Any]:
         """The JSON form: every field, `passed`, `explained_by` and the verdict line."""
-        doc = {k: _plain(getattr(self, k)) for k in self.__dataclass_fields__}
-        doc.update(passed=self.passed, explained_by=list(self.explained_by), verdict=self.verdict())
-        return doc
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {
+            **fields,
+            "passed": self.passed,
+            "explained_by": self.explained_by,
+            "verdict": self.verdict(),
+        }
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n"
-
-
-def _plain(x: Any) -> Any:
-    """JSON-ready: dataclasses as dicts, tuples as lists, non-finite numbers as null."""
-    if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
-    if isinstance(x, list | tuple):
-        return [_plain(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
+        return to_json(self)
 
 
 def run(
