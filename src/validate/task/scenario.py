@@ -273,7 +273,10 @@ def _validate(s: Scenario, *, source: str) -> None:
         raise ValidateError(
             f"{source}: dt = {s.dt} s is longer than {what} {first} s; use a smaller dt"
         )
-    plan.check_timestep(s.path, s.dt)
+    try:
+        plan.check_timestep(s.path, s.dt)
+    except ValidateError as exc:
+        raise ValidateError(f"{source}: {exc}") from None
 
 
 # The keys of every table but [profile] (whose keys depend on its kind: PROFILE_KEYS).
