@@ -2,7 +2,7 @@
 
 Item 4 sets `python -m validate example3a` against the import floor
 `python -c "import mujoco, pinocchio, matplotlib"`: no harness can start faster than
-its libraries import. Item 5 times the convergence study, where the CLI has one.
+its libraries import. Item 5 times the convergence study.
 Every command runs in a new temporary folder, with this interpreter and environment.
 """
 
@@ -81,11 +81,6 @@ def _warmup(runs: int) -> int:
     return 1 if runs > 1 else 0
 
 
-def _help(*args: str) -> str:
-    with tempfile.TemporaryDirectory() as tmp:
-        return _command(("-m", "validate", *args, "--help"), Path(tmp))()
-
-
 def import_profile(args: tuple[str, ...], cwd: Path, *, top: int = 8) -> dict[str, float]:
     """Cumulative import time [ms] of the top-level modules a command imports, largest first."""
     stderr = _command(("-X", "importtime", *args), cwd)()
@@ -109,19 +104,17 @@ def _phases(cwd: Path, *, runs: int) -> dict[str, Record]:
 
 
 def end_to_end(*, runs: int) -> Record:
-    """Item 4: median wall time of example3a (report included if the CLI has one) vs the floor."""
-    has_report = "--no-report" in _help("example3a")
+    """Item 4: median wall time of example3a (report included) vs the floor, and its phases."""
     with tempfile.TemporaryDirectory() as tmp:
         cwd = Path(tmp)
         commands = {
             "import_floor": FLOOR,
             "example3a": ("-m", "validate", "example3a", "--out", str(cwd / "full")),
-        }
-        if has_report:
-            commands["example3a_no_report"] = (
+            "example3a_no_report": (
                 "-m", "validate", "example3a", "--no-report", "--out", str(cwd / "bare"),
-            )  # fmt: skip
-            commands["import_floor_with_report_modules"] = REPORT_FLOOR
+            ),
+            "import_floor_with_report_modules": REPORT_FLOOR,
+        }  # fmt: skip
         samples = interleaved(
             {name: _command(args, cwd) for name, args in commands.items()},
             rounds=runs,
@@ -129,23 +122,24 @@ def end_to_end(*, runs: int) -> Record:
         )
         outputs = sorted(p.name for p in (cwd / "full").iterdir())
         profile = import_profile(commands["example3a"], cwd)
-        phases = _phases(cwd, runs=runs) if has_report else {}
+        phases = _phases(cwd, runs=runs)
     figures = {name: figure(s) for name, s in samples.items()} | phases
     e2e, floor = figures["example3a"]["value"], figures["import_floor"]["value"]
-    ratios = {"example3a_over_floor": ratio(e2e, floor, "example3a / import_floor")}
-    if has_report:
-        bare = figures["example3a_no_report"]["value"]
-        ratios["report_share"] = ratio(e2e - bare, e2e, "(example3a - no_report) / example3a")
-        ratios["example3a_over_floor_with_report_modules"] = ratio(
+    bare = figures["example3a_no_report"]["value"]
+    ratios = {
+        "example3a_over_floor": ratio(e2e, floor, "example3a / import_floor"),
+        "report_share": ratio(e2e - bare, e2e, "(example3a - no_report) / example3a"),
+        "example3a_over_floor_with_report_modules": ratio(
             e2e,
             figures["import_floor_with_report_modules"]["value"],
             "example3a / import_floor_with_report_modules",
-        )
+        ),
+    }
     return {
         "title": "python -m validate example3a vs the import floor",
         "size": {
             "runs": runs,
-            "report": has_report,
+            "report": True,
             "outputs": outputs,
             "floor": " ".join(FLOOR),
         },
@@ -157,9 +151,7 @@ def end_to_end(*, runs: int) -> Record:
         ],
         "consistency": [],
         "import_profile_ms": profile,
-        "notes": []
-        if has_report
-        else ["the CLI has no HTML report yet (no --no-report option): timed without one"],
+        "notes": [],
     }
 
 
@@ -174,14 +166,8 @@ def _study_in_process() -> Callable[[], object]:
 
 
 def convergence(*, runs: int) -> Record:
-    """Item 5: the convergence study's wall time, where the CLI offers it."""
+    """Item 5: the convergence study's wall time."""
     title = "python -m validate convergence (every integrator and dt of the study)"
-    if "convergence" not in _help():
-        return {
-            "title": title,
-            "available": False,
-            "notes": ["the CLI has no convergence command yet: nothing to time"],
-        }
     with tempfile.TemporaryDirectory() as tmp:
         cwd = Path(tmp)
         # Exit 1 means a check of the study failed; its time still counts.

@@ -43,9 +43,6 @@ def markdown(results: Record) -> str:
         "|---|---|---|---|",
     ]
     for name, item in results["items"].items():
-        if item.get("available") is False:
-            lines.append(f"| {name} | not measured: {'; '.join(item['notes'])} | | |")
-            continue
         targets = _targets_by_name(item)
         for key, f in item["figures"].items():
             lines.append(
