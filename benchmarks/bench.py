@@ -2,7 +2,7 @@
 
     python benchmarks/bench.py            full sizes, about 90 s on 2 cores
     python benchmarks/bench.py --quick    every item at reduced size, about 10 s
-    python benchmarks/bench.py --table    the README's table from benchmarks/results.json
+    python benchmarks/bench.py --table    docs/performance.md from benchmarks/results.json
 
 Measures, side by side in one run, and prints each figure and ratio:
 
@@ -81,12 +81,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--table",
         action="store_true",
-        help="measure nothing: print the README's markdown table of the results file",
+        help="measure nothing: print docs/performance.md, rendered from the results file",
     )
     args = parser.parse_args(argv)
     out = args.out if args.out is not None else DEFAULT_OUT
     if args.table:
-        print(bench_table.markdown(json.loads(out.read_text(encoding="utf-8"))))
+        sys.stdout.write(bench_table.page(json.loads(out.read_text(encoding="utf-8"))))
         return 0
     results = run_all(quick=args.quick)
     print(f"machine: {json.dumps(results['machine'])}")

@@ -1,8 +1,74 @@
-"""The README's performance table, rendered from a results.json (`bench.py --table`)."""
+"""docs/performance.md, the whole page, rendered from a results.json (`bench.py --table`).
+
+The page is the method and the items (fixed text), the machine and one table row per
+figure and ratio (from the results), and the analysis of the missed targets, written by
+hand for the run of ANALYSED_RUN: a page rendered from a later run says so above it.
+Regenerate the page with
+
+    python benchmarks/bench.py --table > docs/performance.md
+
+tests/test_bench_quick.py checks that the committed page is what this module renders
+from the committed benchmarks/results.json.
+"""
 
 from __future__ import annotations
 
 from bench_common import Record
+
+REGENERATE = "python benchmarks/bench.py --table > docs/performance.md"
+# The run whose figures the hand-written analysis (ANALYSIS) quotes.
+ANALYSED_RUN = "2026-12-14T17:19:20+00:00"
+
+HEADER = f"""# Performance
+
+<!-- Generated from benchmarks/results.json by benchmarks/bench_table.py; do not edit.
+tests/test_bench_quick.py fails when this file is not what the generator writes. -->
+
+This page is generated from the committed `benchmarks/results.json` by
+
+```sh
+{REGENERATE}
+```
+
+(`benchmarks/bench_table.py` renders it). To change it, edit that module, or measure again
+with `python benchmarks/bench.py`, then regenerate.
+
+## How it is measured
+
+`python benchmarks/bench.py` (about 90 s on 2 cores) measures the harness beside the engines
+it checks, in one run; it is a benchmark, not a timed test. Compared variants run in the
+same rounds, in alternating order, and every figure is the median over rounds (the machine
+is shared); ratios are ratios of medians. Each item also checks that the paths it compares
+computed the same numbers, exactly or within a commented tolerance, and prints that
+("same numbers: ... ok"). `--quick` runs every item at reduced size (about 10 s;
+`tests/test_bench_quick.py` runs it and checks the JSON); `--table` prints this page from
+`benchmarks/results.json` (or `--out FILE`), where every figure is written with its min,
+max and count.
+
+## The items
+
+- **simulation**: the Example 3A stage (`plan.midpoint_controls`, then
+  `mujoco_sim.simulate`: model, MjData, one `mujoco.rollout`, the site recomputed per step)
+  against `mujoco.rollout` alone over the same controls (its model, MjData and initial
+  state made outside the timing), and the naive `mj_step` loop with the torque computed in
+  Python each step.
+- **torques**: `closed_form.torques` over 10^6 random states (θ in [−π, π], ω in [−5, 5]
+  rad/s, α in [−10, 10] rad/s²), in one call and in blocks of 8192, against one `pin.rnea`
+  call per state.
+- **cross-check**: 10^5 states through each engine's best batching from Python against its
+  plain loop: `pinocchio.rneaInParallel` over a `ModelPool`, and for MuJoCo, which has no
+  batched `mj_inverse` in 4.0 (`mujoco.rollout` and the new `mujoco.batch` step, run forward
+  stages, Jacobians and rays, nothing inverse), Python threads with one MjData each and
+  `mujoco.batch`'s threaded forward stages giving τ = M q̈ + qfrc_bias − qfrc_passive (what
+  `mj_inverse` computes without constraints; equal to it bit for bit here).
+- **end to end**: `python -m validate example3a` (report included) against the import floor
+  `python -c "import mujoco, pinocchio, matplotlib"`, each in a fresh process, plus each
+  phase of the run.
+- **convergence**: `python -m validate convergence` and the study alone.
+
+## The figures
+
+"""
 
 
 def _number(x: float) -> str:
@@ -56,3 +122,75 @@ def markdown(results: Record) -> str:
                 f"{_verdict(by_of.get(r['of']))} |"
             )
     return "\n".join(lines)
+
+
+ANALYSIS = """## Where a target is missed
+
+Written by hand for the run of {analysed}. That run measured the harness before its
+reorganisation into layers (the import profile in `results.json` names the old modules,
+such as `validate.report.html`); the module names below are today's.
+
+- **Simulation, 1.36 against ≤ 1.3 (missed by 4 %).** The stage costs 2.7 ms more than
+  rollout's 7.6 ms: 0.8 ms for the controls (path, inverse kinematics, (2.13), (2.14),
+  (3.14), (3.21) at 1000 midpoints: dozens of numpy calls on small arrays), 1.1 ms for
+  the site recomputation (one `mj_kinematics` per state from Python, of which MuJoCo's own
+  work is 0.4 ms) and 0.65 ms for a new MjData (the bindings' cost; it does not depend on
+  the arena's size). This work removed a second MjData for the site loop, a third for
+  the initial state, and the model copy when dt and integrator already match (results
+  bit for bit the same, `tests/test_speed_edits.py`). What is left is the site loop: a
+  `framepos` sensor on the `end_effector` site, added when the model is loaded, makes
+  `rollout` return the site of every state but the last as sensor data, bit for bit the
+  recomputed one (checked); in a trial the stage measured 1.22. Not done, because it
+  changes the model `mujoco_arm.load` hands every caller (one sensor more). At coarse
+  steps the fixed costs dominate: with `--quick`'s dt = 10 ms (100 steps) the ratio is
+  about 3.
+- **Torques, 7.2e6 states/s in one call (missed by 28 %); 9.6e6 in blocks of 8192 states
+  (missed by 4 %).** The four float64 sines and cosines per state run at 1.5e7 states/s
+  alone (`trig_floor_one_call`), half the one-call time: numpy evaluates float64 sin and
+  cos with the C library, not SIMD, for accuracy. The other half is some forty elementwise
+  passes over arrays of 10^6 elements (8 MB each), bound by memory, which the blocks keep
+  in cache (results identical). Two Python threads over the blocks, tried, gained nothing
+  (the GIL between short ufunc calls). Against the one-`pin.rnea`-per-state loop the
+  closed form is 9.4 times faster.
+- **End to end, 4.6 times the floor against ≤ 2.5 (missed by 84 %); 1.86 s against
+  < 3 s (met).** The phases: importing the harness with numpy, MuJoCo and Pinocchio
+  0.33 s (the floor's own libraries), `pipeline.run` 0.27 s (most of it the
+  convergence subset of the verification-depth checks), writing the JSON 0.08 s (the
+  indented `json.dumps` of about 1 MB runs in pure Python), the report's imports 0.40 s
+  and its drawing 0.89 s. The report is 63 % of the run, and matplotlib bounds it: the
+  floor's bare `import matplotlib` loads neither `matplotlib.figure` nor the axes nor the
+  SVG backend, which cost 0.3 s more, and drawing the page's seven figures (fifteen
+  axes) costs the rest. Against a floor that imports what the report needs the run is
+  2.65 times it; without the report (`--no-report`) it takes 0.68 s, 1.7 times the
+  floor. The start-up profile (`python -X importtime`, cProfile; the eight largest
+  top-level imports are in results.json), checked again on today's layout: matplotlib
+  loads only when a page is drawn, so `--no-report` imports none; MuJoCo, Pinocchio and
+  jinja2 load once argparse has accepted the command line but before the scenario's own
+  checks, so a refused `--dt` still pays for them, and `--no-report` still imports
+  jinja2 (about 0.016 s). With
+  `PYTHONDONTWRITEBYTECODE=1`, as on this machine, every run also compiles the harness's
+  own modules again (about 0.04 s).
+- **Cross-check** has no target: `rneaInParallel` on 2 threads is 7.0 times the Python
+  loop (1.6 times its own 1-thread speed, results identical), `mujoco.batch` 3.0 times
+  `mj_inverse`'s loop, and Python threads around `mj_inverse` 0.6 times, slower than one
+  thread: each call is about 2 µs, and handing the GIL over costs more than it frees.
+- **Convergence**, 1.22 s for the whole command (target ≤ 2 s, met), 0.72 s of it the
+  study (every integrator and dt); a second run gave 1.30 s.
+
+A second full run, minutes later, gave 1.37 (simulation), 7.2e6 and 1.0e7 states/s
+(torques), 4.1 and 2.15 s (end to end): the figures above move by a few per cent between
+runs, the end-to-end ratio by about 10 %.
+"""
+
+STALE = """**The table above is from the run of {date}, the analysis below from the run of
+{analysed}: its figures are not this table's. Re-read it against the table, and update
+`ANALYSIS` and `ANALYSED_RUN` in `benchmarks/bench_table.py`.**
+
+"""
+
+
+def page(results: Record) -> str:
+    """The whole of docs/performance.md: method, items, the table, the analysis."""
+    date = results["machine"]["date"]
+    stale = "" if date == ANALYSED_RUN else STALE.format(date=date, analysed=ANALYSED_RUN)
+    return HEADER + markdown(results) + "\n\n" + stale + ANALYSIS.format(analysed=ANALYSED_RUN)

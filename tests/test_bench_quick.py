@@ -128,7 +128,7 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
         assert {"report_share", "example3a_over_floor_with_report_modules"} <= set(e2e["ratios"])
         assert "example3a.html" in e2e["size"]["outputs"]
 
-    # The README's table has a row for every figure and ratio.
+    # The table of docs/performance.md has a row for every figure and ratio.
     table = subprocess.run(
         [sys.executable, str(BENCH), "--table", "--out", str(out)],
         capture_output=True,
@@ -139,6 +139,18 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
     for name, item in items.items():
         for key in [*item.get("figures", {}), *item.get("ratios", {})]:
             assert f"| {name} | {key} " in table, (name, key)
+
+
+def test_committed_performance_page_is_what_the_generator_writes(monkeypatch) -> None:
+    # docs/performance.md is rendered from benchmarks/results.json; it must not drift.
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import bench_table
+
+    results = json.loads((ROOT / "benchmarks" / "results.json").read_text("utf-8"))
+    committed = (ROOT / "docs" / "performance.md").read_text("utf-8")
+    assert committed == bench_table.page(results), (
+        f"docs/performance.md is stale: regenerate it with `{bench_table.REGENERATE}`"
+    )
 
 
 def _example3a_help() -> str:
