@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
-from conftest import MODEL
+from conftest import MODEL, ROOT
 
 from validate.crosscheck.erd import find
 from validate.errors import ValidateError
 from validate.testing import assert_inverse_dynamics_agree, assert_scenario_passes
 
 
-# The README's example test, word for word: a user copies it for their own model.
+# docs/testing.md's example test, word for word: a user copies it for their own model.
 def test_double_pendulum_inverse_dynamics_agree():
     # example-robot-data's double pendulum: its boxes overlap (MuJoCo makes contact
     # forces) and its joints are damped (RNEA has no damping); the model means both.
@@ -22,6 +24,19 @@ def test_double_pendulum_inverse_dynamics_agree():
         rtol=1e-9,
         allow=("contacts", "damping"),
     )
+
+
+def test_docs_show_the_example_test_word_for_word() -> None:
+    page = (ROOT / "docs" / "testing.md").read_text("utf-8")
+    shown = page.split("```python\n", 1)[1].split("```", 1)[0]
+    here = Path(__file__).read_text("utf-8")
+    start = here.index("def test_double_pendulum_inverse_dynamics_agree")
+    example = here[start : here.index("\n\n\n", start)] + "\n"
+    assert example in shown, "docs/testing.md no longer shows this file's example test"
+    # Its imports are real: the page's code runs as shown (defining, not running, the test).
+    namespace: dict[str, object] = {}
+    exec(compile(shown, "docs/testing.md", "exec"), namespace)
+    assert callable(namespace["test_double_pendulum_inverse_dynamics_agree"])
 
 
 def test_failure_names_the_largest_gap_and_its_attribution() -> None:
