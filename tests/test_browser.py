@@ -26,7 +26,8 @@ from typing import Any
 import pytest
 from websockets.sync.client import ClientConnection, connect
 
-from validate import outputs
+from validate import crosscheck, outputs
+from validate.crosscheck import erd
 from validate.render import html
 
 FLAGS = (
@@ -207,6 +208,60 @@ def test_page_renders_in_chromium_without_errors(
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert int.from_bytes(png[16:20], "big") == LAPTOP[0]  # IHDR width
     print(f"screenshots: {tmp_path / 'shot.png'}, {tmp_path / 'full.png'}")
+
+
+# Computed styles that make the two pages one family.
+FAMILY = """(() => {
+  const style = (selector, props) => {
+    const s = getComputedStyle(document.querySelector(selector));
+    return props.map(p => s.getPropertyValue(p));
+  };
+  return {
+    body: style('body', ['font-family', 'font-size', 'background-color', 'color']),
+    main: style('main', ['max-width', 'padding-left', 'background-color']),
+    h1: style('h1', ['font-size', 'font-weight']), h2: style('h2', ['font-size', 'border-bottom']),
+    banner: style('#verdict', ['border-top-color', 'background-color', 'border-radius']),
+    word: style('#verdict-word', ['font-size', 'color']),
+    head: style('table.checks thead th', ['font-size', 'color']),
+    badge: style('table.checks .badge', ['color', 'background-color', 'border-radius']),
+    provenance: style('.provenance dt', ['color']),
+  };
+})()"""
+
+
+def test_crosscheck_page_renders_in_chromium_like_the_run_page(page: Path, tmp_path: Path) -> None:
+    result = crosscheck.run(erd.find("double_pendulum_simple"), n=50)
+    json_path = tmp_path / "crosscheck.json"
+    json_path.write_text(result.to_json(), "utf-8")
+    xc_page = outputs.page_path(json_path)
+    outputs.write_atomic(xc_page, html.crosscheck_page(result, xc_page, json_path=json_path))
+    with browser(tmp_path / "profile", tmp_path / "chromium.log") as tab:
+        open_page(tab, page)
+        run_family = tab.evaluate(FAMILY)
+        tab.events.clear()
+        open_page(tab, xc_page)
+        layout = tab.evaluate(
+            """({
+              scrollWidth: document.documentElement.scrollWidth,
+              innerWidth: window.innerWidth,
+              verdict: document.getElementById('verdict-word').textContent.trim(),
+              figure: document.querySelector('#fig-gap svg').getBoundingClientRect().width,
+              checkRows: document.querySelectorAll('table.checks tbody tr').length,
+            })"""
+        )
+        xc_family = tab.evaluate(FAMILY)
+        tab.screenshot(tmp_path / "crosscheck-full.png", full_page=True)
+        found = problems(tab.events)
+
+    assert found == [], f"page {xc_page} in Chromium: {found}"
+    assert layout["verdict"] == ("PASS" if result.passed else "FAIL")
+    assert layout["checkRows"] == len(result.checks)
+    assert layout["scrollWidth"] <= layout["innerWidth"], f"horizontal scrolling: {layout}"
+    assert layout["figure"] > 0.6 * LAPTOP[0], layout
+    # The badge of a passing check on both (the pendulum passes, as Example 3A does).
+    assert result.passed
+    assert xc_family == run_family
+    print(f"screenshot: {tmp_path / 'crosscheck-full.png'}")
 
 
 def test_the_browser_check_sees_errors_and_requests(tmp_path: Path) -> None:

@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 from conftest import assert_close
 
-from validate import outputs, provenance
+from validate import crosscheck, outputs, provenance
 from validate.__main__ import main
+from validate.crosscheck import Crosscheck, erd
 from validate.errors import ValidateError
 from validate.render import figures, html
 from validate.render import run_figures as plots
@@ -381,3 +382,83 @@ def test_git_commit_only_for_the_harness_clone(tmp_path, monkeypatch) -> None:
     assert provenance.git_commit(other.resolve()) is None
     monkeypatch.setenv("PATH", "")
     assert provenance.git_commit(package.resolve()) is None  # no git at all
+
+
+# --- One template family: the cross-check's page. ---
+
+
+@pytest.fixture(scope="module")
+def pendulum() -> Crosscheck:
+    return crosscheck.run(erd.find("double_pendulum_simple"), n=50)
+
+
+def test_both_pages_carry_the_marker_and_the_same_stylesheet(written, pendulum, tmp_path) -> None:
+    run_text = written[0].read_text("utf-8")
+    xc_text = html.crosscheck_page(pendulum, tmp_path / "x.html", json_path=tmp_path / "x.json")
+    css = html.stylesheet()
+    assert "validate" in css and ".banner" in css
+    for text in (run_text, xc_text):
+        assert outputs.PAGE_MARKER in text[:4096]  # where refuse_foreign_page looks
+        tree = parse(text)
+        styles = tree.find_all("head")[0].find_all("style")
+        assert [s.text().strip() for s in styles] == [css]
+        assert "<script" not in text and tree.find_all("link") == []
+        for section_id in ("verdict", "provenance"):
+            tree.by_id(section_id)
+        assert tree.find_all("footer")[0].find_all("section")[0].attrs["id"] == "provenance"
+    # The template takes the marker from outputs, not a copy of its own.
+    template = Path(html.__file__).parent / "templates"
+    assert all(outputs.PAGE_MARKER not in p.read_text("utf-8") for p in template.iterdir())
+
+
+def test_crosscheck_page_says_what_the_json_says(pendulum, tmp_path) -> None:
+    page = tmp_path / "crosscheck.html"
+    json_path = tmp_path / "crosscheck.json"
+    json_path.write_text(pendulum.to_json(), "utf-8")
+    doc = json.loads(json_path.read_text("utf-8"))
+    tree = parse(html.crosscheck_page(pendulum, page, json_path=json_path))
+    assert tree.by_id("verdict-word").text().strip() == ("PASS" if doc["passed"] else "FAIL")
+    assert tree.by_id("verdict-line").text() == doc["verdict"]
+    assert tree.find_all("title")[0].text().startswith("PASS")
+    rows = tree.by_id("checks").find_all("tbody")[0].find_all("tr")
+    assert [r.attrs["data-name"] for r in rows] == [c["name"] for c in doc["checks"]]
+    for row, check in zip(rows, doc["checks"], strict=True):
+        for key in ("value", "tolerance"):
+            (cell,) = [c for c in row.find_all("td") if key in c.classes()]
+            assert float(cell.attrs["data-value"]) == check[key]
+    gaps = {
+        r.attrs["data-gap"]: r for r in tree.by_id("gap").find_all("tr") if "data-gap" in r.attrs
+    }
+    assert float(gaps["as loaded"].find_all("td")[1].attrs["data-value"]) == doc["plain"]["max"]
+    steps = [r.attrs["data-effect"] for r in tree.by_id("attribution").find_all("tr")[1:]]
+    assert steps == [s["effect"] for s in doc["steps"]]
+    assert tree.by_id("fig-gap").find_all("svg")
+    link = tree.by_id("json-link")
+    assert (page.parent / link.attrs["href"]).resolve() == json_path.resolve()
+    env = doc["environment"]
+    provenance_text = " ".join(tree.by_id("provenance").text().split())
+    for value in (env["model_path"], env["model_sha256"], env["mujoco"], env["pinocchio"]):
+        assert value in provenance_text
+
+
+def test_crosscheck_page_escapes_a_hostile_model_path_and_joint_name(pendulum) -> None:
+    evil = '<b onclick="x()">bold</b> & <i>'
+    hostile = dataclasses.replace(
+        pendulum,
+        model_path=f"/tmp/{evil}/m.urdf",
+        joints=(evil, *pendulum.joints[1:]),
+        notes=(evil,),
+        environment=dataclasses.replace(pendulum.environment, model_path=f"/tmp/{evil}/m.urdf"),
+    )
+    text = html.crosscheck_page(hostile, Path("page.html"), json_path=None,
+                                command=f"validate crosscheck {evil}", date=DATE)  # fmt: skip
+    assert "<b onclick" not in text and "<i>" not in text
+    assert "&lt;b onclick=&#34;x()&#34;&gt;bold&lt;/b&gt; &amp; &lt;i&gt;" in text
+    tree = parse(text)
+    assert tree.find_all("b") == [] and tree.find_all("i") == []
+    about = " ".join(tree.find_all("p", **{"class": "about"})[0].text().split())
+    assert f"/tmp/{evil}/m.urdf" in about and f"joints {evil}, " in about
+    assert evil in tree.by_id("checks").text()  # the note, as text
+    assert evil in tree.by_id("provenance").text()  # the path and the command, as text
+    assert f"validate crosscheck {evil}" in tree.by_id("provenance").text()
+    assert "2025-01-31 14:05:09 UTC" in tree.by_id("provenance").text()

@@ -1,13 +1,17 @@
 """The HTML pages: jinja2 templates, autoescaped, filled from the results and the figures.
 
-Each page is self-contained (inline SVG figures, inline styles, no script) and reads only
-the results; no physics is computed here."""
+One template family: `base.html.j2` (the head with the generator marker and the one
+stylesheet, `style.css`; the header; the provenance footer), extended by `report.html.j2`
+(a run) and `crosscheck.html.j2` (a cross-check), with the pieces they share in
+`macros.html.j2`. Each page is self-contained (inline SVG figures, inline style, no
+script) and reads only the results; no physics is computed here."""
 
 from __future__ import annotations
 
 import math
 import os
-from datetime import datetime
+from datetime import UTC, datetime
+from functools import cache
 from pathlib import Path
 from urllib.parse import quote
 
@@ -16,7 +20,8 @@ from markupsafe import Markup
 
 from validate import provenance
 from validate.crosscheck import Crosscheck
-from validate.render import run_figures
+from validate.outputs import PAGE_MARKER
+from validate.render import crosscheck_figures, run_figures
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results
 
@@ -52,6 +57,7 @@ def unit(text: str) -> str:
     return text.replace("*", "·").replace("^2", "²")
 
 
+@cache
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("validate.render", "templates"),
@@ -62,7 +68,18 @@ def _environment() -> jinja2.Environment:
         lstrip_blocks=True,
     )
     env.filters.update(number=number, fixed=fixed, unit=unit)
+    # Read as text, not as a template: the stylesheet's braces are CSS, not jinja.
+    css, _, _ = env.loader.get_source(env, "style.css")  # type: ignore[union-attr]
+    env.globals.update(
+        page_marker=Markup(PAGE_MARKER),
+        stylesheet=Markup(css.strip()),
+    )
     return env
+
+
+def stylesheet() -> str:
+    """The one stylesheet every page inlines."""
+    return str(_environment().globals["stylesheet"])
 
 
 def run_page(
@@ -82,6 +99,8 @@ def run_page(
     failed = [(k, c.name) for k, c in enumerate(results.checks, start=1) if not c.passed]
     template = _environment().get_template("report.html.j2")
     return template.render(
+        verdict_word="PASS" if results.passed else "FAIL",
+        dated=True,
         results=results,
         settings=results.settings,
         checks=results.checks,
@@ -103,9 +122,33 @@ def json_link(page: Path, json_path: Path) -> str:
     return quote(Path(relative).as_posix())
 
 
-def crosscheck_page(result: Crosscheck, page: Path, *, json_path: Path | None) -> str:
-    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the JSON."""
-    from validate.render import crosscheck_page as xc_page
+def crosscheck_page(
+    result: Crosscheck,
+    page: Path,
+    *,
+    json_path: Path | None,
+    command: str | None = None,
+    date: datetime | None = None,
+) -> str:
+    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the JSON.
 
-    href = None if json_path is None else os.path.relpath(json_path, page.parent)
-    return xc_page.render(result, json_href=href)
+    Args:
+        result: The cross-check to show; a failing one gets its page too, marked FAIL.
+        page: Where the HTML will be written (the JSON link is relative to it).
+        json_path: The JSON results to link to, or None.
+        command: The command line, for provenance; the footer omits it when None.
+        date: When the cross-check was made (aware datetime); omitted when None.
+    """
+    failed = [(k, c.name) for k, c in enumerate(result.checks, start=1) if not c.passed]
+    template = _environment().get_template("crosscheck.html.j2")
+    return template.render(
+        verdict_word="PASS" if result.passed else "FAIL",
+        dated=date is not None,
+        r=result,
+        failed=failed,
+        environment=result.environment,
+        model_name=Path(result.model_path).name,
+        provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
+        gap_figure=crosscheck_figures.gap_figure(result),
+        json_href=json_link(page, json_path) if json_path is not None else None,
+    )
