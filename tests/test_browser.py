@@ -191,6 +191,16 @@ def test_page_renders_in_chromium_without_errors(
               figures: Object.fromEntries([...document.querySelectorAll('figure')].map(
                 f => [f.id, f.querySelector('svg').getBoundingClientRect().width])),
               checkRows: document.querySelectorAll('table.checks tbody tr').length,
+              equations: [...document.querySelectorAll('table.equations .math')].map(box => {
+                const m = box.querySelector('math'), r = m.getBoundingClientRect();
+                return {id: box.closest('tr').dataset.id, width: r.width, height: r.height,
+                        // past the page's column (the table scrolls inside it otherwise)
+                        overflow: r.right - box.closest('.scroll').getBoundingClientRect().right,
+                        source: [...m.querySelectorAll('annotation')].map(
+                          a => a.getClientRects().length)};
+              }),
+              equationsScroll: (s => s.scrollWidth - s.clientWidth)(
+                document.querySelector('table.equations').closest('.scroll')),
             })"""
         )
         tab.screenshot(tmp_path / "shot.png", full_page=False)
@@ -204,6 +214,15 @@ def test_page_renders_in_chromium_without_errors(
     assert tuple(layout["figures"]) == FIGURE_IDS
     for fig_id, width in layout["figures"].items():
         assert width > 0.6 * LAPTOP[0], f"{fig_id} is drawn {width} px wide"
+    # Every printed and corrected equation is laid out as math, within its column, and
+    # its LaTeX annotation is not drawn.
+    corrected = sum(e.corrected is not None for e in example3a_results.equations)
+    assert len(layout["equations"]) == len(example3a_results.equations) + corrected == 14
+    for eq in layout["equations"]:
+        assert eq["width"] > 50 and eq["height"] > 10, eq
+        assert eq["overflow"] <= 0.5, f"{eq['id']} runs {eq['overflow']} px out of its column"
+        assert eq["source"] == [0], eq
+    assert layout["equationsScroll"] <= 0, "the equations table scrolls sideways"
     png = (tmp_path / "shot.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert int.from_bytes(png[16:20], "big") == LAPTOP[0]  # IHDR width

@@ -21,9 +21,10 @@ from conftest import assert_close
 
 from validate import crosscheck, outputs, provenance
 from validate.__main__ import main
+from validate.arm.printed_equations import EQUATIONS
 from validate.crosscheck import Crosscheck, erd
 from validate.errors import ValidateError
-from validate.render import figures, html
+from validate.render import figures, html, mathml
 from validate.render import run_figures as plots
 from validate.render.table import TABLE_COLUMNS
 
@@ -384,6 +385,82 @@ def test_git_commit_only_for_the_harness_clone(tmp_path, monkeypatch) -> None:
     assert provenance.git_commit(package.resolve()) is None  # no git at all
 
 
+# --- The printed equations, typeset. ---
+
+
+def test_every_printed_equation_is_typeset_as_mathml_with_its_source(written) -> None:
+    _, doc, tree = written
+    rows = tree.by_id("depth").find_all("table", **{"class": "equations"})[0].find_all("tr")[1:]
+    assert [r.attrs["data-id"] for r in rows] == [e["id"] for e in doc["equations"]]
+    assert len(rows) == 11 and sum(e["corrected"] is not None for e in doc["equations"]) == 3
+    for row, e in zip(rows, doc["equations"], strict=True):
+        sources = [e["printed"]] + ([e["corrected"]] if e["corrected"] else [])
+        boxes = [n for n in row.iter() if "math" in n.classes()]
+        assert len(boxes) == len(sources), e["id"]
+        for box, latex in zip(boxes, sources, strict=True):
+            # Typeset, not the LaTeX shown as text: one <math>, no fallback <code>.
+            (math_,) = box.find_all("math")
+            assert box.find_all("code") == [], (e["id"], "shown as LaTeX text")
+            assert math_.attrs["xmlns"] == mathml.MATHML_NS and math_.attrs["display"] == "block"
+            assert len(math_.find_all("mi")) > 2 and math_.find_all("mo"), e["id"]
+            # The transcription stays readable: as the annotation, and as text under it.
+            (annotation,) = math_.find_all("annotation")
+            assert annotation.attrs["encoding"] == "application/x-tex"
+            assert annotation.text() == latex
+        shown = [c.text() for c in row.find_all("details")[0].find_all("code")]
+        assert shown == sources, e["id"]
+
+
+def test_long_equations_are_set_on_several_lines() -> None:
+    """Browsers do not break MathML lines: (3.16), (3.18) and (3.21) are set as tables."""
+    by_id = {e.id: e for e in EQUATIONS}
+    for eq_id, lines in (("(3.16)", 2), ("(3.18)", 2), ("(3.21)", 2), ("(3.10)", 0)):
+        tree = parse(str(mathml.mathml(by_id[eq_id].printed)))
+        rows = tree.find_all("mtr")
+        assert len(rows) == lines, eq_id
+        for row in rows:
+            assert len(row.find_all("mtd")) == 2
+    # Each "=" begins a row of (3.16), under the first.
+    tree = parse(str(mathml.mathml(by_id["(3.16)"].printed)))
+    starts = [r.find_all("mtd")[1].find_all("mo")[0].text() for r in tree.find_all("mtr")]
+    assert starts == ["=", "="]
+
+
+@pytest.mark.parametrize(
+    "latex",
+    [
+        r"\text{<script>alert(1)</script>}",
+        r"x < y \text{ & <img src=x onerror=alert(1)>}",
+        r"\text{&#x3C;script&#x3E;}",
+        r"\href{javascript:alert(1)}{x}",
+        r"\style{background:url(http://127.0.0.1/x)}{x}",
+        r"\class{a\"b}{x}",
+        r"\color{red\" onmouseover=\"x} y",
+    ],
+)
+def test_equation_markup_is_safe_for_any_latex(latex: str) -> None:
+    """latex2mathml's own output would carry the first three as live tags; never ours."""
+    text = str(mathml.equation(latex))
+    tree = parse(f"<div>{text}</div>")
+    allowed = {"div", "code", "semantics", "annotation"} | mathml.ELEMENTS | {"math"}
+    assert {n.tag for n in tree.iter()} - {"#document"} <= allowed, text
+    for node in tree.iter():
+        for name in node.attrs:
+            assert name in mathml.ATTRIBUTES | {"xmlns", "class", "encoding"}, (name, text)
+    assert "<script" not in text and "<img" not in text
+    # Whatever is shown, the source can be read back from the page as it was written.
+    sources = [n.text() for n in tree.iter() if n.tag in ("annotation", "code")]
+    assert sources == [latex]
+
+
+def test_a_converter_failure_shows_the_source_as_text(monkeypatch) -> None:
+    def broken(latex: str, **kwargs: Any) -> None:
+        raise RuntimeError("cannot read")
+
+    monkeypatch.setattr(mathml, "convert_to_element", broken)
+    assert mathml.equation("a < b") == '<code class="latex">a &lt; b</code>'
+
+
 # --- One template family: the cross-check's page. ---
 
 
@@ -396,7 +473,7 @@ def test_both_pages_carry_the_marker_and_the_same_stylesheet(written, pendulum, 
     run_text = written[0].read_text("utf-8")
     xc_text = html.crosscheck_page(pendulum, tmp_path / "x.html", json_path=tmp_path / "x.json")
     css = html.stylesheet()
-    assert "validate" in css and ".banner" in css
+    assert "validate" in css and ".banner" in css and "math" in css
     for text in (run_text, xc_text):
         assert outputs.PAGE_MARKER in text[:4096]  # where refuse_foreign_page looks
         tree = parse(text)

@@ -3,8 +3,8 @@
 One template family: `base.html.j2` (the head with the generator marker and the one
 stylesheet, `style.css`; the header; the provenance footer), extended by `report.html.j2`
 (a run) and `crosscheck.html.j2` (a cross-check), with the pieces they share in
-`macros.html.j2`. Each page is self-contained (inline SVG figures, inline style, no
-script) and reads only the results; no physics is computed here."""
+`macros.html.j2`. Each page is self-contained (inline SVG figures, inline style, MathML
+equations, no script) and reads only the results; no physics is computed here."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import math
 import os
 from datetime import UTC, datetime
 from functools import cache
+from importlib import metadata
 from pathlib import Path
 from urllib.parse import quote
 
@@ -22,6 +23,7 @@ from validate import provenance
 from validate.crosscheck import Crosscheck
 from validate.outputs import PAGE_MARKER
 from validate.render import crosscheck_figures, run_figures
+from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results
 
@@ -67,12 +69,13 @@ def _environment() -> jinja2.Environment:
         trim_blocks=True,
         lstrip_blocks=True,
     )
-    env.filters.update(number=number, fixed=fixed, unit=unit)
+    env.filters.update(number=number, fixed=fixed, unit=unit, equation=equation)
     # Read as text, not as a template: the stylesheet's braces are CSS, not jinja.
     css, _, _ = env.loader.get_source(env, "style.css")  # type: ignore[union-attr]
     env.globals.update(
         page_marker=Markup(PAGE_MARKER),
         stylesheet=Markup(css.strip()),
+        latex2mathml=metadata.version("latex2mathml"),
     )
     return env
 
