@@ -211,7 +211,7 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
             qdd_max=a.qdd_max, atol=a.atol, rtol=a.rtol,
             allow=tuple(a.allow) if a.strict or a.allow else None,
             package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,
-            report=not a.no_report,
+            report=not a.no_report, command=a.command_line,
         )
     )  # fmt: skip
 

@@ -152,6 +152,7 @@ def crosscheck(
     out: Path,
     json_path: Path | None,
     report: bool,
+    command: str,
 ) -> int:
     """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
 
@@ -160,8 +161,8 @@ def crosscheck(
         erd_name: A URDF of example-robot-data by name, instead of `model`.
         allow: None to judge only what remains after the attribution; else the effects
             the model means to have (also require agreement with only those off).
-        Others: as `validate.crosscheck.run` takes them; out, json_path and report as
-            for :func:`run_scenario`.
+        Others: as `validate.crosscheck.run` takes them; out, json_path, report and
+            command as for :func:`run_scenario`.
     """
     from validate import crosscheck as xc
     from validate.crosscheck import erd
@@ -177,13 +178,21 @@ def crosscheck(
         outputs.refuse_foreign_page(page)
     xc.model_format(model)  # refuses a missing or foreign file before any output
     outputs.ensure_writable_dir(json_path.parent)
+    started = datetime.now(UTC)
     result = xc.run(
         model, n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
         package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
     )  # fmt: skip
-    outputs.write_atomic(json_path, result.to_json())
+    # As for a run: both outputs are made before either is written.
+    json_text = result.to_json()
+    page_text = None
     if page is not None:
-        outputs.write_atomic(page, html.crosscheck_page(result, page, json_path=json_path))
+        page_text = html.crosscheck_page(
+            result, page, json_path=json_path, command=command, date=started
+        )
+    outputs.write_atomic(json_path, json_text)
+    if page is not None and page_text is not None:
+        outputs.write_atomic(page, page_text)
     print(text.crosscheck(result))
     _print_written(json_path, page)
     return EXIT_PASS if result.passed else EXIT_FAIL
