@@ -9,14 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 
 from validate import pipeline
 from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.engines import pinocchio_model
 
-BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 SEED = 1
 # Torques reach ~1e2 N*m and both sides are a few dozen float64 operations.
 SAME_FORMULA_ATOL = 1e-11
@@ -52,31 +50,31 @@ def random_states(n: int, seed: int = SEED):
     )
 
 
-def test_book_torques_equal_lagrange_at_random_states() -> None:
+def test_book_torques_equal_lagrange_at_random_states(book_arm, assert_close) -> None:
     theta, omega, alpha = random_states(2000)
-    tau = closed_form.torques(theta, omega, alpha, BOOK).total
-    assert_close(tau, lagrange_torques(theta, omega, alpha, BOOK), atol=SAME_FORMULA_ATOL,
+    tau = closed_form.torques(theta, omega, alpha, book_arm).total
+    assert_close(tau, lagrange_torques(theta, omega, alpha, book_arm), atol=SAME_FORMULA_ATOL,
                  rtol=0, msg="(3.14)/(3.21) vs Lagrange")  # fmt: skip
 
 
-def test_named_parts_are_the_book_terms() -> None:
+def test_named_parts_are_the_book_terms(book_arm, assert_close) -> None:
     """Each part isolates its physics: zero motion leaves gravity, zero g leaves the rest."""
     theta, omega, alpha = random_states(100)
-    still = closed_form.torques(theta, 0 * omega, 0 * alpha, BOOK)
+    still = closed_form.torques(theta, 0 * omega, 0 * alpha, book_arm)
     assert_close(still.total, still.gravitational, atol=0, rtol=0, msg="at rest: gravity only")
-    parts = closed_form.torques(theta, omega, 0 * alpha, BOOK)
+    parts = closed_form.torques(theta, omega, 0 * alpha, book_arm)
     assert_close(parts.accelerating, 0.0, atol=0, rtol=0, msg="alpha = 0: no accelerating part")
     assert_close(parts.coriolis[:, 1], 0.0, atol=0, rtol=0, msg="(3.14) has no Coriolis term")
     # Coriolis is the omega1*omega2 term: it vanishes when either rate does.
-    one_rate = closed_form.torques(theta, omega * [1, 0], alpha, BOOK)
+    one_rate = closed_form.torques(theta, omega * [1, 0], alpha, book_arm)
     assert_close(one_rate.coriolis, 0.0, atol=0, rtol=0, msg="omega2 = 0: no Coriolis part")
 
 
 @pytest.mark.parametrize("seed", [SEED, SEED + 1])
-def test_book_torques_equal_rnea_at_random_states(seed: int) -> None:
+def test_book_torques_equal_rnea_at_random_states(seed, book_arm, model_path, assert_close):
     theta, omega, alpha = random_states(1000, seed)
-    model = pinocchio_model.load_arm(MODEL, gravity=np.array([0.0, -9.8, 0.0]))
-    assert_close(closed_form.torques(theta, omega, alpha, BOOK).total,
+    model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+    assert_close(closed_form.torques(theta, omega, alpha, book_arm).total,
                  pinocchio_model.rnea(model, theta, omega, alpha), atol=RNEA_ATOL, rtol=0,
                  msg="(3.14)/(3.21) vs Pinocchio RNEA")  # fmt: skip
 
@@ -98,20 +96,20 @@ def _book_state(x: float, y: float, ay: float):
     [(0.0, 1.5, 0.0, 4.0), (1.0, 1.5, 1.0, -4.0)],
     ids=["t=0", "t=1.0"],
 )
-def test_book_table_torques_at_start_and_end(example3a, t, x, y, ay) -> None:
+def test_book_table_torques_at_start_and_end(example3a, book_arm, assert_close, t, x, y, ay):
     """The table's torques at rest at both ends, against Lagrange on a state derived here."""
-    rows = pipeline.book_table(example3a.path, BOOK, elbow="pos")
+    rows = pipeline.book_table(example3a.path, book_arm, elbow="pos")
     row = next(r for r in rows if r.t == t)
     theta, omega, alpha = _book_state(x, y, ay)
-    expected = lagrange_torques(theta, omega, alpha, BOOK)[0]
+    expected = lagrange_torques(theta, omega, alpha, book_arm)[0]
     assert_close([row.tau1, row.tau2], expected, atol=SAME_FORMULA_ATOL, rtol=0,
                  msg=f"table torques at t = {t}")  # fmt: skip
     assert_close([row.theta1, row.theta2], theta[0], atol=1e-14, rtol=0, msg=f"angles at t={t}")
     assert_close([row.alpha1, row.alpha2], alpha[0], atol=1e-13, rtol=0, msg=f"alpha at t={t}")
 
 
-def test_book_table_has_both_sides_of_the_switch(example3a) -> None:
-    rows = pipeline.book_table(example3a.path, BOOK, elbow="pos")
+def test_book_table_has_both_sides_of_the_switch(example3a, book_arm) -> None:
+    rows = pipeline.book_table(example3a.path, book_arm, elbow="pos")
     assert [r.t for r in rows] == [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
     left, right = (r for r in rows if r.t == 0.5)
     assert (left.side, right.side) == ("left", "right")

@@ -5,13 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import assert_close
 
 from validate.arm import kinematics
 from validate.arm.params import Arm
 from validate.errors import ValidateError
 
-ARM = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
+# Beside the book's arm (the book_arm fixture, l1 = l2 = 1 m): one with unequal links.
 UNEQUAL = Arm(l1=1.2, l2=0.7, m1=1.0, m2=2.0, g=9.8)
 SEED = 0
 # Round trips go through arccos and atan2: error ~ eps / sin(theta2), and the samples keep
@@ -29,9 +28,10 @@ def _random_theta(rng: np.random.Generator, n: int, elbow: str) -> np.ndarray:
     return np.stack([theta1, theta2], axis=1)
 
 
-@pytest.mark.parametrize("arm", [ARM, UNEQUAL], ids=["equal", "unequal"])
+@pytest.mark.parametrize("links", ["equal", "unequal"])
 @pytest.mark.parametrize("elbow", ["pos", "neg"])
-def test_ik_inverts_fk_on_both_branches(arm: Arm, elbow: str) -> None:
+def test_ik_inverts_fk_on_both_branches(links, elbow, book_arm, assert_close) -> None:
+    arm = book_arm if links == "equal" else UNEQUAL
     theta = _random_theta(np.random.default_rng(SEED), 500, elbow)
     _, tip = kinematics.forward(theta, arm)
     back = kinematics.inverse(tip, arm, elbow=elbow)
@@ -41,17 +41,17 @@ def test_ik_inverts_fk_on_both_branches(arm: Arm, elbow: str) -> None:
     assert np.all(np.sign(back[:, 1]) == (1 if elbow == "pos" else -1))
 
 
-def test_fk_of_example3a_start() -> None:
+def test_fk_of_example3a_start(book_arm, assert_close) -> None:
     """At theta = (-41.41 deg, 82.82 deg) the tip is at (1.5, 0), the book's start."""
     theta2 = np.arccos(0.125)
-    elbow, tip = kinematics.forward([[-theta2 / 2, theta2]], ARM)
+    elbow, tip = kinematics.forward([[-theta2 / 2, theta2]], book_arm)
     assert_close(tip, [[1.5, 0.0]], atol=1e-15, rtol=0, msg="tip at the book's start point")
     assert_close(np.linalg.norm(elbow), 1.0, atol=1e-15, rtol=0, msg="|elbow| = l1")
     assert_close(np.degrees([-theta2 / 2, theta2]), [-41.41, 82.82], atol=5e-3, rtol=0,
                  msg="the book's printed start angles")  # fmt: skip
 
 
-def test_jacobian_matches_finite_differences() -> None:
+def test_jacobian_matches_finite_differences(assert_close) -> None:
     rng = np.random.default_rng(SEED)
     theta = _random_theta(rng, 200, "pos")
     J = kinematics.jacobian(theta, UNEQUAL)
@@ -64,7 +64,7 @@ def test_jacobian_matches_finite_differences() -> None:
                      msg=f"column {j} of the (2.13) Jacobian")  # fmt: skip
 
 
-def test_rates_and_accelerations_match_differentiated_ik() -> None:
+def test_rates_and_accelerations_match_differentiated_ik(assert_close) -> None:
     """(2.13) and (2.14) against finite differences of theta(t) along a curved tip motion."""
     arm = UNEQUAL
 
@@ -88,10 +88,10 @@ def test_rates_and_accelerations_match_differentiated_ik() -> None:
                  msg="(2.14) vs d2 theta/dt2")  # fmt: skip
 
 
-def test_unreachable_target_is_refused_with_time_and_point() -> None:
+def test_unreachable_target_is_refused_with_time_and_point(book_arm) -> None:
     with pytest.raises(ValidateError, match=r"target \(2\.5, 0\) is outside the workspace "
                        r"\(reach 2 m\) at t = 0\.30 s"):  # fmt: skip
-        kinematics.inverse([[1.0, 0.0], [2.5, 0.0]], ARM, t=[0.0, 0.3])
+        kinematics.inverse([[1.0, 0.0], [2.5, 0.0]], book_arm, t=[0.0, 0.3])
 
 
 def test_target_inside_the_inner_radius_is_refused() -> None:
@@ -100,13 +100,13 @@ def test_target_inside_the_inner_radius_is_refused() -> None:
 
 
 @pytest.mark.parametrize("radius", [2.0, 2.0 - 1e-4])
-def test_path_through_theta2_zero_is_refused(radius: float) -> None:
+def test_path_through_theta2_zero_is_refused(radius: float, book_arm) -> None:
     """At the edge of the workspace theta2 = 0, where (2.13) cannot be inverted."""
     p = [[1.5, 0.0], [radius, 0.0]]
     with pytest.raises(ValidateError, match=r"singularity theta2 = 0 .* t = 1\.00 s"):
-        kinematics.inverse(p, ARM, t=[0.0, 1.0])
+        kinematics.inverse(p, book_arm, t=[0.0, 1.0])
 
 
-def test_shapes_are_checked() -> None:
+def test_shapes_are_checked(book_arm) -> None:
     with pytest.raises(ValueError, match=r"shape \(n, 2\), got \(3,\)"):
-        kinematics.jacobian(np.zeros(3), ARM)
+        kinematics.jacobian(np.zeros(3), book_arm)

@@ -7,7 +7,6 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 
 from validate import outputs
 from validate.engines import mujoco_arm
@@ -22,11 +21,11 @@ FIELDS = (
 )  # fmt: skip
 
 
-def test_example3a_generates_the_shipped_model(tmp_path) -> None:
+def test_example3a_generates_the_shipped_model(tmp_path, example3a, model_path) -> None:
     """Same template structure, same literals: every compiled array is identical."""
-    generated = modelgen.write(scenario.load_named("example3a"), tmp_path / "e.xml")
+    generated = modelgen.write(example3a, tmp_path / "e.xml")
     a = mujoco.MjModel.from_xml_path(str(generated))
-    b = mujoco.MjModel.from_xml_path(str(MODEL))
+    b = mujoco.MjModel.from_xml_path(str(model_path))
     for field in FIELDS:
         assert np.array_equal(getattr(a, field), getattr(b, field)), field
     assert np.array_equal(a.opt.gravity, b.opt.gravity)
@@ -36,7 +35,7 @@ def test_example3a_generates_the_shipped_model(tmp_path) -> None:
 
 
 @pytest.mark.parametrize("name", scenario.known_scenarios())
-def test_generated_model_reads_back_the_scenarios_arm(tmp_path, name) -> None:
+def test_generated_model_reads_back_the_scenarios_arm(tmp_path, name, assert_close) -> None:
     sc = scenario.load_named(name)
     model = mujoco_arm.load(modelgen.write(sc, tmp_path / f"{name}.xml"))
     arm = mujoco_arm.facts(model).arm
@@ -47,8 +46,8 @@ def test_generated_model_reads_back_the_scenarios_arm(tmp_path, name) -> None:
     assert model.opt.timestep == sc.dt
 
 
-def test_awkward_decimals_survive_the_round_trip(tmp_path) -> None:
-    sc = scenario.load_named("example3a")
+def test_awkward_decimals_survive_the_round_trip(example3a) -> None:
+    sc = example3a
     odd = scenario.Arm(l1=0.1 + 0.2, l2=math.pi / 3, m1=1 / 3, m2=2.0**-20, g=9.80665)
     text = modelgen.render(type(sc)(**{**sc.__dict__, "arm": odd}))
     assert "$" not in text and repr(0.1 + 0.2) in text and repr(1 / 3) in text
@@ -56,8 +55,8 @@ def test_awkward_decimals_survive_the_round_trip(tmp_path) -> None:
     assert model.body_mass[1] == 1 / 3 and model.body_mass[2] == 2.0**-20
 
 
-def test_only_its_own_files_are_overwritten(tmp_path) -> None:
-    sc = scenario.load_named("example3a")
+def test_only_its_own_files_are_overwritten(tmp_path, example3a) -> None:
+    sc = example3a
     target = modelgen.write(sc, tmp_path / "m.xml")
     assert target.read_text().splitlines()[0].startswith(f"<!-- {outputs.MODEL_MARKER}")
     modelgen.write(sc, target)  # its own file: replaced

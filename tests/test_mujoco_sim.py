@@ -1,10 +1,11 @@
-"""Speed edits made for issue 7 keep every result bit for bit.
+"""mujoco_sim's runs are bit for bit those of plain reference loops, and leave a caller's
+model and control callback alone.
 
 `site_positions` reuses a given MjData and takes its views once; `simulate` and
 `simulate_batch` hand it, and the initial state, the run's own MjData; and a model that
 already has the requested timestep and integrator runs without a copy. Each computes
-what the code before the edits computed: exact equality, the same computation on two
-code paths.
+what the straightforward loop written out here computes (a fresh MjData per run, a copy
+of the model): exact equality, the same computation on two code paths.
 """
 
 from __future__ import annotations
@@ -14,14 +15,13 @@ import copy
 import mujoco
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 from mujoco import rollout as mj_rollout
 
 from validate.engines import mujoco_arm, mujoco_sim
 
 
 def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
-    """The site loop as it was written before the speed edit."""
+    """The plain site loop: a fresh MjData, mj_kinematics per state."""
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mujoco_arm.SITE_NAME)
     data = mujoco.MjData(model)
     out = np.empty((len(qpos), 2))
@@ -32,8 +32,8 @@ def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     return out
 
 
-def test_site_positions_in_a_used_mjdata_are_exact() -> None:
-    model = mujoco_arm.load(MODEL)
+def test_site_positions_in_a_used_mjdata_are_exact(model_path, assert_close) -> None:
+    model = mujoco_arm.load(model_path)
     qpos = np.random.default_rng(7).uniform(-np.pi, np.pi, (64, 2))
     used = mujoco.MjData(model)
     used.qvel[:] = 3.0
@@ -55,8 +55,8 @@ def test_site_positions_in_a_used_mjdata_are_exact() -> None:
     )
 
 
-def test_simulate_measures_sites_from_its_recorded_qpos() -> None:
-    model = mujoco_arm.load(MODEL)
+def test_simulate_measures_sites_from_its_recorded_qpos(model_path, assert_close) -> None:
+    model = mujoco_arm.load(model_path)
     ctrl = np.random.default_rng(8).uniform(-50.0, 50.0, (40, 2))
     run = mujoco_sim.simulate(
         model, np.array([-0.7, 1.4]), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
@@ -74,7 +74,7 @@ def test_simulate_measures_sites_from_its_recorded_qpos() -> None:
 
 
 def _reference_run(model: mujoco.MjModel, qpos0, qvel0, ctrl, *, dt: float, integrator: str):
-    """simulate as written before the speed edits: a copy, three fresh MjData."""
+    """simulate written out plainly: a copy of the model, three fresh MjData."""
     run_model = copy.copy(model)
     run_model.opt.timestep = dt
     run_model.opt.integrator = mujoco_sim.INTEGRATORS[integrator]
@@ -94,8 +94,8 @@ def _reference_run(model: mujoco.MjModel, qpos0, qvel0, ctrl, *, dt: float, inte
     [(0.001, "rk4"), (0.002, "rk4"), (0.001, "euler")],
     ids=["model's own dt and integrator (no copy)", "other dt", "other integrator"],
 )
-def test_simulate_matches_the_code_before_the_speed_edits(dt: float, integrator: str) -> None:
-    model = mujoco_arm.load(MODEL)
+def test_simulate_matches_the_plain_rollout(dt, integrator, model_path, assert_close) -> None:
+    model = mujoco_arm.load(model_path)
     timestep, integrator_before = model.opt.timestep, model.opt.integrator
     qpos0, qvel0 = np.array([-0.7, 1.4]), np.array([0.3, -0.2])
     ctrl = np.random.default_rng(9).uniform(-50.0, 50.0, (30, 2))
@@ -109,3 +109,26 @@ def test_simulate_matches_the_code_before_the_speed_edits(dt: float, integrator:
     assert_close(batch[0].site, site, atol=0, rtol=0, msg="simulate_batch's sites")
     # The caller's model is never modified, copied or not.
     assert (model.opt.timestep, model.opt.integrator) == (timestep, integrator_before)
+
+
+def test_a_callers_control_callback_is_kept_and_does_not_drive_held_runs(model_path) -> None:
+    """mjcb_control is global: a held-control run must neither use nor remove a user's."""
+    model = mujoco_arm.load(model_path)
+    calls = []
+
+    def users_callback(m, d) -> None:
+        calls.append(d.time)
+        d.ctrl[:] = 1e3
+
+    ctrl = np.zeros((20, 2))
+    mujoco.set_mjcb_control(users_callback)
+    try:
+        held = mujoco_sim.simulate(
+            model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
+        )
+        assert mujoco.get_mjcb_control() is users_callback
+    finally:
+        mujoco.set_mjcb_control(None)
+    free = mujoco_sim.simulate(model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4")
+    assert calls == [], "the user's callback ran inside the harness's rollout"
+    np.testing.assert_array_equal(held.qpos, free.qpos, err_msg="same run with and without it")

@@ -1,4 +1,5 @@
-"""Scenario files: the shipped Example 3A, and refusals of bad input that name the key."""
+"""Scenario files: the shipped Example 3A, its profile parameters, and refusals of bad
+input that name the key."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ GOOD = (scenario.resources.files("validate.task") / "scenarios" / "example3a.tom
 
 
 def test_example3a_is_the_books(example3a) -> None:
+    # The book's numbers, typed here only: every other test takes them from the book_arm
+    # fixture, which is this scenario's arm.
     assert example3a.arm == scenario.Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
     assert (example3a.start, example3a.end, example3a.duration) == ((1.5, 0.0), (1.5, 1.0), 1.0)
     assert (example3a.acceleration, example3a.switch_time) == (4.0, 0.5)
@@ -74,3 +77,45 @@ def test_path_of_infinite_length_is_refused() -> None:
     )
     with pytest.raises(ValidateError, match="no finite length"):
         scenario.parse(text.replace("acceleration = 4.0", ""), source="test")
+
+
+def variant(profile: str, **replace: str) -> str:
+    text = GOOD.replace('kind = "bang-bang"', f'kind = "{profile}"', 1)
+    for old, new in replace.items():
+        assert old in text
+        text = text.replace(old, new, 1)
+    return text
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (variant("trapezoid", **{"acceleration = 4.0": ""}), "missing key profile.accel_time"),
+        (variant("trapezoid", **{"acceleration = 4.0": "accel_time = 0.5"}), "shorter than half"),
+        (variant("trapezoid", **{"acceleration = 4.0": "accel_time = -0.1"}), "must be a positive"),
+        (
+            variant("trapezoid", **{"acceleration = 4.0": "accel_time = 0.25\nacceleration = 4"}),
+            "set profile.acceleration = 5.33333",
+        ),
+        (variant("quintic"), "profile.acceleration is not a parameter of a quintic profile"),
+        (variant("bang-bang", **{"acceleration = 4.0": "accel_time = 0.2"}), "not a parameter"),
+        (variant("s-curve"), "is not one of bang-bang, trapezoid, quintic"),
+    ],
+    ids=["no-ramp", "ramp-too-long", "negative-ramp", "wrong-accel", "quintic-accel",
+         "bang-bang-ramp", "unknown"],
+)  # fmt: skip
+def test_bad_profile_parameters_are_refused(text, message) -> None:
+    with pytest.raises(ValidateError, match=message):
+        scenario.parse(text, source="test")
+
+
+def test_profile_parameters_are_parsed() -> None:
+    trapezoid = scenario.parse(
+        variant("trapezoid", **{"acceleration = 4.0": "accel_time = 0.25"}), source="t"
+    )
+    assert (trapezoid.accel_time, trapezoid.switch_times) == (0.25, (0.25, 0.75))
+    assert trapezoid.acceleration == 1.0 / (0.25 * 0.75)
+    quintic = scenario.parse(variant("quintic", **{"acceleration = 4.0": ""}), source="t")
+    assert (quintic.switch_times, quintic.switch_time) == ((), None)
+    bang = scenario.parse(GOOD.replace("acceleration = 4.0", ""), source="t")
+    assert bang.acceleration == 4.0  # derived from L and T when not declared

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from conftest import MODEL
 
 from validate.engines import mujoco_model
 
 
-def test_model_steps_without_warnings() -> None:
-    model = mujoco.MjModel.from_xml_path(str(MODEL))
+def test_model_steps_without_warnings(model_path) -> None:
+    model = mujoco.MjModel.from_xml_path(str(model_path))
     data = mujoco.MjData(model)
     rng = np.random.default_rng(0)
     for _ in range(2000):
@@ -20,8 +19,8 @@ def test_model_steps_without_warnings() -> None:
     assert np.all(np.isfinite(data.qpos))
 
 
-def test_model_is_the_arm_the_readme_describes() -> None:
-    model = mujoco.MjModel.from_xml_path(str(MODEL))
+def test_model_is_the_arm_the_readme_describes(model_path, book_arm) -> None:
+    model = mujoco.MjModel.from_xml_path(str(model_path))
     assert (model.nq, model.nv, model.nu, model.opt.timestep) == (2, 2, 2, 0.001)
-    assert list(model.opt.gravity) == [0.0, -9.8, 0.0]
-    assert list(model.body_mass) == [0.0, 2.268, 4.535]
+    assert list(model.opt.gravity) == [0.0, -book_arm.g, 0.0]
+    assert list(model.body_mass) == [0.0, book_arm.m1, book_arm.m2]

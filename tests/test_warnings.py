@@ -5,14 +5,13 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from conftest import MODEL
 
 from validate.checks import warnings as warning_checks
 from validate.engines import mujoco_arm, mujoco_sim
 
 
-def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
-    model = mujoco_arm.load(MODEL)
+def test_bad_control_warning_fails_the_check_by_name(tmp_path, model_path) -> None:
+    model = mujoco_arm.load(model_path)
     ctrl = np.zeros((100, 2))
     ctrl[50] = np.nan
     cwd = os.getcwd()
@@ -31,33 +30,6 @@ def test_bad_control_warning_fails_the_check_by_name(tmp_path) -> None:
 def test_no_warnings_passes() -> None:
     check = warning_checks.mujoco_warnings(())
     assert check.passed and check.value == 0 and check.detail == "none"
-
-
-def test_a_callers_control_callback_is_kept_and_does_not_drive_held_runs() -> None:
-    """mjcb_control is global: a held-control run must neither use nor remove a user's."""
-    import mujoco
-
-    from validate.engines import mujoco_sim
-
-    model = mujoco_arm.load(MODEL)
-    calls = []
-
-    def users_callback(m, d) -> None:
-        calls.append(d.time)
-        d.ctrl[:] = 1e3
-
-    ctrl = np.zeros((20, 2))
-    mujoco.set_mjcb_control(users_callback)
-    try:
-        held = mujoco_sim.simulate(
-            model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4"
-        )
-        assert mujoco.get_mjcb_control() is users_callback
-    finally:
-        mujoco.set_mjcb_control(None)
-    free = mujoco_sim.simulate(model, np.zeros(2), np.zeros(2), ctrl, dt=0.001, integrator="rk4")
-    assert calls == [], "the user's callback ran inside the harness's rollout"
-    np.testing.assert_array_equal(held.qpos, free.qpos, err_msg="same run with and without it")
 
 
 def test_a_warning_text_alone_fails_the_check() -> None:
