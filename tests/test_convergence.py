@@ -8,20 +8,20 @@ import json
 import mujoco
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 
 from validate import pipeline
 from validate.__main__ import main
 from validate.checks import convergence, tolerances
+from validate.checks.check import CheckId, convergence_order_id, find
 from validate.engines import mujoco_arm, mujoco_sim
-from validate.task import plan, scenario, trajectory
+from validate.task import plan, trajectory
 
-ORDER_CHECKS = [f"convergence order: {v.label}" for v in convergence.VARIANTS]
+ORDER_CHECKS = [convergence_order_id(v.label) for v in convergence.VARIANTS]
 
 
 @pytest.fixture(scope="module")
-def setup(example3a):
-    model = mujoco_arm.load(MODEL)
+def setup(example3a, model_path):
+    model = mujoco_arm.load(model_path)
     arm = mujoco_arm.facts(model).arm
     path = example3a.path
     start = trajectory.sample(path, arm, elbow="pos", t=[0.0])
@@ -29,12 +29,12 @@ def setup(example3a):
 
 
 @pytest.fixture(scope="module")
-def full_study(example3a):
+def full_study(example3a, model_path):
     """The whole study, as `python -m validate convergence` runs it."""
-    return pipeline.convergence_study(example3a, model_path=MODEL)
+    return pipeline.convergence_study(example3a, model_path=model_path)
 
 
-def test_observed_order_is_the_log_log_slope() -> None:
+def test_observed_order_is_the_log_log_slope(assert_close) -> None:
     dts = (0.01, 0.005, 0.0025, 0.001)
     order, fitted, residual = convergence.observed_order(dts, tuple(3.0 * np.array(dts) ** 2))
     assert_close(order, 2.0, atol=1e-12, rtol=0, msg="slope of an exact power law")
@@ -65,7 +65,7 @@ def test_batched_rollout_equals_one_run_at_a_time(setup) -> None:
         assert np.array_equal(run.site, one.site), name
 
 
-def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup) -> None:
+def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup, assert_close) -> None:
     """Both are classical RK4 over the same accelerations: equal to round-off."""
     model, arm, path, q0, qd0 = setup
     dt = 0.005
@@ -105,11 +105,11 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
     assert abs(order - 1.0) < 0.15, order
 
 
-@pytest.mark.parametrize("name", [*ORDER_CHECKS, "convergence: continuous-time runs at 1 ms"])
+@pytest.mark.parametrize("name", [*ORDER_CHECKS, CheckId.CONTINUOUS_TIME])
 def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
-    c = next(c for c in example3a_results.checks if c.name == name)
+    c = find(example3a_results.checks, name)
     assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
-    tol = tolerances.CONTINUOUS_TIME if name.startswith("convergence:") else tolerances.ORDER
+    tol = tolerances.CONTINUOUS_TIME if name == CheckId.CONTINUOUS_TIME else tolerances.ORDER
     assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
 
 
@@ -139,8 +139,8 @@ def test_wrong_model_fails_the_orders(example3a, mutant) -> None:
                     'mass="4.535" diaginertia="1e-4 1e-4 1e-4"'))  # fmt: skip
     result = pipeline.convergence_study(example3a, model_path=model)
     failed = {c.name for c in result.checks if not c.passed}
-    assert {"convergence order: MuJoCo RK4, held at midpoints",
-            "convergence: continuous-time runs at 1 ms"} <= failed  # fmt: skip
+    rk4_midpoint = next(v for v in convergence.VARIANTS if v.key == "rk4_midpoint")
+    assert {convergence_order_id(rk4_midpoint.label), CheckId.CONTINUOUS_TIME} <= failed
 
 
 @pytest.mark.slow
@@ -166,10 +166,10 @@ def test_convergence_command(tmp_path, capsys) -> None:
     assert foreign.read_text() == "mine"
 
 
-def test_study_steps_divide_an_oddly_timed_task() -> None:
+def test_study_steps_divide_an_oddly_timed_task(example3a) -> None:
     """A 0.125 s move switches at 62.5 ms, which 10, 5 and 1 ms do not divide; the study
     takes the nearest steps that do, and keeps Example 3A's exactly."""
-    example = scenario.load_named("example3a")
+    example = example3a
     path = example.path
     assert convergence.study_dts(path, example.dt) == (0.01, 0.005, 0.0025, 0.001)
     short = example.with_options(end=(1.5, 0.0625), duration=0.125, dt=0.0005)

@@ -1,5 +1,6 @@
 """The cross-check: MuJoCo's mj_inverse vs Pinocchio's RNEA on any model, the gap's
-attribution, joints matched by name, and the closed form with link inertias."""
+attribution, joints matched by name, the closed form with link inertias, the `crosscheck`
+command, and the input it refuses."""
 
 from __future__ import annotations
 
@@ -12,14 +13,13 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import MODEL, assert_close
 
 from validate import crosscheck
 from validate.__main__ import main
 from validate.arm import closed_form
 from validate.arm import link_inertia as analytic_inertia
 from validate.arm.link_inertia import PlanarTwoLink
-from validate.arm.params import Arm
+from validate.checks.check import CheckId, crosscheck_allowed_id
 from validate.crosscheck import erd
 from validate.engines import mujoco_model, pinocchio_model
 from validate.errors import ValidateError
@@ -64,7 +64,7 @@ def test_double_pendulum_gap_is_contacts_and_damping(pendulum) -> None:
     assert pendulum.gravity_mujoco == pendulum.gravity_pinocchio == (0.0, 0.0, -9.81)
 
 
-def test_double_pendulum_closed_form_with_link_inertias(pendulum) -> None:
+def test_double_pendulum_closed_form_with_link_inertias(pendulum, assert_close) -> None:
     arm = pendulum.closed_form.arm
     assert arm is not None
     # The URDF's numbers: l1 = 0.1 m; COMs 0.05 m and 0.1 m along the links; inertias
@@ -97,12 +97,12 @@ def test_cli_on_the_double_pendulum(tmp_path) -> None:
 def test_strict_fails_unless_the_effects_are_allowed(tmp_path, capsys) -> None:
     common = ["crosscheck", "--erd", "double_pendulum_simple", "--states", "100"]
     assert main([*common, "--strict", "--out", str(tmp_path / "a")]) == 1
-    assert "mj_inverse vs RNEA as loaded" in capsys.readouterr().out.split("FAIL: ")[-1]
+    assert crosscheck_allowed_id(()) in capsys.readouterr().out.split("FAIL: ")[-1]
     allowed = ["--strict", "--allow", "contacts", "--allow", "damping"]
     assert main([*common, *allowed, "--out", str(tmp_path / "b")]) == 0
 
 
-def test_joints_are_matched_by_name_not_position(tmp_path) -> None:
+def test_joints_are_matched_by_name_not_position(tmp_path, assert_close) -> None:
     path = tmp_path / "branch.urdf"
     path.write_text(BRANCH)
     mj_model, _ = mujoco_model.load(path)
@@ -129,12 +129,12 @@ def test_libraries_reading_different_masses_fail_unexplained(tmp_path, capsys) -
     assert main(["crosscheck", str(path), "--states", "100", "--out", str(tmp_path)]) == 1
     printed = capsys.readouterr().out.splitlines()
     verdict = next(line for line in printed if line.startswith(("PASS", "FAIL")))
-    assert verdict.startswith("FAIL: crosscheck: rigid-body dynamics after attribution")
+    assert verdict.startswith(f"FAIL: {CheckId.CROSSCHECK_RIGID_BODY}")
     assert "unexplained" in verdict and "explained by: no switched effect" in verdict
 
 
-def test_mjcf_gravity_that_pinocchio_does_not_read_is_named(capsys, tmp_path) -> None:
-    result = crosscheck.run(MODEL, n=100)
+def test_mjcf_gravity_that_pinocchio_does_not_read_is_named(model_path) -> None:
+    result = crosscheck.run(model_path, n=100)
     assert result.gravity_mujoco == (0.0, -9.8, 0.0)
     assert result.gravity_pinocchio == (0.0, 0.0, -9.81)
     assert result.explained_by == ("gravity",) and result.passed
@@ -154,10 +154,11 @@ def test_wrong_mass_in_the_closed_form_fails(pendulum) -> None:
     assert np.abs(good - wrong.rigid).max() > 10 * pendulum.bound
 
 
-def test_closed_form_is_the_books_for_point_masses() -> None:
-    book = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
-    point = PlanarTwoLink(l1=1.0, m1=2.268, m2=4.535, a1=(1.0, 0.0), a2=(1.0, 0.0),
-                          I1=0.0, I2=0.0, gravity=(0.0, -9.8))  # fmt: skip
+def test_closed_form_is_the_books_for_point_masses(book_arm, assert_close) -> None:
+    book = book_arm
+    # The book's arm as a link-inertia arm: each mass a point at its link's end.
+    point = PlanarTwoLink(l1=book.l1, m1=book.m1, m2=book.m2, a1=(book.l1, 0.0),
+                          a2=(book.l2, 0.0), I1=0.0, I2=0.0, gravity=(0.0, -book.g))  # fmt: skip
     rng = np.random.default_rng(3)
     theta, omega, alpha = (rng.uniform(-3, 3, (500, 2)) for _ in range(3))
     ours = analytic_inertia.torques(theta, omega, alpha, point)
@@ -182,7 +183,7 @@ OFFSET = """<mujoco><option gravity="1.5 -2 -9"/><compiler angle="radian"/>
 """  # noqa: E501
 
 
-def test_closed_form_with_offsets_against_both_engines(tmp_path) -> None:
+def test_closed_form_with_offsets_against_both_engines(tmp_path, assert_close) -> None:
     path = tmp_path / "offset.xml"
     path.write_text(OFFSET)
     result = crosscheck.run(path, n=300)
@@ -253,3 +254,25 @@ def test_cli_writes_a_report_page_and_keeps_foreign_ones(tmp_path, capsys) -> No
     assert "not a validate report" in capsys.readouterr().err
     assert (foreign / "crosscheck-double_pendulum_simple.html").read_text() == "my page"
     assert not (foreign / "crosscheck-double_pendulum_simple.json").exists()
+
+
+def test_crosscheck_of_a_model_without_joints(tmp_path, capsys) -> None:
+    urdf = tmp_path / "rigid.urdf"
+    urdf.write_text('<robot name="r"><link name="a"/></robot>')
+    assert main(["crosscheck", str(urdf), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "has no joints" in err and err.count("\n") == 1
+
+
+def test_crosscheck_samples_a_continuous_hinge_over_one_turn(tmp_path, capsys) -> None:
+    """URDF limits of +-1e308 overflowed the sampler; a hinge repeats every 2 pi."""
+    urdf = tmp_path / "wheel.urdf"
+    urdf.write_text(
+        '<robot name="w"><link name="base"/><link name="wheel"><inertial><mass value="1"/>'
+        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="spin" type="revolute"><parent link="base"/>'
+        '<child link="wheel"/><axis xyz="0 0 1"/><limit lower="-1e308" upper="1e308" '
+        'effort="1" velocity="1"/></joint></robot>'
+    )
+    code = main(["crosscheck", str(urdf), "--out", str(tmp_path / "out"), "--no-report"])
+    assert code == 0, capsys.readouterr().err  # the libraries agree to 2e-16 N*m on it

@@ -6,41 +6,37 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 
-from validate import pipeline
-from validate.arm.params import Arm
 from validate.checks import energy, tolerances
+from validate.checks.check import CheckId, find
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.task import plan, trajectory
 
-BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
-NAMES = ("energy: work vs MuJoCo's energy", "energy: work vs point-mass energy")
+NAMES = (CheckId.ENERGY_MUJOCO, CheckId.ENERGY_POINT_MASS)
 
 
-def _check(results, name):
-    return next(c for c in results.checks if c.name == name)
-
-
-def test_point_mass_energy_is_mujocos(example3a) -> None:
+def test_point_mass_energy_is_mujocos(book_arm, model_path, assert_close) -> None:
     """Random states: the formulas and mjENBL_ENERGY agree but for the pseudo-inertias."""
     rng = np.random.default_rng(7)
     theta, omega = rng.uniform(-np.pi, np.pi, (200, 2)), rng.uniform(-3, 3, (200, 2))
-    ours = energy.point_mass_energy(theta, omega, BOOK)
-    mj = mujoco_model.energies(mujoco_arm.load(MODEL), theta, omega)
+    ours = energy.point_mass_energy(theta, omega, book_arm)
+    mj = mujoco_model.energies(mujoco_arm.load(model_path), theta, omega)
     # 1e-12 kg*m^2 on each body: kinetic energy 0.5 * 3e-12 * |omega|^2 <= 6e-11 J.
     assert_close(ours[:, 0], mj[:, 1], atol=1e-10, rtol=0, msg="kinetic energy")
     assert_close(ours[:, 1], mj[:, 0], atol=1e-12, rtol=0, msg="potential energy")
 
 
-def test_point_mass_energy_by_hand() -> None:
+def test_point_mass_energy_by_hand(book_arm, assert_close) -> None:
     """Arm straight along +y at rest: V = g (m1 l1 + m2 (l1 + l2)); spinning joint 1 at
     1 rad/s: K = (m1 l1^2 + m2 (l1 + l2)^2) / 2."""
+    l1, l2, m1, m2, g = book_arm.l1, book_arm.l2, book_arm.m1, book_arm.m2, book_arm.g
     up = np.array([[np.pi / 2, 0.0]])
-    still = energy.point_mass_energy(up, np.zeros((1, 2)), BOOK)[0]
-    assert_close(still, [0.0, 9.8 * (2.268 + 4.535 * 2)], atol=1e-13, rtol=0, msg="V at rest")
-    spin = energy.point_mass_energy(up, np.array([[1.0, 0.0]]), BOOK)[0]
-    assert_close(spin[0], 0.5 * (2.268 + 4.535 * 4), atol=1e-13, rtol=0, msg="K spinning")
+    still = energy.point_mass_energy(up, np.zeros((1, 2)), book_arm)[0]
+    V = g * (m1 * l1 + m2 * (l1 + l2))
+    assert_close(still, [0.0, V], atol=1e-13, rtol=0, msg="V at rest")
+    spin = energy.point_mass_energy(up, np.array([[1.0, 0.0]]), book_arm)[0]
+    K = 0.5 * (m1 * l1**2 + m2 * (l1 + l2) ** 2)
+    assert_close(spin[0], K, atol=1e-13, rtol=0, msg="K spinning")
 
 
 def test_work_of_held_torques_is_exact() -> None:
@@ -54,8 +50,8 @@ def test_work_of_held_torques_is_exact() -> None:
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_example3a_energy_balance_passes(example3a_results, name) -> None:
-    c = _check(example3a_results, name)
+def test_example3a_energy_balance_passes(example3a_results, name, assert_close) -> None:
+    c = find(example3a_results.checks, name)
     assert c.unit == "J" and c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
     # Fourth order with the measured constant: 0.29 s^-4 * (1 ms)^4 * 62 J = 1.8e-11 J.
     assert 1e-11 < c.value < 3e-11, c.value
@@ -64,8 +60,8 @@ def test_example3a_energy_balance_passes(example3a_results, name) -> None:
                  atol=0, rtol=0, msg="bound from the run's dt and work")  # fmt: skip
 
 
-def _balance(example3a, dt: float, integrator: str) -> energy.EnergyBalance:
-    model = mujoco_arm.load(MODEL)
+def _balance(example3a, book_arm, model_path, dt: float, integrator: str) -> energy.EnergyBalance:
+    model = mujoco_arm.load(model_path)
     arm = mujoco_arm.facts(model).arm
     path = example3a.path
     start = trajectory.sample(path, arm, elbow="pos", t=[0.0])
@@ -73,21 +69,23 @@ def _balance(example3a, dt: float, integrator: str) -> energy.EnergyBalance:
     run = mujoco_sim.simulate(model, start.theta[0], start.omega[0], controls.ctrl, dt=dt,
                                  integrator=integrator)  # fmt: skip
     mj = mujoco_model.energies(model, run.qpos, run.qvel)
-    return energy.balance(run.t, run.qpos, run.qvel, controls.ctrl, arm=BOOK, mujoco_energy=mj)
+    return energy.balance(run.t, run.qpos, run.qvel, controls.ctrl, arm=book_arm, mujoco_energy=mj)
 
 
 @pytest.mark.parametrize(("integrator", "order"), [("rk4", 4), ("euler", 1)])
-def test_residual_has_the_integrators_order(example3a, integrator, order) -> None:
+def test_residual_has_the_integrators_order(example3a, book_arm, model_path, integrator, order):
     """Halving dt divides the residual by 2^order: the held torque makes each step smooth."""
-    coarse, fine = (_balance(example3a, dt, integrator) for dt in (0.01, 0.005))
+    coarse, fine = (
+        _balance(example3a, book_arm, model_path, dt, integrator) for dt in (0.01, 0.005)
+    )
     for name in ("residual_point_mass", "residual_mujoco"):
         ratio = np.abs(getattr(coarse, name)).max() / np.abs(getattr(fine, name)).max()
         assert abs(np.log2(ratio) - order) < 0.15, f"{integrator} {name}: ratio {ratio}"
 
 
-def test_euler_fails_the_balance(example3a) -> None:
+def test_euler_fails_the_balance(example3a, book_arm, model_path) -> None:
     """First order: 4e-2 J at 1 ms, eight orders over the bound."""
-    b = _balance(example3a, 0.001, "euler")
+    b = _balance(example3a, book_arm, model_path, 0.001, "euler")
     found = energy.checks_of(b, dt=0.001)
     assert [c.passed for c in found] == [False, False]
     assert all(c.value > 1e-2 for c in found)
@@ -95,11 +93,10 @@ def test_euler_fails_the_balance(example3a) -> None:
 
 
 @pytest.mark.slow
-def test_wrong_g_fails_only_the_point_mass_balance(example3a, mutant) -> None:
+def test_wrong_g_fails_only_the_point_mass_balance(mutant_results) -> None:
     """MuJoCo's balance holds on its own model; the book's energy (g = 9.8) does not."""
-    model = mutant(('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'))
-    results = pipeline.run(example3a, model_path=model)
-    mj, pm = (_check(results, n) for n in NAMES)
+    results = mutant_results(('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'))
+    mj, pm = (find(results.checks, n) for n in NAMES)
     assert mj.passed and not pm.passed
     # 0.01 m/s^2 times the masses' rise: m1 dy1 + m2 * 1.0 m.
     assert 0.04 < pm.value < 0.07, pm.value
@@ -107,9 +104,9 @@ def test_wrong_g_fails_only_the_point_mass_balance(example3a, mutant) -> None:
 
 
 @pytest.mark.slow
-def test_damping_fails_both_balances(example3a, mutant) -> None:
-    results = pipeline.run(example3a, model_path=mutant(('damping="0"', 'damping="0.05"')))
-    assert [_check(results, n).passed for n in NAMES] == [False, False]
+def test_damping_fails_both_balances(mutant_results) -> None:
+    results = mutant_results(('damping="0"', 'damping="0.05"'))
+    assert [find(results.checks, n).passed for n in NAMES] == [False, False]
 
 
 def test_energy_json(example3a_results) -> None:

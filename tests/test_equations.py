@@ -5,30 +5,28 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MODEL, assert_close
 
 from validate.arm import kinematics
-from validate.arm.params import Arm
 from validate.checks import equations, tolerances
+from validate.checks.check import CheckId, find
 from validate.engines import pinocchio_model
 from validate.task import plan, trajectory
 
-BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
 MISPRINTED = {"(3.13)", "(3.19)", "(3.20)"}
 
 
 @pytest.fixture(scope="module")
-def motion(example3a):
+def motion(example3a, book_arm):
     path = example3a.path
     t = plan.step_grid(path, 0.01)
-    return trajectory.sample(path, BOOK, elbow="pos", t=t)
+    return trajectory.sample(path, book_arm, elbow="pos", t=t)
 
 
 @pytest.fixture(scope="module")
-def evaluated(motion):
-    model = pinocchio_model.load_arm(MODEL, gravity=np.array([0.0, -9.8, 0.0]))
+def evaluated(motion, book_arm, model_path):
+    model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
     tau = pinocchio_model.rnea(model, motion.theta, motion.omega, motion.alpha)
-    return equations.evaluate(motion.theta, motion.omega, motion.alpha, BOOK, tau_rnea=tau,
+    return equations.evaluate(motion.theta, motion.omega, motion.alpha, book_arm, tau_rnea=tau,
                               tolerance=tolerances.EQUATIONS.value)  # fmt: skip
 
 
@@ -61,7 +59,7 @@ def test_printed_text_is_kept_with_its_misprints() -> None:
     assert "a_{2y}" in by_id["(3.13)"].reading
 
 
-def test_accelerations_are_the_second_derivatives_of_fk(motion) -> None:
+def test_accelerations_are_the_second_derivatives_of_fk(motion, book_arm, assert_close) -> None:
     """The derived (1.7) and (1.4) against central differences of the elbow and tip paths."""
     rng = np.random.default_rng(3)
     theta0 = rng.uniform(-np.pi, np.pi, (50, 2))
@@ -70,15 +68,15 @@ def test_accelerations_are_the_second_derivatives_of_fk(motion) -> None:
     h = 1e-4
 
     def at(s):
-        return kinematics.forward(theta0 + omega * s + 0.5 * alpha * s * s, BOOK)
+        return kinematics.forward(theta0 + omega * s + 0.5 * alpha * s * s, book_arm)
 
     (e_m, t_m), (e_0, t_0), (e_p, t_p) = at(-h), at(0.0), at(h)
-    p = equations.point_masses(theta0, omega, alpha, BOOK)
+    p = equations.point_masses(theta0, omega, alpha, book_arm)
     # Central differences: truncation h^2 |x''''| ~ 1e-8 * 1e2, round-off eps / h^2 ~ 2e-8.
     assert_close(p.a1, (e_p - 2 * e_0 + e_m) / h**2, atol=1e-5, rtol=0, msg="(1.7) elbow")
     assert_close(p.a2, (t_p - 2 * t_0 + t_m) / h**2, atol=1e-5, rtol=0, msg="(1.4) tip")
     # On the path, the tip's acceleration is the commanded one.
-    q = equations.point_masses(motion.theta, motion.omega, motion.alpha, BOOK)
+    q = equations.point_masses(motion.theta, motion.omega, motion.alpha, book_arm)
     assert_close(q.a2, motion.path.a, atol=1e-13, rtol=0, msg="(1.4) = the path's a")
 
 
@@ -96,7 +94,7 @@ def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
 
 
 def test_example3a_equations_check_and_json(example3a_results) -> None:
-    c = next(c for c in example3a_results.checks if c.name.startswith("book equations"))
+    c = find(example3a_results.checks, CheckId.BOOK_EQUATIONS)
     assert c.passed and c.tolerance == tolerances.EQUATIONS.value, c.detail
     assert "(3.13)" in c.detail and "(3.19)" in c.detail and "(3.20)" in c.detail
     rows = example3a_results.to_dict()["equations"]
@@ -106,14 +104,9 @@ def test_example3a_equations_check_and_json(example3a_results) -> None:
     assert {r["id"] for r in rows if not r["consistent"]} == MISPRINTED
 
 
-def test_report_shows_the_terms_and_equations(example3a_results) -> None:
-    from datetime import UTC, datetime
-    from pathlib import Path
-
-    from validate.render import html
-
-    page = html.run_page(example3a_results, Path("page.html"), command="test",
-                         date=datetime(2026, 1, 1, tzinfo=UTC), json_path=None)  # fmt: skip
+def test_report_shows_the_terms_and_equations(example3a_cli) -> None:
+    """The page `python -m validate example3a` wrote."""
+    page = (example3a_cli.folder / "example3a.html").read_text("utf-8")
     assert page.count('<tr data-id="(3.') == 11
     for eq in MISPRINTED:
         assert f'<tr data-id="{eq}" class="fail">' in page

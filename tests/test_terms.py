@@ -7,19 +7,18 @@ for two point masses, so a slip in terms.analytic_terms cannot hide behind the s
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import MODEL, assert_close
 
-from validate import pipeline
 from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.checks import tolerances
+from validate.checks.check import CheckId, find
 from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 
-BOOK = Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=9.8)
-GRAVITY = np.array([0.0, -9.8, 0.0])
 # Same formula on two code paths: float64 round-off of terms of order 100.
 SAME_FORMULA_ATOL = 1e-12
 # Across libraries: the MJCF's 1e-12 kg*m^2 pseudo-inertias add 2e-12 to M11 and up to
@@ -47,6 +46,12 @@ def lagrange_terms(theta, omega, arm: Arm):
 
 
 @pytest.fixture(scope="module")
+def pinocchio_arm(model_path, book_arm):
+    """The shipped model in Pinocchio, with the book's gravity (it does not read the MJCF's)."""
+    return pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+
+
+@pytest.fixture(scope="module")
 def states():
     rng = np.random.default_rng(4)
     return (
@@ -56,29 +61,28 @@ def states():
     )
 
 
-def test_book_terms_are_lagrange(states) -> None:
+def test_book_terms_are_lagrange(states, book_arm, assert_close) -> None:
     theta, omega, _ = states
-    book = closed_form.terms(theta, omega, BOOK)
-    M, c, G = lagrange_terms(theta, omega, BOOK)
+    book = closed_form.terms(theta, omega, book_arm)
+    M, c, G = lagrange_terms(theta, omega, book_arm)
     assert_close(book.mass, M, atol=SAME_FORMULA_ATOL, rtol=0, msg="M from (3.14)/(3.21)")
     assert_close(book.velocity, c, atol=SAME_FORMULA_ATOL, rtol=0, msg="c from (3.14)/(3.21)")
     assert_close(book.gravity, G, atol=SAME_FORMULA_ATOL, rtol=0, msg="G from (3.14)/(3.21)")
 
 
-def test_book_terms_add_up_to_the_book_torques(states) -> None:
-
+def test_book_terms_add_up_to_the_book_torques(states, book_arm, assert_close) -> None:
     theta, omega, alpha = states
-    book = closed_form.terms(theta, omega, BOOK)
+    book = closed_form.terms(theta, omega, book_arm)
     total = (book.mass @ alpha[:, :, None])[:, :, 0] + book.velocity + book.gravity
-    assert_close(total, closed_form.torques(theta, omega, alpha, BOOK).total,
+    assert_close(total, closed_form.torques(theta, omega, alpha, book_arm).total,
                  atol=SAME_FORMULA_ATOL, rtol=0, msg="M alpha + c + G = (3.14)/(3.21)")  # fmt: skip
 
 
-def test_pinocchio_terms_are_its_own_rnea(states) -> None:
+def test_pinocchio_terms_are_its_own_rnea(states, pinocchio_arm, assert_close) -> None:
     """Identities between Pinocchio's algorithms: nle = rnea(q, v, 0), G = rnea(q, 0, 0),
     M qdd + nle = rnea(q, v, qdd), and crba's M symmetric."""
     theta, omega, alpha = states
-    model = pinocchio_model.load_arm(MODEL, gravity=GRAVITY)
+    model = pinocchio_arm
     data = model.createData()
     got = pinocchio_model.dynamics_terms(model, theta, omega)
     zero = np.zeros(2)
@@ -94,10 +98,10 @@ def test_pinocchio_terms_are_its_own_rnea(states) -> None:
     assert np.array_equal(got.mass, got.mass.transpose(0, 2, 1)), "M is not symmetric"
 
 
-def test_mujoco_terms_are_its_own_bias(states) -> None:
+def test_mujoco_terms_are_its_own_bias(states, model_path, assert_close) -> None:
     """qfrc_bias at (q, v) is the velocity terms plus gravity; M a + bias = mj_inverse."""
     theta, omega, alpha = states
-    model = mujoco_arm.load(MODEL)
+    model = mujoco_arm.load(model_path)
     got, passive = mujoco_model.dynamics_terms(model, theta, omega)
     tau = mujoco_model.inverse(model, theta, omega, alpha).tau
     total = (got.mass @ alpha[:, :, None])[:, :, 0] + got.velocity + got.gravity
@@ -107,22 +111,22 @@ def test_mujoco_terms_are_its_own_bias(states) -> None:
 
 
 @pytest.mark.parametrize("engine", ["Pinocchio", "MuJoCo"])
-def test_engine_terms_equal_the_book(states, engine) -> None:
+def test_engine_terms_equal_the_book(states, engine, model_path, pinocchio_arm, book_arm,
+                                     assert_close) -> None:  # fmt: skip
     theta, omega, _ = states
     if engine == "MuJoCo":
-        got, _ = mujoco_model.dynamics_terms(mujoco_arm.load(MODEL), theta, omega)
+        got, _ = mujoco_model.dynamics_terms(mujoco_arm.load(model_path), theta, omega)
     else:
-        model = pinocchio_model.load_arm(MODEL, gravity=GRAVITY)
-        got = pinocchio_model.dynamics_terms(model, theta, omega)
-    M, c, G = lagrange_terms(theta, omega, BOOK)
+        got = pinocchio_model.dynamics_terms(pinocchio_arm, theta, omega)
+    M, c, G = lagrange_terms(theta, omega, book_arm)
     assert_close(got.mass, M, atol=MASS_ATOL, rtol=0, msg=f"{engine} M")
     assert_close(got.velocity, c, atol=TORQUE_ATOL, rtol=0, msg=f"{engine} c")
     assert_close(got.gravity, G, atol=TORQUE_ATOL, rtol=0, msg=f"{engine} G")
 
 
-def test_round_trip_is_exact_to_round_off(states) -> None:
+def test_round_trip_is_exact_to_round_off(states, model_path, assert_close) -> None:
     theta, omega, alpha = states
-    model = mujoco_arm.load(MODEL)
+    model = mujoco_arm.load(model_path)
     tau = mujoco_model.inverse(model, theta, omega, alpha).tau
     trip = mujoco_model.round_trip(model, theta, omega, tau)
     # cond(M) up to ~1e2 at these states times eps times |tau| up to ~3e2 N*m.
@@ -132,21 +136,17 @@ def test_round_trip_is_exact_to_round_off(states) -> None:
 
 
 TERM_CHECKS = [
-    ("term: mass matrix", tolerances.TERM_MASS),
-    ("term: velocity terms", tolerances.TERM_TORQUE),
-    ("term: gravity", tolerances.TERM_TORQUE),
-    ("term: passive forces", tolerances.PASSIVE_FORCES),
-    ("round trip: mj_forward -> mj_inverse", tolerances.ROUND_TRIP),
+    (CheckId.TERM_MASS, tolerances.TERM_MASS),
+    (CheckId.TERM_VELOCITY, tolerances.TERM_TORQUE),
+    (CheckId.TERM_GRAVITY, tolerances.TERM_TORQUE),
+    (CheckId.TERM_PASSIVE, tolerances.PASSIVE_FORCES),
+    (CheckId.ROUND_TRIP, tolerances.ROUND_TRIP),
 ]
 
 
-def _check(results, name):
-    return next(c for c in results.checks if c.name == name)
-
-
-@pytest.mark.parametrize(("name", "tol"), TERM_CHECKS, ids=[n for n, _ in TERM_CHECKS])
+@pytest.mark.parametrize(("name", "tol"), TERM_CHECKS, ids=[str(n) for n, _ in TERM_CHECKS])
 def test_example3a_term_checks_pass(example3a_results, name, tol) -> None:
-    c = _check(example3a_results, name)
+    c = find(example3a_results.checks, name)
     assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
     assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
 
@@ -167,35 +167,33 @@ def test_example3a_terms_json(example3a_results) -> None:
 @pytest.mark.parametrize(
     ("replacement", "failing", "named"),
     [
-        (('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'), {"term: gravity"},
+        (('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'), {CheckId.TERM_GRAVITY},
          "the model's g is 9.81 m/s^2, the scenario's 9.8 m/s^2"),
         (('mass="4.535"', 'mass="4.58035"'),
-         {"term: mass matrix", "term: velocity terms", "term: gravity"},
+         {CheckId.TERM_MASS, CheckId.TERM_VELOCITY, CheckId.TERM_GRAVITY},
          "the model's m2 is 4.58035 kg, the scenario's 4.535 kg"),
-        (('damping="0"', 'damping="0.05"'), {"term: passive forces"}, "damping (0.05, 0.05)"),
-        (('armature="0"', 'armature="0.01"'), {"term: mass matrix"}, "armature (0.01, 0.01)"),
-        (('<motor gear="1"', '<motor gear="2"'), {"round trip: mj_forward -> mj_inverse"},
-         "gear (2.0, 2.0)"),
+        (('damping="0"', 'damping="0.05"'), {CheckId.TERM_PASSIVE}, "damping (0.05, 0.05)"),
+        (('armature="0"', 'armature="0.01"'), {CheckId.TERM_MASS}, "armature (0.01, 0.01)"),
+        (('<motor gear="1"', '<motor gear="2"'), {CheckId.ROUND_TRIP}, "gear (2.0, 2.0)"),
     ],
     ids=["g=9.81", "m2+1%", "damping", "armature", "gear2"],
 )  # fmt: skip
-def test_wrong_model_fails_the_term_it_spoils(example3a, mutant, replacement, failing, named):
-    results = pipeline.run(example3a, model_path=mutant(replacement))
+def test_wrong_model_fails_the_term_it_spoils(mutant_results, replacement, failing, named):
+    results = mutant_results(replacement)
     term_names = {n for n, _ in TERM_CHECKS}
     failed = {c.name for c in results.checks if not c.passed} & term_names
     assert failed == failing
     for name in failing:
-        assert named in _check(results, name).detail, _check(results, name).detail
+        assert named in find(results.checks, name).detail, find(results.checks, name).detail
 
 
-def test_wrong_g_names_the_gravity_term_by_how_much(example3a, mutant) -> None:
+def test_wrong_g_names_the_gravity_term_by_how_much(mutant_results, book_arm, assert_close):
     """The issue's example: 'gravity term differs by ... N*m: the model's g is 9.81, ...'."""
-    wrong_g = mutant(('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'))
-    results = pipeline.run(example3a, model_path=wrong_g)
-    c = _check(results, "term: gravity")
+    results = mutant_results(('gravity="0 -9.8 0"', 'gravity="0 -9.81 0"'))
+    c = find(results.checks, CheckId.TERM_GRAVITY)
     assert not c.passed
     # The gap is 0.01 m/s^2 times the largest gravity lever arm of the path.
     theta = results.series.theta
-    _, _, lever = lagrange_terms(theta, 0 * theta, Arm(l1=1.0, l2=1.0, m1=2.268, m2=4.535, g=0.01))
+    _, _, lever = lagrange_terms(theta, 0 * theta, dataclasses.replace(book_arm, g=0.01))
     assert_close(c.value, np.abs(lever).max(), atol=1e-12, rtol=0, msg="0.01 m/s^2 x lever")
     assert c.detail.startswith(f"gravity term differs by {c.value:.3g} N*m ("), c.detail
