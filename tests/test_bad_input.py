@@ -1,4 +1,5 @@
-"""Bad input: exit 2, one line on stderr naming the problem, no traceback, nothing written."""
+"""Bad input to the commands that run a scenario (example3a, run): exit 2, one line on
+stderr naming the problem, no traceback, nothing written."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from validate.__main__ import main
+from validate.task import scenario
 
 
 def _refused(args: list[str], out: Path, capsys) -> str:
@@ -18,6 +20,56 @@ def _refused(args: list[str], out: Path, capsys) -> str:
     assert captured.err.startswith("error: ") and captured.err.count("\n") == 1, captured.err
     assert not (out / "example3a.json").exists()
     return captured.err
+
+
+# Options.
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--model", "no/such/file.xml"], "does not exist"),
+        (["--dt", "0.0003"], "does not divide"),
+        (["--dt", "-1"], "must be a positive"),
+        (["--elbow", "up"], "invalid choice"),
+    ],
+)
+def test_bad_option_exits_2_with_one_line(tmp_path, args, message) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "example3a", "--out", str(tmp_path / "o"), *args],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "o" / "example3a.json").exists()
+
+
+def test_unknown_option_is_a_usage_error(tmp_path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "example3a", "--colour", "red"],
+        capture_output=True, text=True, timeout=60, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "unrecognized arguments: --colour" in proc.stderr
+    assert proc.stderr.count("\n") == 1, "a usage error is one line, like every refusal"
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "reports").exists()
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-0.001"])
+def test_cli_rejects_non_positive_or_non_finite_dt(value, capsys) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["example3a", "--dt", value])
+    assert exc.value.code == 2
+    assert "must be a positive finite number" in capsys.readouterr().err
+
+
+def test_absurdly_small_dt_is_refused_not_allocated(tmp_path, capsys) -> None:
+    assert "more than the 1e+07 the harness runs" in _refused(["--dt", "1e-13"], tmp_path, capsys)
+
+
+# Models.
 
 
 @pytest.mark.parametrize(
@@ -57,6 +109,15 @@ def test_model_file_that_does_not_compile(tmp_path, capsys, content, message) ->
     assert message in _refused(["--model", str(bad)], tmp_path / "out", capsys)
 
 
+def test_malformed_xml_exits_2(tmp_path, capsys) -> None:
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body></mujoco>")
+    assert main(["example3a", "--model", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: model file") and err.count("\n") == 1
+    assert not (tmp_path / "o" / "example3a.json").exists()
+
+
 def test_model_path_that_is_a_directory(tmp_path, capsys) -> None:
     assert "is not a file" in _refused(["--model", str(tmp_path)], tmp_path / "out", capsys)
 
@@ -72,6 +133,9 @@ def test_model_too_short_to_reach_the_path(mutant, tmp_path, capsys) -> None:
     assert "at t = 0.00 s" in err
 
 
+# Outputs.
+
+
 def test_output_directory_that_cannot_be_written(tmp_path, capsys) -> None:
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
@@ -80,16 +144,16 @@ def test_output_directory_that_cannot_be_written(tmp_path, capsys) -> None:
     assert blocker.read_text() == "not a folder"
 
 
-def test_unknown_option_is_a_usage_error(tmp_path) -> None:
-    proc = subprocess.run(
-        [sys.executable, "-m", "validate", "example3a", "--colour", "red"],
-        capture_output=True, text=True, timeout=60, cwd=tmp_path,
-    )  # fmt: skip
-    assert proc.returncode == 2
-    assert "unrecognized arguments: --colour" in proc.stderr
-    assert proc.stderr.count("\n") == 1, "a usage error is one line, like every refusal"
-    assert "Traceback" not in proc.stderr
-    assert not (tmp_path / "reports").exists()
+def test_output_never_clobbers_a_foreign_file(tmp_path, capsys, model_path) -> None:
+    precious = tmp_path / "notes.json"
+    precious.write_text("my notes")
+    assert main(["example3a", "--json", str(precious)]) == 2
+    assert precious.read_text() == "my notes"
+    assert main(["example3a", "--model", str(model_path), "--json", str(model_path)]) == 2
+    assert "input file" in capsys.readouterr().err
+
+
+# Scenario files.
 
 
 SCENARIO = """
@@ -145,32 +209,32 @@ def test_the_probe_scenario_itself_runs(tmp_path, capsys) -> None:
     assert main(["run", str(good), "--out", str(tmp_path / "out"), "--no-report"]) == 0
 
 
-def test_absurdly_small_dt_is_refused_not_allocated(tmp_path, capsys) -> None:
-    assert "more than the 1e+07 the harness runs" in _refused(["--dt", "1e-13"], tmp_path, capsys)
+@pytest.mark.parametrize(
+    ("replace", "message"),
+    [
+        (("end = [-0.6, 1.45]", "end = [-1.6, 1.45]"), "is outside the workspace"),
+        (("accel_time = 0.4", "accel_time = 0.8"), "shorter than half the duration"),
+        (("dt = 0.001", "dt = 0.003"), "does not divide"),
+    ],
+    ids=["reach", "ramp", "dt"],
+)
+def test_bad_task_exits_2_before_writing_anything(tmp_path, replace, message) -> None:
+    source = scenario.resources.files("validate.task") / "scenarios" / "horizontal.toml"
+    bad = tmp_path / "bad.toml"
+    text = source.read_text("utf-8")
+    assert replace[0] in text
+    bad.write_text(text.replace(*replace))
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "validate", "run", str(bad), "--out", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert message in proc.stderr and proc.stderr.count("\n") == 1
+    assert "Traceback" not in proc.stderr
+    assert not out.exists() or not any(out.iterdir())
 
 
-def test_tracking_bound_follows_dt(tmp_path, capsys) -> None:
-    """Second order: at 2 ms the error is 4x that at 1 ms, and so is the bound (2 C dt^2)."""
-    assert main(["example3a", "--dt", "0.002", "--no-report", "--out", str(tmp_path)]) == 0
-
-
-def test_crosscheck_of_a_model_without_joints(tmp_path, capsys) -> None:
-    urdf = tmp_path / "rigid.urdf"
-    urdf.write_text('<robot name="r"><link name="a"/></robot>')
-    assert main(["crosscheck", str(urdf), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err
-    assert "has no joints" in err and err.count("\n") == 1
-
-
-def test_crosscheck_samples_a_continuous_hinge_over_one_turn(tmp_path, capsys) -> None:
-    """URDF limits of +-1e308 overflowed the sampler; a hinge repeats every 2 pi."""
-    urdf = tmp_path / "wheel.urdf"
-    urdf.write_text(
-        '<robot name="w"><link name="base"/><link name="wheel"><inertial><mass value="1"/>'
-        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
-        'iyz="0"/></inertial></link><joint name="spin" type="revolute"><parent link="base"/>'
-        '<child link="wheel"/><axis xyz="0 0 1"/><limit lower="-1e308" upper="1e308" '
-        'effort="1" velocity="1"/></joint></robot>'
-    )
-    code = main(["crosscheck", str(urdf), "--out", str(tmp_path / "out"), "--no-report"])
-    assert code == 0, capsys.readouterr().err  # the libraries agree to 2e-16 N*m on it
+def test_unknown_scenario_name_lists_the_shipped_ones(capsys) -> None:
+    assert main(["run", "nope"]) == 2
+    assert "known scenarios: example3a, horizontal" in capsys.readouterr().err

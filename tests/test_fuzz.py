@@ -8,7 +8,6 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -136,11 +135,3 @@ def test_cli_runs_or_refuses(args, tmp_path_factory, capsys) -> None:
         assert "Traceback" not in captured.err
         assert captured.err.strip(), f"exit 2 without a message for {argv}"
     assert not any(p.suffix == ".tmp" for p in out.rglob("*")), "temporary file left behind"
-
-
-@pytest.mark.parametrize("value", ["nan", "inf", "0", "-0.001"])
-def test_cli_rejects_non_positive_or_non_finite_dt(value, capsys) -> None:
-    with pytest.raises(SystemExit) as exc:
-        main(["example3a", "--dt", value])
-    assert exc.value.code == 2
-    assert "must be a positive finite number" in capsys.readouterr().err

@@ -4,6 +4,7 @@ failed runs leave earlier results alone."""
 from __future__ import annotations
 
 import os
+import shutil
 
 import pytest
 
@@ -11,17 +12,20 @@ from validate import outputs
 from validate.__main__ import main
 
 
-def test_two_runs_give_byte_identical_json(tmp_path, capsys) -> None:
-    """The JSON holds no timestamps or timings, so nothing in it may vary between runs."""
-    first, second = tmp_path / "a.json", tmp_path / "b.json"
-    assert main(["example3a", "--no-report", "--json", str(first)]) == 0
+def test_two_runs_give_byte_identical_json(example3a_cli, tmp_path, capsys) -> None:
+    """The JSON holds no timestamps or timings, so nothing in it may vary between runs: the
+    shared run (its own process) and one here."""
+    first, second = example3a_cli.folder / "example3a.json", tmp_path / "b.json"
+    assert example3a_cli.code == 0, example3a_cli.err
     assert main(["example3a", "--no-report", "--json", str(second)]) == 0
     assert first.read_bytes() == second.read_bytes()
 
 
-def test_a_refused_run_leaves_the_earlier_results_alone(tmp_path, capsys) -> None:
+def test_a_refused_run_leaves_the_earlier_results_alone(example3a_cli, tmp_path, capsys) -> None:
+    """The earlier results: a copy of the shared run's JSON and page."""
     out = tmp_path / "reports"
-    assert main(["example3a", "--out", str(out)]) == 0
+    assert example3a_cli.code == 0, example3a_cli.err
+    shutil.copytree(example3a_cli.folder, out)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert main(["example3a", "--out", str(out), "--dt", "0.0003"]) == 2
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
