@@ -12,13 +12,24 @@ from pathlib import Path
 
 import pytest
 
-from validate.checks.check import CheckId
+from validate.checks import convergence
+from validate.checks.check import CheckId, convergence_order_id
 
 MUTANTS = tomllib.loads((Path(__file__).parent / "mutants" / "mutants.toml").read_text("utf-8"))
 
 
 def _replacements(spec: dict) -> tuple[tuple[str, str], ...]:
     return tuple((old, new) for old, new in spec["replace"])
+
+
+def test_every_check_the_mutants_name_exists() -> None:
+    """The names in `fails` are data: a renamed check must break this test, not leave a
+    mutant expecting a name no check has."""
+    orders = {convergence_order_id(v.label) for v in convergence.VARIANTS}
+    known = {c.value for c in CheckId} | orders
+    for spec in MUTANTS["mutant"]:
+        unknown = sorted(set(spec["fails"]) - known)
+        assert not unknown, f"{spec['name']}: no check is called {unknown}"
 
 
 @pytest.mark.parametrize("spec", MUTANTS["mutant"], ids=[m["name"] for m in MUTANTS["mutant"]])
