@@ -38,11 +38,11 @@ def test_every_equation_of_the_second_route_is_evaluated(evaluated) -> None:
 
 def test_misprints_are_found_by_evaluation(evaluated) -> None:
     """As printed, (3.13), (3.19) and (3.20) disagree with RNEA by ~10 N*m; the rest agree."""
+    # Consistent means max_deviation <= the tolerance `evaluated` was given, EQUATIONS.
     wrong = {r.id for r in evaluated if not r.consistent}
     assert wrong == MISPRINTED
     for r in evaluated:
         if r.consistent:
-            assert r.max_deviation <= tolerances.EQUATIONS.value, r.id
             assert r.corrected is None, f"{r.id} is consistent but carries a correction"
         else:
             assert r.max_deviation > 1.0, f"{r.id} off by only {r.max_deviation}"

@@ -6,12 +6,10 @@ import json
 
 import pytest
 
-from validate import pipeline
 from validate.__main__ import main
 from validate.checks import tolerances
 from validate.checks.check import CheckId, find
 from validate.results import TableRow
-from validate.task import scenario
 
 
 @pytest.mark.parametrize(
@@ -21,8 +19,6 @@ from validate.task import scenario
         (CheckId.ASSUMPTIONS, tolerances.ASSUMPTIONS),
         (CheckId.TORQUE_RNEA, tolerances.TORQUE_CROSSCHECK),
         (CheckId.TORQUE_MJ_INVERSE, tolerances.TORQUE_CROSSCHECK),
-        # 2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms.
-        (CheckId.TRACKING, pipeline.tracking_tolerance(scenario.load_named("example3a"))),
         (CheckId.WARNINGS, tolerances.WARNINGS),
     ],
 )
@@ -30,6 +26,18 @@ def test_check_passes_at_its_tolerance(example3a_results, name, tolerance) -> No
     c = find(example3a_results.checks, name)
     assert (c.tolerance, c.unit, c.reason) == (tolerance.value, tolerance.unit, tolerance.reason)
     assert c.value <= tolerance.value, f"{name}: {c.value} {c.unit} > {tolerance.value}; {c.detail}"
+    assert c.passed
+
+
+def test_tracking_passes_at_twice_the_declared_constant(example3a_results, example3a, assert_close):
+    """2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms."""
+    c = find(example3a_results.checks, CheckId.TRACKING)
+    constant, dt = example3a.tracking_error_constant, example3a.dt
+    assert constant is not None
+    assert_close(c.tolerance, 2 * constant * dt**2, atol=0, rtol=1e-15, msg="2 C dt^2")
+    assert c.unit == "m"
+    assert f"C = {constant:g} m/s^2 measured on scenario 'example3a'" in c.reason, c.reason
+    assert c.value <= c.tolerance, f"{c.value} m > {c.tolerance} m; {c.detail}"
     assert c.passed
 
 

@@ -130,8 +130,14 @@ def test_cli_runs_or_refuses(args, tmp_path_factory, capsys) -> None:
     finally:
         os.chdir(cwd)
     captured = capsys.readouterr()
+    # Each documented exit status, with what it promises: 0 and 1 print the verdict, 2 one
+    # line of error.
     assert code in (0, 1, 2), argv
     if code == 2:
         assert "Traceback" not in captured.err
         assert captured.err.strip(), f"exit 2 without a message for {argv}"
+        assert captured.err.startswith("error: ") and captured.err.count("\n") == 1, argv
+    else:
+        verdict = "PASS: " if code == 0 else "FAIL: "
+        assert any(line.startswith(verdict) for line in captured.out.splitlines()), argv
     assert not any(p.suffix == ".tmp" for p in out.rglob("*")), "temporary file left behind"

@@ -98,14 +98,12 @@ def test_run_takes_a_toml_file_and_a_given_model(tmp_path, capsys, model_path) -
 
 
 def test_a_model_of_another_arm_fails_the_audit(tmp_path, capsys, model_path) -> None:
-    """quintic-light declares l1 = 0.8 m, l2 = 0.6 m; the shipped model has 1 m links."""
+    """quintic-light declares l1 = 0.8 m, l2 = 0.6 m; the shipped model has 1 m links. They
+    reach all of its path (2 m, no inner hole), so the run is not refused: it fails."""
     code = main(["run", "quintic-light", "--model", str(model_path), "--out", str(tmp_path)])
-    assert code in (1, 2)
     captured = capsys.readouterr()
-    if code == 1:
-        assert CheckId.ARM_PARAMETERS in captured.out.split("FAIL: ")[-1]
-    else:  # the model's longer links can also put the path off its workspace
-        assert captured.err.startswith("error: ")
+    assert code == 1, captured.err
+    assert CheckId.ARM_PARAMETERS in captured.out.split("FAIL: ")[-1]
 
 
 def test_euler_fails_tracking_on_a_smooth_profile(tmp_path, capsys) -> None:
