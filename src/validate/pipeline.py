@@ -15,6 +15,7 @@ import numpy as np
 from validate import provenance
 from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
+from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
 from validate.checks import convergence
 from validate.checks import warnings as warning_checks
@@ -23,7 +24,7 @@ from validate.checks.check import Check
 from validate.checks.convergence import ConvergenceStage
 from validate.checks.energy import EnergyStage
 from validate.checks.equations import EquationsStage
-from validate.checks.stage import Evidence, Stage
+from validate.checks.stage import Evidence, Rerun, Stage
 from validate.checks.terms import TermsStage
 from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
@@ -67,7 +68,17 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     with mujoco_model.warning_texts() as texts:
         for stage in (*CORE_STAGES, *DEPTH_STAGES):
             results[stage] = stage.run(evidence)
-    found = evidence.inverse_warnings + evidence.rollout.warnings + tuple(dict.fromkeys(texts))
+    rerun_warnings = tuple(
+        f"{w} (in the rerun at dt = {r.dt:g} s)"
+        for r in evidence.reruns
+        for w in r.rollout.warnings
+    )
+    found = (
+        evidence.inverse_warnings
+        + evidence.rollout.warnings
+        + rerun_warnings
+        + tuple(dict.fromkeys(texts))
+    )
     checks: list[Check] = []
     for stage in CORE_STAGES:
         checks += stage.checks(results[stage], evidence)
@@ -119,10 +130,17 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
     s = run_plan.states
     inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
     pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
-    rollout = mujoco_sim.simulate(
-        model, s.theta[0], s.omega[0], run_plan.controls.ctrl,
-        dt=scenario.dt, integrator=scenario.integrator,
-    )  # fmt: skip
+
+    def simulate(ctrl: FloatArray, dt: float) -> mujoco_sim.Rollout:
+        return mujoco_sim.simulate(
+            model, s.theta[0], s.omega[0], ctrl, dt=dt, integrator=scenario.integrator
+        )
+
+    reruns = []
+    for k in (2, 4):  # solution verification: the same run at dt/2 and dt/4
+        dt = scenario.dt / k
+        ctrl = plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
+        reruns.append(Rerun(dt=dt, ctrl=ctrl, rollout=simulate(ctrl, dt)))
     return Evidence(
         scenario=scenario,
         facts=facts,
@@ -133,7 +151,8 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
         tau_rnea=pinocchio_model.rnea(pin_model, s.theta, s.omega, s.alpha),
         tau_mujoco=inverse.tau,
         inverse_warnings=inverse.warnings,
-        rollout=rollout,
+        rollout=simulate(run_plan.controls.ctrl, scenario.dt),
+        reruns=(reruns[0], reruns[1]),
     )
 
 

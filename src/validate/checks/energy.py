@@ -7,6 +7,8 @@ comes from `data.energy`. What is left of E(t) - E(0) - W(t) is the integrator's
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,10 +17,11 @@ import numpy as np
 from validate.arm.energy import point_mass_energy, work_of_held_torques
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
-from validate.engines import mujoco_model
+from validate.checks.verification import Refinement
+from validate.engines import mujoco_model, mujoco_sim
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,8 @@ class EnergyBalance:
         work: Work of the joint torques since t = 0.
         kinetic, potential: Point-mass energies (scenario's parameters).
         mujoco_kinetic, mujoco_potential: MuJoCo's `data.energy` (model's parameters).
+        refinements: Each residual (MuJoCo's energy, then the point-mass energy) at dt/2
+            and dt/4 too, with its observed order and its extrapolation to dt -> 0.
     """
 
     t: FloatArray
@@ -38,6 +43,7 @@ class EnergyBalance:
     potential: FloatArray
     mujoco_kinetic: FloatArray
     mujoco_potential: FloatArray
+    refinements: tuple[Refinement, ...] = ()
 
     @property
     def residual_point_mass(self) -> FloatArray:
@@ -67,6 +73,7 @@ class EnergyBalance:
             "max_residual_point_mass_j": float(np.abs(self.residual_point_mass).max()),
             "max_residual_mujoco_j": float(np.abs(self.residual_mujoco).max()),
             "series": arrays,
+            "refinements": self.refinements,
         }
 
 
@@ -99,26 +106,47 @@ def balance(
     )
 
 
-def checks_of(result: EnergyBalance, *, dt: float) -> tuple[Check, ...]:
-    """Work vs energy change by MuJoCo's energy and by the point-mass formulas.
+def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
+    """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
+    whether the residuals are the integrator's (they shrink at its order and vanish as
+    dt -> 0).
 
     Args:
-        result: The balance of the run.
-        dt: The run's timestep [s] (the bound is fourth order in it).
+        result: The balance of the run, with its refinements.
     """
     scale = float(np.abs(result.work).max())
-    tol = tolerances.energy_tolerance(dt, scale)
+    tol = tolerances.energy_tolerance(scale, len(result.t) - 1)
     mujoco = np.abs(result.residual_mujoco)
     point_mass = np.abs(result.residual_point_mass)
+    # Whether each residual is the integrator's: it vanishes as dt -> 0 (refinements).
+    vanishing = [
+        r.extrapolated <= tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit).value
+        for r in result.refinements
+    ]
     found = []
-    for source, residual in (("MuJoCo's energy", mujoco), ("point-mass energy", point_mass)):
+    sources = (("MuJoCo's energy", mujoco), ("point-mass energy", point_mass))
+    for k_source, (source, residual) in enumerate(sources):
         k = int(np.argmax(residual))
         detail = (
             f"|E(t) - E(0) - W(t)| largest at t = {result.t[k]:.3f} s, with W up to {scale:.4g} J"
         )
         if residual[k] > tol.value:
-            detail += "; " + _why(source, float(np.abs(mujoco).max()), tol.value)
+            if vanishing and vanishing[k_source]:
+                detail += (
+                    "; the residual is the integrator's (it vanishes as dt -> 0): a smaller dt "
+                    "or a higher-order integrator meets the tolerance"
+                )
+            else:
+                detail += "; " + _why(source, float(np.abs(mujoco).max()), tol.value)
         found.append(energy_balance(source, float(residual[k]), tol, detail=detail))
+    if result.refinements:
+        mujoco_refined = result.refinements[0]
+        found.append(verification.order_check(CheckId.ENERGY_ORDER, mujoco_refined))
+        # Both residuals must vanish: the worse of the two speaks for them.
+        vanish = [
+            verification.vanishes_check(CheckId.ENERGY_VANISHES, r) for r in result.refinements
+        ]
+        found.append(max(vanish, key=lambda c: c.value / c.tolerance if c.tolerance else math.inf))
     return tuple(found)
 
 
@@ -152,11 +180,31 @@ class EnergyStage(Stage):
     field = "energy"
 
     def run(self, evidence: Evidence) -> EnergyBalance:
-        run = evidence.rollout
-        return balance(
-            run.t, run.qpos, run.qvel, evidence.plan.controls.ctrl, arm=evidence.scenario.arm,
-            mujoco_energy=mujoco_model.energies(evidence.model, run.qpos, run.qvel),
-        )  # fmt: skip
+        def of(run: mujoco_sim.Rollout, ctrl: FloatArray) -> EnergyBalance:
+            return balance(
+                run.t, run.qpos, run.qvel, ctrl, arm=evidence.scenario.arm,
+                mujoco_energy=mujoco_model.energies(evidence.model, run.qpos, run.qvel),
+            )  # fmt: skip
+
+        coarse = of(evidence.rollout, evidence.plan.controls.ctrl)
+        (half, quarter) = evidence.reruns
+        fine = ((of(half.rollout, half.ctrl), 2), (of(quarter.rollout, quarter.ctrl), 4))
+        scale = float(np.abs(coarse.work).max())
+        refinements = tuple(
+            verification.refine(
+                (getattr(coarse, name), *(getattr(f, name)[::k] for f, k in fine)),
+                quantity=f"energy residual by {source}",
+                unit="J",
+                dts=(evidence.plan.dt, half.dt, quarter.dt),
+                expected_order=verification.ENERGY_ORDER[evidence.scenario.integrator],
+                floor=tolerances.roundoff_floor(scale, len(evidence.reruns[1].ctrl)),
+            )
+            for name, source in (
+                ("residual_mujoco", "MuJoCo's energy"),
+                ("residual_point_mass", "the point-mass energy"),
+            )
+        )
+        return dataclasses.replace(coarse, refinements=refinements)
 
     def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result, dt=evidence.plan.dt)
+        return checks_of(result)

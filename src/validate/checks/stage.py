@@ -28,6 +28,21 @@ from validate.task.scenario import Scenario
 
 
 @dataclass(frozen=True)
+class Rerun:
+    """The run repeated at a finer timestep, for solution verification.
+
+    Attributes:
+        dt: Its timestep [s], dt/2 or dt/4 of the run's.
+        ctrl: The analytic torque of each of its steps' midpoints [N*m], shape (n, 2).
+        rollout: MuJoCo driven open loop by `ctrl`.
+    """
+
+    dt: float
+    ctrl: FloatArray
+    rollout: mujoco_sim.Rollout
+
+
+@dataclass(frozen=True)
 class Evidence:
     """What every stage may read: computed once per run.
 
@@ -42,6 +57,7 @@ class Evidence:
         tau_mujoco: MuJoCo's `mj_inverse` on the same states [N*m], shape (n, 2).
         inverse_warnings: MuJoCo warnings of the `mj_inverse` pass.
         rollout: MuJoCo driven open loop by the plan's held controls.
+        reruns: The same at dt/2 and dt/4.
     """
 
     scenario: Scenario
@@ -54,6 +70,7 @@ class Evidence:
     tau_mujoco: FloatArray
     inverse_warnings: tuple[str, ...]
     rollout: mujoco_sim.Rollout
+    reruns: tuple[Rerun, Rerun]
 
     @property
     def tau_analytic(self) -> FloatArray:

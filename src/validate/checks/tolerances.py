@@ -32,27 +32,65 @@ TORQUE_CROSSCHECK = Tolerance(
     "computation has and another lacks (damping, armature, a pseudo-inertia of 1e-10 "
     "kg*m^2 or more, a mass off its point) moves the torques by more than that",
 )
-TRACKING = Tolerance(
-    1e-6,
-    "m",
-    "a fixed bound for a scenario that declares no tracking_error_constant, borrowed from "
-    "Example 3A at dt = 1 ms (measured 4.6e-7 m there); declare the measured C of the "
-    "task to get 2 C dt^2 instead",
+# What the user accepts of the simulated end effector's distance from the commanded point,
+# unless the scenario declares its own ([checks] tracking_tolerance) [m per m of path].
+TRACKING_PER_METRE = 1e-6
+
+
+def tracking_tolerance(declared: float | None, length: float) -> Tolerance:
+    """The tracking error [m] the user accepts: declared, or 1e-6 m per metre of path."""
+    if declared is not None:
+        return Tolerance(
+            declared,
+            "m",
+            "the scenario's [checks] tracking_tolerance: what its author accepts at its dt, "
+            "whatever the dt (the bound does not grow with it)",
+        )
+    return Tolerance(
+        TRACKING_PER_METRE * length,
+        "m",
+        f"what the harness accepts unless the scenario declares [checks] tracking_tolerance: "
+        f"{TRACKING_PER_METRE:g} m per metre of path ({length:.4g} m here), at any dt; a "
+        "simulator error that small is far below what the book's point-mass model leaves out",
+    )
+
+
+# Solution verification (Roache's grid-convergence index, ASME V&V 20): the run repeated
+# at dt/2 and dt/4. An error of the integrator's alone falls by 2^p a halving and vanishes
+# under Richardson extrapolation, up to the next order's share of it, which shrinks as
+# O(dt); an error of the model's physics stays whole. The extrapolated error must be
+# below this share of the error at dt (or at round-off).
+EXTRAPOLATION_SHARE = 0.1
+# float64 round-off in a quantity of scale X after N steps: at most about N eps X; ten times
+# that is the floor below which differences between the runs are noise, not truncation.
+ROUNDOFF_STEPS_FACTOR = 10.0
+EPS = 2.220446049250313e-16
+
+
+def roundoff_floor(scale: float, steps: int) -> float:
+    """The round-off floor of a quantity of size `scale` after `steps` steps (its unit)."""
+    return ROUNDOFF_STEPS_FACTOR * steps * EPS * scale
+
+
+ORDER = Tolerance(
+    0.15,
+    "order",
+    "an integrator of order p shows p plus a share of the next order that shrinks with dt; "
+    "0.15 accepts that share in the asymptotic range, and a method one order off (a torque "
+    "held at the step's start, Euler called RK4) misses by at least 0.85",
 )
-# A scenario declares its measured C (scenario [checks] tracking_error_constant); the bound
-# is this factor times C dt^2: twice the error the integrator's order predicts.
-TRACKING_MARGIN = 2.0
 
 
-def tracking_tolerance(constant: float, dt: float, *, scenario: str) -> Tolerance:
-    """The tracking bound 2 C dt^2 [m] for a scenario that declares its measured C [m/s^2]."""
-    bound = TRACKING_MARGIN * constant * dt * dt
+def extrapolation_tolerance(error_at_dt: float, floor: float, unit: str) -> Tolerance:
+    """What may remain of an error after Richardson extrapolation to dt -> 0."""
+    bound = max(EXTRAPOLATION_SHARE * error_at_dt, floor)
     return Tolerance(
         bound,
-        "m",
-        "RK4 with controls held at step midpoints is second order: error = C dt^2 with "
-        f"C = {constant:g} m/s^2 measured on scenario {scenario!r} (declared in its TOML), so "
-        f"{constant * dt * dt:.3g} m at dt = {dt:g} s; the bound is twice that",
+        unit,
+        f"an error of the integrator's alone vanishes as dt -> 0 up to the next order's "
+        f"share, so at most {EXTRAPOLATION_SHARE:g} of the error at dt ({error_at_dt:.3g} "
+        f"{unit}) or the round-off floor {floor:.3g} {unit} may remain; an error of the "
+        "model's physics stays whole",
     )
 
 
@@ -94,38 +132,26 @@ EQUATIONS = Tolerance(
     "~1e-13 N*m) and RNEA carries the 1e-12 kg*m^2 pseudo-inertias (measured 4.5e-12 to "
     "6.7e-12 N*m); a misprint changes a term of ~10 N*m",
 )
-# The energy residual of RK4 with held torques is C dt^4 max|W| (fourth order, relative to
-# the work exchanged): C measured 0.29 s^-4 on Example 3A (1.8e-7 J at 10 ms, 1.8e-11 J at
-# 1 ms, W up to 62 J) and 0.10, 2.6, 0.21 s^-4 on the other shipped scenarios (the long
-# diagonal past the folded elbow is the hardest); the bound takes C = 5 s^-4.
-ENERGY_CONSTANT = 5.0
-# Round-off in the running sum of work and in E: about 1e-13 of max|W| (reached only
-# below 1 ms); the bound allows ten times that.
-ENERGY_ROUNDOFF = 1e-12
+# What the user accepts of the energy balance's residual |E(t) - E(0) - W(t)|: a millionth
+# of the work exchanged (as the tracking tolerance accepts a millionth of the path per
+# metre), plus the round-off floor of the running sum.
+ENERGY_RTOL = 1e-6
 
 
-def energy_tolerance(dt: float, scale: float) -> Tolerance:
-    """The energy-balance bound (C dt^4 + round-off) max|W| [J] for RK4 at timestep dt [s]."""
-    bound = (ENERGY_CONSTANT * dt**4 + ENERGY_ROUNDOFF) * scale
+def energy_tolerance(scale: float, steps: int) -> Tolerance:
+    """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J."""
+    floor = roundoff_floor(scale, steps)
+    bound = ENERGY_RTOL * scale + floor
     return Tolerance(
         bound,
         "J",
-        "RK4 with torques held over each step integrates a smooth problem on each step, so "
-        f"the residual is fourth order: C dt^4 max|W| with C measured 0.29 s^-4 on Example 3A "
-        f"(up to 2.6 s^-4 on the shipped scenarios); the bound takes C = {ENERGY_CONSTANT:g} "
-        f"s^-4 plus {ENERGY_ROUNDOFF:g} max|W| for round-off: {bound:.3g} J at dt = {dt:g} s "
-        f"with max|W| = {scale:.4g} J; first-order Euler or implicitfast (4e-2 J at 1 ms on "
-        "Example 3A) fail it",
+        f"what the harness accepts: {ENERGY_RTOL:g} of the largest work exchanged, max|W| = "
+        f"{scale:.4g} J, plus the round-off floor {floor:.3g} J of {steps} steps; the same at "
+        "any dt (whether the residual is the integrator's is the solution verification's "
+        "question)",
     )
 
 
-ORDER = Tolerance(
-    0.15,
-    "order",
-    "measured slopes on Example 3A are 0.996 to 1.001 (first order), 2.000 and 3.985 (and "
-    "0.95 to 1.04, 2.00, 3.92 to 3.99 on the shipped scenarios); a variant one order off "
-    "misses by 0.85",
-)
 CONTINUOUS_TIME = Tolerance(
     1e-9,
     "m",

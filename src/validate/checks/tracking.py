@@ -7,21 +7,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
+from validate.checks.verification import Refinement
+from validate.task import plan
 from validate.task.scenario import Scenario
 
 
 @dataclass(frozen=True)
 class Tracking:
-    """End-effector error of the simulation against the commanded path, in [m]."""
+    """End-effector error of the simulation against the commanded path, in [m].
+
+    `refinement` is the same error at dt/2 and dt/4, with its observed order and its
+    extrapolation to dt -> 0 (solution verification).
+    """
 
     max_error_m: float
     rms_error_m: float
     final_error_m: float
     max_cross_track_m: float
     max_along_track_m: float
+    refinement: Refinement
 
 
 @dataclass(frozen=True)
@@ -43,31 +50,39 @@ class TrackingError:
     t_worst: float
 
 
-def tracking(
-    max_error: float,
-    t_worst: float,
-    integrator: str,
-    dt: float,
-    *,
-    tol: Tolerance = tolerances.TRACKING,
-) -> Check:
-    """Max distance of the simulated end effector from the commanded point."""
+def tracking(result: TrackingError, scenario: Scenario, *, tol: Tolerance, vanishes: bool) -> Check:
+    """Max distance of the simulated end effector from the commanded point.
+
+    Args:
+        result: The error of the run, and its refinement at dt/2 and dt/4.
+        scenario: What was run (the detail names its integrator and dt).
+        tol: What the user accepts.
+        vanishes: Whether the error vanishes as dt -> 0 (else no dt can meet `tol`).
+    """
+    error = result.summary.max_error_m
+    detail = (
+        f"{scenario.integrator} at dt = {scenario.dt:g} s; largest at t = {result.t_worst:.3f} s"
+    )
+    if not error <= tol.value:
+        if not vanishes:
+            detail += (
+                "; no smaller dt meets the tolerance: the error does not vanish as dt -> 0 "
+                "(see the solution verification)"
+            )
+        else:
+            needed = result.summary.refinement.dt_for(tol.value)
+            times = [scenario.duration, *scenario.switch_times]
+            detail += (
+                f"; by the observed order, dt <= {needed:.3g} s meets {tol.value:.3g} m: "
+                f"use --dt {plan.suggest_dt(needed, times):g}"
+            )
     return make_check(
         CheckId.TRACKING,
-        max_error,
+        error,
         tol,
         meaning="MuJoCo, driven open loop by the analytic torques, keeps the end effector on "
         "the commanded point of the straight path",
-        detail=f"{integrator} at dt = {dt:g} s; largest at t = {t_worst:.3f} s",
-    )
-
-
-def tracking_tolerance(scenario: Scenario) -> Tolerance:
-    """Example 3A's bound, or 2 C dt^2 with the C the scenario declares it measured."""
-    if scenario.tracking_error_constant is None:
-        return tolerances.TRACKING
-    return tolerances.tracking_tolerance(
-        scenario.tracking_error_constant, scenario.dt, scenario=scenario.name
+        detail=detail,
     )
 
 
@@ -80,21 +95,39 @@ class TrackingStage(Stage):
         along = error @ p.path.direction
         cross = error @ p.path.normal
         norm = np.linalg.norm(error, axis=1)
+        t_worst = float(p.t_grid[int(np.argmax(norm))])
+        # Each rerun's steps k * j land on the run's step j: compare on the run's grid.
+        fine = [r.rollout.site[:: round(p.dt / r.dt)] - p.states.path.p[: p.n_grid]
+                for r in evidence.reruns]  # fmt: skip
+        scale = float(np.abs(p.states.path.p).max())
+        refinement = verification.refine(
+            (error, fine[0], fine[1]),
+            quantity="end-effector error",
+            unit="m",
+            dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
+            expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
+            floor=tolerances.roundoff_floor(scale, len(evidence.reruns[1].ctrl)),
+        )
         summary = Tracking(
             max_error_m=float(norm.max()),
             rms_error_m=float(np.sqrt(np.mean(norm**2))),
             final_error_m=float(norm[-1]),
             max_cross_track_m=float(np.abs(cross).max()),
             max_along_track_m=float(np.abs(along).max()),
+            refinement=refinement,
         )
-        t_worst = float(p.t_grid[int(np.argmax(norm))])
         return TrackingError(summary, along, cross, norm, t_worst)
 
     def checks(self, result: TrackingError, evidence: Evidence) -> tuple[Check, ...]:
         sc = evidence.scenario
+        vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, result.summary.refinement)
         return (
-            tracking(
-                result.summary.max_error_m, result.t_worst, sc.integrator, sc.dt,
-                tol=tracking_tolerance(sc),
-            ),
-        )  # fmt: skip
+            tracking(result, sc, tol=tracking_tolerance(sc), vanishes=vanishes.passed),
+            verification.order_check(CheckId.TRACKING_ORDER, result.summary.refinement),
+            vanishes,
+        )
+
+
+def tracking_tolerance(scenario: Scenario) -> Tolerance:
+    """What the scenario accepts: its [checks] tracking_tolerance, or 1e-6 m per metre."""
+    return tolerances.tracking_tolerance(scenario.tracking_tolerance, scenario.length)

@@ -11,6 +11,7 @@ the jump in acceleration.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,7 +51,7 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
         if not _divides(dt, when):
             raise ValidateError(
                 f"dt = {dt:g} s does not divide the {name} {when:g} s ({when / dt:.6g} steps); "
-                f"choose a dt that does, such as {_suggest_dt(dt, [w for _, w in times]):g} s"
+                f"choose a dt that does, such as {suggest_dt(dt, [w for _, w in times]):g} s"
             )
 
 
@@ -81,7 +82,7 @@ def _divides(dt: float, when: float) -> bool:
     return abs(steps - round(steps)) <= GRID_RTOL * max(1.0, steps)
 
 
-def _suggest_dt(dt: float, times: list[float]) -> float:
+def suggest_dt(dt: float, times: Sequence[float]) -> float:
     """The largest of 1, 2, 5 x 10^k below dt that divides every time."""
     for exponent in range(math.floor(math.log10(dt)), -10, -1):
         for mantissa in (5, 2, 1):

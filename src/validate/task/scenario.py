@@ -12,9 +12,10 @@ Profiles and their parameters (table [profile]):
   ``acceleration`` must be L / (t_a (T - t_a)).
 * ``kind = "quintic"``: minimum jerk; no parameters.
 
-An optional table [checks] may declare ``tracking_error_constant`` C [m/s^2]: the
-constant of the tracking error C dt^2 measured on this scenario (RK4 with midpoint
-controls is second order), from which the tracking bound 2 C dt^2 is set.
+An optional table [checks] may declare ``tracking_tolerance`` [m]: the largest distance
+of the simulated end effector from the commanded point that the user accepts at the
+scenario's dt. Without it the harness accepts 1e-6 m per metre of path
+(:data:`validate.checks.tolerances.TRACKING_PER_METRE`).
 
 Whether the arm can follow the task (reach, singularities, the book's |theta2| <= 90 deg)
 is judged by :mod:`validate.task.feasibility`, which needs the kinematics.
@@ -71,9 +72,8 @@ class Scenario:
         dt: Simulation timestep in [s].
         integrator: MuJoCo integrator; one of INTEGRATORS.
         elbow: Inverse-kinematics branch: "pos" (theta2 >= 0) or "neg".
-        tracking_error_constant: C in [m/s^2] of the tracking error C dt^2 of RK4 with
-            midpoint controls, measured on this scenario ([checks] in the TOML); None
-            keeps the harness's Example 3A bound (checks.TRACKING).
+        tracking_tolerance: The tracking error in [m] the user accepts ([checks] in the
+            TOML); None for the default, 1e-6 m per metre of path.
     """
 
     name: str
@@ -87,7 +87,7 @@ class Scenario:
     dt: float
     integrator: str
     elbow: str
-    tracking_error_constant: float | None = None
+    tracking_tolerance: float | None = None
 
     @property
     def length(self) -> float:
@@ -202,9 +202,9 @@ def parse(text: str, *, source: str) -> Scenario:
         dt=reader.number("simulation", "dt"),
         integrator=reader.choice("simulation", "integrator", INTEGRATORS),
         elbow=reader.choice("simulation", "elbow", ELBOWS),
-        tracking_error_constant=(
-            reader.number("checks", "tracking_error_constant")
-            if reader.has("checks", "tracking_error_constant")
+        tracking_tolerance=(
+            reader.number("checks", "tracking_tolerance")
+            if reader.has("checks", "tracking_tolerance")
             else None
         ),
     )
@@ -241,8 +241,8 @@ def _validate(s: Scenario, *, source: str) -> None:
         "path.duration": s.duration,
         "simulation.dt": s.dt,
     }
-    if s.tracking_error_constant is not None:
-        positive["checks.tracking_error_constant"] = s.tracking_error_constant
+    if s.tracking_tolerance is not None:
+        positive["checks.tracking_tolerance"] = s.tracking_tolerance
     if s.profile == "trapezoid":
         positive["profile.accel_time"] = s.accel_time if s.accel_time is not None else math.nan
     for key, value in positive.items():
@@ -285,7 +285,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "arm": ("l1", "l2", "m1", "m2", "g"),
     "path": ("start", "end", "duration"),
     "simulation": ("dt", "integrator", "elbow"),
-    "checks": ("tracking_error_constant",),
+    "checks": ("tracking_tolerance",),
 }
 
 

@@ -1,0 +1,158 @@
+"""Solution verification: is the error of the run the integrator's, and how small a dt
+would meet the tolerance?
+
+The run is repeated at dt/2 and dt/4 (Roache's grid-convergence index, ASME V&V 20). An
+integrator of order p makes an error that falls by 2^p each time dt is halved. Two
+numbers follow from three runs:
+
+* the observed order, log2(|y(dt) - y(dt/2)| / |y(dt/2) - y(dt/4)|), which must be the
+  integrator's own (2 for RK4 with the torque of each step's midpoint, 1 for Euler);
+* the Richardson extrapolation y* = y(dt/4) + (y(dt/4) - y(dt/2)) / (2^p - 1), the run
+  as it would be at dt -> 0. Its distance from the book's path must be small against the
+  error at dt: an error that is discretization vanishes there, an error of the model's
+  physics (damping, a wrong mass) stays whole.
+
+The same is done for the energy balance's residual, which RK4 with held torques makes
+fourth order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from validate.arrays import FloatArray
+from validate.checks import tolerances
+from validate.checks.check import Check, make_check
+
+# The order of the error of each integrator with the torque held at each step's midpoint
+# (tracking), and of the energy balance's residual with held torques.
+TRACKING_ORDER = {"rk4": 2, "euler": 1, "implicitfast": 1}
+ENERGY_ORDER = {"rk4": 4, "euler": 1, "implicitfast": 1}
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """One quantity at dt, dt/2 and dt/4, compared on the coarse grid.
+
+    Attributes:
+        quantity: What was refined, e.g. "end-effector error".
+        unit: Its unit.
+        dts: The three timesteps [s], largest first.
+        errors: Its largest magnitude in each run, in `unit`.
+        expected_order: The integrator's order for it.
+        observed_order: From the three runs; NaN when their differences are at round-off.
+        extrapolated: The largest magnitude of its Richardson extrapolation to dt -> 0.
+        floor: The round-off floor, in `unit`, below which differences are noise.
+    """
+
+    quantity: str
+    unit: str
+    dts: tuple[float, float, float]
+    errors: tuple[float, float, float]
+    expected_order: int
+    observed_order: float
+    extrapolated: float
+    floor: float
+
+    @property
+    def at_roundoff(self) -> bool:
+        """Whether the runs differ by no more than round-off (no order to observe)."""
+        return not math.isfinite(self.observed_order)
+
+    def dt_for(self, tolerance: float) -> float:
+        """The timestep [s] at which the error would fall to `tolerance`, by the order."""
+        order = self.observed_order if self.observed_order > 0.5 else self.expected_order
+        return self.dts[0] * (tolerance / self.errors[0]) ** (1.0 / order)
+
+
+def refine(
+    runs: tuple[FloatArray, FloatArray, FloatArray],
+    *,
+    quantity: str,
+    unit: str,
+    dts: tuple[float, float, float],
+    expected_order: int,
+    floor: float,
+) -> Refinement:
+    """The observed order and the extrapolation of an error sampled at dt, dt/2, dt/4.
+
+    Args:
+        runs: The error (e.g. simulated minus commanded position) of each run on the
+            coarse grid, shape (n,) or (n, d); a row's magnitude is its norm.
+        quantity, unit: For people.
+        dts: The timesteps [s], largest first, each half the one before.
+        expected_order: The integrator's order p, used for the extrapolation.
+        floor: Differences at or below it are round-off [unit].
+    """
+    e1, e2, e3 = (np.asarray(r, dtype=float) for r in runs)
+
+    def size(x: FloatArray) -> float:
+        return float(np.max(np.linalg.norm(x.reshape(len(x), -1), axis=1)))
+
+    d12, d23 = size(e1 - e2), size(e2 - e3)
+    observed = math.log2(d12 / d23) if min(d12, d23) > floor else math.nan
+    extrapolated = e3 + (e3 - e2) / (2.0**expected_order - 1.0)
+    return Refinement(
+        quantity=quantity,
+        unit=unit,
+        dts=dts,
+        errors=(size(e1), size(e2), size(e3)),
+        expected_order=expected_order,
+        observed_order=observed,
+        extrapolated=size(extrapolated),
+        floor=floor,
+    )
+
+
+def order_check(name: str, r: Refinement) -> Check:
+    """The observed order of `r` against the integrator's."""
+    span = f"dt = {r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s"
+    if r.at_roundoff:
+        value = 0.0
+        detail = (
+            f"the three runs ({span}) differ by no more than the round-off floor "
+            f"{r.floor:.3g} {r.unit}: nothing is left to converge"
+        )
+    else:
+        value = abs(r.observed_order - r.expected_order)
+        detail = (
+            f"observed {r.observed_order:.3f}, expected {r.expected_order} ({span}; "
+            f"{r.quantity} {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} {r.unit})"
+        )
+        if value > tolerances.ORDER.value:
+            detail += (
+                "; the error does not shrink at the integrator's rate: dt is outside the "
+                "asymptotic range, or the controls are not what the integrator expects"
+            )
+    return make_check(
+        name,
+        value,
+        tolerances.ORDER,
+        meaning=f"the {r.quantity} shrinks at the integrator's order as dt is halved",
+        detail=detail,
+    )
+
+
+def vanishes_check(name: str, r: Refinement) -> Check:
+    """What is left of `r` when the runs are extrapolated to dt -> 0."""
+    tol = tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit)
+    share = r.extrapolated / r.errors[0] if r.errors[0] > 0 else 0.0
+    detail = (
+        f"extrapolated to dt -> 0 the {r.quantity} is {r.extrapolated:.3g} {r.unit}, "
+        f"{share:.2%} of its {r.errors[0]:.3g} {r.unit} at dt = {r.dts[0]:g} s"
+    )
+    if r.extrapolated > tol.value:
+        detail += (
+            f": the {r.quantity} does not vanish as dt -> 0, so it is not the integrator's; "
+            "the model's physics differs from the book's"
+        )
+    return make_check(
+        name,
+        r.extrapolated,
+        tol,
+        meaning=f"the {r.quantity} is the integrator's alone: it vanishes as dt -> 0",
+        detail=detail,
+    )
