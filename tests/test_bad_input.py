@@ -214,7 +214,7 @@ def test_the_probe_scenario_itself_runs(tmp_path, capsys) -> None:
     [
         (("end = [-0.6, 1.45]", "end = [-1.6, 1.45]"), "is outside the workspace"),
         (("accel_time = 0.4", "accel_time = 0.8"), "shorter than half the duration"),
-        (("dt = 0.001", "dt = 0.003"), "does not divide"),
+        (("dt = 0.00025", "dt = 0.0003"), "does not divide"),
     ],
     ids=["reach", "ramp", "dt"],
 )

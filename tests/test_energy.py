@@ -53,11 +53,14 @@ def test_work_of_held_torques_is_exact() -> None:
 def test_example3a_energy_balance_passes(example3a_results, name, assert_close) -> None:
     c = find(example3a_results.checks, name)
     assert c.unit == "J" and c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
-    # Fourth order with the measured constant: 0.29 s^-4 * (1 ms)^4 * 62 J = 1.8e-11 J.
+    # RK4 with held torques is fourth order: 1.8e-11 J at 1 ms, W up to 62 J.
     assert 1e-11 < c.value < 3e-11, c.value
     work = np.array(example3a_results.to_dict()["energy"]["series"]["work"])
-    assert_close(c.tolerance, tolerances.energy_tolerance(1e-3, float(np.abs(work).max())).value,
-                 atol=0, rtol=0, msg="bound from the run's dt and work")  # fmt: skip
+    bound = tolerances.energy_tolerance(float(np.abs(work).max()), len(work) - 1)
+    assert_close(c.tolerance, bound.value, atol=0, rtol=0, msg="bound from the run's work")
+    scale, eps = np.abs(work).max(), 2.220446049250313e-16
+    assert_close(bound.value, 1e-6 * scale + 10 * 1000 * eps * scale, atol=0, rtol=1e-15,
+                 msg="1e-6 max|W| + the round-off of 1000 steps")  # fmt: skip
 
 
 def _balance(example3a, book_arm, model_path, dt: float, integrator: str) -> energy.EnergyBalance:
@@ -86,7 +89,7 @@ def test_residual_has_the_integrators_order(example3a, book_arm, model_path, int
 def test_euler_fails_the_balance(example3a, book_arm, model_path) -> None:
     """First order: 4e-2 J at 1 ms, eight orders over the bound."""
     b = _balance(example3a, book_arm, model_path, 0.001, "euler")
-    found = energy.checks_of(b, dt=0.001)
+    found = energy.checks_of(b)
     assert [c.passed for c in found] == [False, False]
     assert all(c.value > 1e-2 for c in found)
     assert "first-order integrator" in found[0].detail

@@ -29,14 +29,12 @@ def test_check_passes_at_its_tolerance(example3a_results, name, tolerance) -> No
     assert c.passed
 
 
-def test_tracking_passes_at_twice_the_declared_constant(example3a_results, example3a, assert_close):
-    """2 C dt^2 with the C that example3a.toml declares (0.46 m/s^2): 9.2e-7 m at 1 ms."""
+def test_tracking_passes_at_what_the_harness_accepts(example3a_results, example3a):
+    """1e-6 m per metre of path, fixed before the run: 1e-6 m on Example 3A's 1 m path."""
     c = find(example3a_results.checks, CheckId.TRACKING)
-    constant, dt = example3a.tracking_error_constant, example3a.dt
-    assert constant is not None
-    assert_close(c.tolerance, 2 * constant * dt**2, atol=0, rtol=1e-15, msg="2 C dt^2")
-    assert c.unit == "m"
-    assert f"C = {constant:g} m/s^2 measured on scenario 'example3a'" in c.reason, c.reason
+    assert example3a.tracking_tolerance is None
+    assert (c.tolerance, c.unit) == (1e-6 * example3a.length, "m") == (1e-6, "m")
+    assert "1e-06 m per metre of path" in c.reason, c.reason
     assert c.value <= c.tolerance, f"{c.value} m > {c.tolerance} m; {c.detail}"
     assert c.passed
 
@@ -98,6 +96,24 @@ def test_euler_fails_tracking(tmp_path, capsys) -> None:
     assert CheckId.TRACKING in capsys.readouterr().out.split("FAIL: ")[-1]
 
 
-def test_tracking_bound_follows_dt(tmp_path, capsys) -> None:
-    """Second order: at 2 ms the error is 4x that at 1 ms, and so is the bound (2 C dt^2)."""
-    assert main(["example3a", "--dt", "0.002", "--no-report", "--out", str(tmp_path)]) == 0
+def test_tracking_bound_does_not_follow_dt(tmp_path, capsys) -> None:
+    """At 2 ms the error is 4x that at 1 ms (1.8e-6 m), the bound is still 1e-6 m: FAIL,
+    with a dt that would pass named from the observed order."""
+    assert main(["example3a", "--dt", "0.002", "--no-report", "--out", str(tmp_path)]) == 1
+    doc = json.loads((tmp_path / "example3a.json").read_text("utf-8"))
+    c = next(c for c in doc["checks"] if c["name"] == CheckId.TRACKING)
+    assert not c["passed"] and c["tolerance"] == 1e-6
+    assert "dt <= 0.00148 s meets 1e-06 m: use --dt 0.001" in c["detail"], c["detail"]
+
+
+def test_a_coarse_dt_fails_tracking_and_names_a_dt_that_passes(tmp_path, capsys) -> None:
+    """0.1 s: 4.7 mm of error, which the old 2 C dt^2 bound passed; the order says 1 ms."""
+    assert main(["example3a", "--dt", "0.1", "--no-report", "--out", str(tmp_path)]) == 1
+    doc = json.loads((tmp_path / "example3a.json").read_text("utf-8"))
+    by_name = {c["name"]: c for c in doc["checks"]}
+    tracking = by_name[CheckId.TRACKING]
+    assert not tracking["passed"] and 4e-3 < tracking["value"] < 5e-3
+    assert "use --dt 0.001" in tracking["detail"], tracking["detail"]
+    # The error is the integrator's: it converges at second order and vanishes.
+    assert by_name[CheckId.TRACKING_ORDER]["passed"]
+    assert by_name[CheckId.TRACKING_VANISHES]["passed"]

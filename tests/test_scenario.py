@@ -61,8 +61,8 @@ def test_with_options_revalidates(example3a) -> None:
         ("[simulation]", "[simulation]\ndtt = 0.002", "unknown key simulation.dtt"),
         ("[arm]", "[arm]\nl3 = 7.0", "unknown key arm.l3"),
         ("[path]", "[extra]\nx = 1\n[path]", "unknown key extra"),
-        ("tracking_error_constant =", "tracking_error_constnt =",
-         "unknown key checks.tracking_error_constnt"),
+        ("[simulation]", "[checks]\ntracking_tolerence = 1e-6\n[simulation]",
+         "unknown key checks.tracking_tolerence"),
     ],
     ids=["simulation", "arm", "table", "checks"],
 )  # fmt: skip

@@ -64,18 +64,21 @@ def test_shipped_scenario_passes_on_its_generated_model(runs, name) -> None:
 
 
 @pytest.mark.parametrize("name", SHIPPED)
-def test_declared_tracking_constant_is_the_measured_one(runs, name, assert_close) -> None:
-    """The bound is 2 C dt^2 with the C the TOML declares; the run must measure that C
-    (rounded up by less than 1 %), so the constant can be neither stale nor inflated."""
+def test_shipped_scenarios_meet_the_default_acceptance(runs, name, assert_close) -> None:
+    """No scenario declares a tracking tolerance: each meets 1e-6 m per metre of its path
+    at its shipped dt, and its error is the integrator's (second order, vanishing)."""
     sc = scenario.load_named(name)
     _, doc, _, _ = runs[name]
-    c = next(c for c in doc["checks"] if c["name"] == CheckId.TRACKING)
-    constant = sc.tracking_error_constant
-    assert constant is not None
-    bound = tolerances.tracking_tolerance(constant, sc.dt, scenario=name)
+    by_name = {c["name"]: c for c in doc["checks"]}
+    c = by_name[CheckId.TRACKING]
+    assert sc.tracking_tolerance is None
+    bound = tolerances.tracking_tolerance(None, sc.length)
     assert (c["tolerance"], c["reason"]) == (bound.value, bound.reason)
-    assert_close(bound.value, 2 * constant * sc.dt**2, atol=0, rtol=1e-15, msg="2 C dt^2")
-    assert 0.99 * constant <= c["value"] / sc.dt**2 <= constant
+    assert_close(bound.value, 1e-6 * sc.length, atol=0, rtol=1e-15, msg="1e-6 m per metre")
+    assert c["passed"], c["detail"]
+    assert (
+        by_name[CheckId.TRACKING_ORDER]["passed"] and by_name[CheckId.TRACKING_VANISHES]["passed"]
+    )
 
 
 def test_the_book_beyond_90_degrees_is_a_warning_in_the_output(runs) -> None:
