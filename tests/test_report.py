@@ -539,3 +539,16 @@ def test_crosscheck_page_escapes_a_hostile_model_path_and_joint_name(pendulum) -
     assert evil in tree.by_id("provenance").text()  # the path and the command, as text
     assert f"validate crosscheck {evil}" in tree.by_id("provenance").text()
     assert "2025-01-31 14:05:09 UTC" in tree.by_id("provenance").text()
+
+
+def test_solution_verification_table_agrees_with_the_json(written) -> None:
+    """One row per refinement (tracking, then both energy residuals), from the JSON."""
+    _, doc, tree = written
+    refinements = [doc["tracking"]["refinement"], *doc["energy"]["refinements"]]
+    rows = tree.by_id("verification").find_all("tbody")[0].find_all("tr")
+    assert [r.attrs["data-quantity"] for r in rows] == [r["quantity"] for r in refinements]
+    for row, r in zip(rows, refinements, strict=True):
+        cells = [c.text().strip() for c in row.find_all("td")]
+        order = "at round-off" if r["observed_order"] is None else f"{r['observed_order']:.3f}"
+        assert cells[4] == order and cells[5] == str(r["expected_order"]), cells
+    assert doc["tracking"]["refinement"]["dts"] == [0.001, 0.0005, 0.00025]
