@@ -3,6 +3,8 @@ input that name the key."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from validate.errors import ValidateError
@@ -119,3 +121,26 @@ def test_profile_parameters_are_parsed() -> None:
     assert (quintic.switch_times, quintic.switch_time) == ((), None)
     bang = scenario.parse(GOOD.replace("acceleration = 4.0", ""), source="t")
     assert bang.acceleration == 4.0  # derived from L and T when not declared
+
+
+@pytest.mark.parametrize(
+    ("profile", "parameters"),
+    [("bang-bang", "acceleration = 1.0"), ("trapezoid", "accel_time = 0.25\nacceleration = 1.0")],
+)  # quintic takes no acceleration at all
+def test_suggested_acceleration_pasted_back_is_accepted(profile, parameters) -> None:
+    # A diagonal path of length sqrt(1.25) m: its acceleration needs 15-16 digits.
+    text = variant(
+        profile, **{"end = [1.5, 1.0]": "end = [1.0, 1.0]", "acceleration = 4.0": parameters}
+    )
+    with pytest.raises(ValidateError, match=r"set profile\.acceleration = ") as refused:
+        scenario.parse(text, source="test")
+    suggested = str(refused.value).split("set profile.acceleration = ")[1].split(" ")[0]
+    needed = scenario.parse(text.replace("acceleration = 1.0", ""), source="t").acceleration
+    # Six significant digits (the old hint) would be refused again: the test can fail.
+    assert not math.isclose(
+        float(f"{needed:.6g}"), needed, rel_tol=scenario.PROFILE_CONSISTENCY_RTOL
+    )
+    pasted = scenario.parse(
+        text.replace("acceleration = 1.0", f"acceleration = {suggested}"), source="t"
+    )
+    assert pasted.acceleration == needed == float(suggested)

@@ -222,7 +222,9 @@ def _check_declared_acceleration(s: Scenario, declared: float, source: str) -> N
         raise ValidateError(
             f"{source}: a {s.profile} profile with acceleration {declared} m/s^2 over "
             f"{s.duration} s covers {covered:.6g} m, but the path is {s.length:.6g} m long; "
-            f"set profile.acceleration = {needed:.6g} or remove it"
+            # repr: the shortest decimal that parses back to this very float, so the
+            # suggested value pasted into the TOML passes the test above.
+            f"set profile.acceleration = {needed!r} or remove it"
         )
 
 
