@@ -4,6 +4,7 @@ warning."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -62,3 +63,24 @@ def test_beyond_the_books_90_degrees_is_a_warning_not_a_refusal(example3a, asser
     # At t = 0, (1.5, 0) is the line's point nearest joint 1: cos theta2 = (2.25 - 2) / 2.
     assert_close(book.max_abs_theta2, math.acos(0.125), atol=0, rtol=1e-14,
                  msg="Example 3A's largest theta2 (82.82 deg)")  # fmt: skip
+
+
+@pytest.mark.parametrize(("elbow", "sign"), [("pos", ""), ("neg", "-")])
+def test_the_90_degree_warning_prints_the_branchs_signed_theta2(elbow, sign) -> None:
+    # Same task as above on each branch: |theta2| is the same, its sign is the branch's.
+    warned = feasibility.check(task((1.7, -0.6), (-0.6, 1.7), elbow=elbow))
+    assert len(warned.warnings) == 1
+    assert warned.warnings[0].startswith(f"theta2 reaches {sign}134.23 deg at t = 0.500 s")
+    assert "beyond the book's |theta2| <= 90 deg" in warned.warnings[0]
+    assert warned.max_abs_theta2 == pytest.approx(math.radians(134.23), abs=1e-4)
+
+
+def test_run_with_elbow_neg_warns_with_the_negative_theta2(tmp_path, capsys) -> None:
+    from validate.__main__ import main
+
+    code = main(["run", "long-diagonal", "--elbow", "neg", "--no-report", "--out", str(tmp_path)])
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "warning: theta2 reaches -134.23 deg at t = 1.000 s, point (0.55, 0.55) m" in printed
+    doc = json.loads((tmp_path / "long-diagonal.json").read_text("utf-8"))
+    assert len(doc["warnings"]) == 1 and "-134.23 deg" in doc["warnings"][0]

@@ -61,8 +61,10 @@ def check(scenario: Scenario) -> Feasibility:
     warnings: list[str] = []
     if abs_theta2[k] > BOOK_THETA2_LIMIT_RAD:
         x, y = samples.p[k]
+        # The signed angle of the branch the run uses (negative for elbow "neg"), so the
+        # number matches the table and the plots; the bound itself is on |theta2|.
         warnings.append(
-            f"theta2 reaches {math.degrees(abs_theta2[k]):.2f} deg at t = {t[k]:.3f} s, point "
+            f"theta2 reaches {math.degrees(theta[k, 1]):.2f} deg at t = {t[k]:.3f} s, point "
             f"({x:.4g}, {y:.4g}) m: beyond the book's |theta2| <= 90 deg assumption after "
             "(2.13); the harness's equations hold there, the book's restriction does not"
         )
