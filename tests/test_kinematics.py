@@ -6,9 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from validate.arm import kinematics
+from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.errors import ValidateError
+from validate.task import trajectory
+from validate.task.path import Profile, StraightLinePath
 
 # Beside the book's arm (the book_arm fixture, l1 = l2 = 1 m): one with unequal links.
 UNEQUAL = Arm(l1=1.2, l2=0.7, m1=1.0, m2=2.0, g=9.8)
@@ -110,3 +112,52 @@ def test_path_through_theta2_zero_is_refused(radius: float, book_arm) -> None:
 def test_shapes_are_checked(book_arm) -> None:
     with pytest.raises(ValueError, match=r"shape \(n, 2\), got \(3,\)"):
         kinematics.jacobian(np.zeros(3), book_arm)
+
+
+# A segment whose tip crosses the -x axis, where atan2(y, x) wraps from +pi to -pi; its
+# point nearest joint 1, (-0.5, 0), has theta2 = 151 deg, clear of the folded singularity.
+CROSSING = StraightLinePath(
+    start=np.array([-0.5, 0.6]), end=np.array([-0.5, -0.6]), duration=1.0,
+    profile=Profile(kind="bang-bang"),
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("elbow", ["pos", "neg"])
+def test_theta1_is_continuous_where_the_path_crosses_minus_x(elbow, book_arm, assert_close):
+    path = CROSSING
+    t = np.linspace(0.0, 1.0, 1001)
+    motion = trajectory.sample(path, book_arm, elbow=elbow, t=t)
+    wrapped = kinematics.inverse(motion.path.p, book_arm, elbow=elbow)
+    # The wrapped IK does jump (the test can fail); the trajectory's theta1 does not. At
+    # 1 ms steps omega1 <= 5 rad/s moves theta1 by < 0.01 rad.
+    assert np.abs(np.diff(wrapped[:, 0])).max() > np.pi
+    assert np.abs(np.diff(motion.theta[:, 0])).max() < 0.01
+    # Anchored at the start's IK, shifted by whole turns only, theta2 untouched.
+    assert motion.theta[0, 0] == wrapped[0, 0]
+    turns = (motion.theta[:, 0] - wrapped[:, 0]) / (2 * np.pi)
+    assert_close(turns, np.round(turns), atol=1e-14, rtol=0, msg="whole turns")
+    assert set(np.round(turns)) == {0.0, 1.0}
+    assert np.array_equal(motion.theta[:, 1], wrapped[:, 1])
+    _, tip = kinematics.forward(motion.theta, book_arm)
+    assert_close(tip, motion.path.p, atol=ROUND_TRIP_ATOL, rtol=0, msg="FK of the continuous IK")
+    # The torques are 2 pi periodic in theta1: the same to round-off of sin(theta1 + 2 pi).
+    tau = closed_form.torques(motion.theta, motion.omega, motion.alpha, book_arm).total
+    tau_wrapped = closed_form.torques(wrapped, motion.omega, motion.alpha, book_arm).total
+    scale = np.abs(tau).max()
+    assert_close(tau, tau_wrapped, atol=1e-13 * scale, rtol=0, msg="torques, 2 pi periodic")
+
+
+def test_theta1_at_a_time_does_not_depend_on_the_grid(book_arm) -> None:
+    path = CROSSING
+    fine = trajectory.sample(path, book_arm, elbow="pos", t=np.linspace(0.0, 1.0, 101))
+    # A grid that starts past the crossing and is too coarse for np.unwrap: the same angles.
+    for late in ([0.7, 1.0], [1.0], [0.55, 0.6, 0.95]):
+        coarse = trajectory.sample(path, book_arm, elbow="pos", t=late)
+        expected = fine.theta[np.round(np.array(late) * 100).astype(int), 0]
+        np.testing.assert_allclose(coarse.theta[:, 0], expected, atol=1e-14, rtol=0)
+
+
+def test_a_path_off_the_minus_x_axis_keeps_the_ik_bit_for_bit(example3a, book_arm) -> None:
+    t = np.linspace(0.0, 1.0, 101)
+    motion = trajectory.sample(example3a.path, book_arm, elbow="pos", t=t)
+    assert np.array_equal(motion.theta, kinematics.inverse(motion.path.p, book_arm, elbow="pos"))

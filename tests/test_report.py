@@ -27,6 +27,7 @@ from validate.errors import ValidateError
 from validate.render import figures, html, mathml
 from validate.render import run_figures as plots
 from validate.render.table import TABLE_COLUMNS
+from validate.task import scenario
 
 FIGURE_IDS = (
     "fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts", "fig-convergence",
@@ -539,3 +540,37 @@ def test_crosscheck_page_escapes_a_hostile_model_path_and_joint_name(pendulum) -
     assert evil in tree.by_id("provenance").text()  # the path and the command, as text
     assert f"validate crosscheck {evil}" in tree.by_id("provenance").text()
     assert "2025-01-31 14:05:09 UTC" in tree.by_id("provenance").text()
+
+
+def test_theta1_has_no_360_degree_jump_where_the_path_crosses_minus_x(tmp_path, capsys) -> None:
+    # The tip goes from (-0.5, 0.6) to (-0.5, -0.6): atan2(y, x) wraps at t = 0.5 s.
+    source = (
+        scenario.resources.files("validate.task") / "scenarios" / "example3a.toml"
+    ).read_text()
+    source = source.replace('name = "example3a"', 'name = "crossing"')
+    source = source.replace("start = [1.5, 0.0]", "start = [-0.5, 0.6]")
+    source = source.replace("end = [1.5, 1.0]", "end = [-0.5, -0.6]")
+    source = source.replace("acceleration = 4.0", "") + "\n[checks]\ntracking_tolerance = 1e-5\n"
+    toml = tmp_path / "crossing.toml"
+    toml.write_text(source, "utf-8")
+    code = main(["run", str(toml), "--out", str(tmp_path)])
+    printed = capsys.readouterr().out
+    assert code == 0, printed
+    doc = json.loads((tmp_path / "crossing.json").read_text("utf-8"))
+    half_turn = math.pi
+    table = [row["theta1"] for row in doc["table"]]
+    assert np.abs(np.diff(table)).max() < half_turn
+    series = np.asarray(doc["series"]["theta"])[:, 0]
+    assert np.abs(np.diff(series)).max() < half_turn
+    # At the end the tip's polar angle, followed past 180 deg, is 180 + atan2(0.6, 0.5) and
+    # (l1 = l2) theta1 = that - theta2 / 2, cos theta2 = (0.61 - 2) / 2: 163.18 deg. The
+    # wrapped atan2 made it 360 deg less.
+    end = 180 + math.degrees(math.atan2(0.6, 0.5) - math.acos((0.61 - 2) / 2) / 2)
+    assert_close(math.degrees(series[-1]), end, atol=1e-9, rtol=0, msg="theta1 at the end")
+    # The page's table and the terminal's show the same continuous angles, in degrees.
+    rows = parse((tmp_path / "crossing.html").read_text("utf-8")).by_id("book-table")
+    shown = [float(c.attrs["data-value"]) for c in rows.find_all("td", data_key="theta1")]
+    assert shown == table
+    lines = printed[printed.index("Book-style table") :].splitlines()[3 : 3 + len(table)]
+    printed_theta1 = [float(line.split()[2]) for line in lines]
+    assert_close(printed_theta1, np.degrees(table), atol=5.1e-4, rtol=0, msg="printed theta1")
