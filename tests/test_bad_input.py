@@ -144,6 +144,26 @@ def test_output_directory_that_cannot_be_written(tmp_path, capsys) -> None:
     assert blocker.read_text() == "not a folder"
 
 
+@pytest.mark.parametrize("command", [["example3a"], ["run", "horizontal"], ["crosscheck"]])
+@pytest.mark.parametrize("below", [False, True], ids=["the-file", "below-the-file"])
+def test_out_that_is_a_file_says_so(tmp_path, capsys, model_path, command, below) -> None:
+    blocker = tmp_path / "results"
+    blocker.write_text("not a folder")
+    out = blocker / "sub" if below else blocker
+    args = [*command, str(model_path)] if command == ["crosscheck"] else command
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    which = str(blocker) if below else "it"
+    assert err == (
+        f"error: cannot write to output directory {out}: {which} is a file, not a folder; "
+        "choose another folder with --out (or --json), or move the file away\n"
+    )
+    assert "File exists" not in err and "Not a directory" not in err
+    assert blocker.read_text() == "not a folder"
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]  # nothing else written
+
+
 def test_output_never_clobbers_a_foreign_file(tmp_path, capsys, model_path) -> None:
     precious = tmp_path / "notes.json"
     precious.write_text("my notes")

@@ -27,8 +27,19 @@ def ensure_writable_dir(folder: Path) -> None:
     """Creates `folder` if needed and proves it can be written, before any work is done.
 
     Raises:
-        ValidateError: when the folder cannot be created or written.
+        ValidateError: when the folder, or a folder above it, is a file; or when the
+            folder cannot be created or written.
     """
+    # mkdir would say only "File exists" or "Not a directory": name the file instead.
+    for p in (folder, *folder.parents):
+        if p.is_dir():
+            break
+        if p.exists() or p.is_symlink():
+            which = "it" if p == folder else str(p)
+            raise ValidateError(
+                f"cannot write to output directory {folder}: {which} is a file, not a folder; "
+                "choose another folder with --out (or --json), or move the file away"
+            )
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=folder):
