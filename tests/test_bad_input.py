@@ -57,6 +57,34 @@ def test_unknown_option_is_a_usage_error(tmp_path) -> None:
     assert not (tmp_path / "reports").exists()
 
 
+@pytest.mark.parametrize(
+    ("argv", "help_of"),
+    [
+        (["example3a", "--colour", "red"], "python -m validate example3a"),
+        (["run", "horizontal", "--colour"], "python -m validate run"),
+        (["crosscheck", "arm.xml", "--colour"], "python -m validate crosscheck"),
+        (["convergence", "extra"], "python -m validate convergence"),
+        (["list", "--colour"], "python -m validate list"),
+        # Before the command the option is the top level's, and so is the help.
+        (["--colour", "example3a"], "python -m validate"),
+    ],
+)
+def test_unrecognized_arguments_point_to_the_help_that_lists_the_options(
+    argv, help_of, capsys
+) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    unknown = " ".join(a for a in argv if a in ("--colour", "red", "extra"))
+    assert capsys.readouterr().err == (
+        f"error: unrecognized arguments: {unknown}; see `{help_of} --help`\n"
+    )
+    with pytest.raises(SystemExit) as exc:  # the help named is there
+        main([*help_of.split()[3:], "--help"])
+    assert exc.value.code == 0
+    assert help_of in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "0", "-0.001"])
 def test_cli_rejects_non_positive_or_non_finite_dt(value, capsys) -> None:
     with pytest.raises(SystemExit) as exc:

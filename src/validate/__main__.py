@@ -34,10 +34,30 @@ def _positive_float(text: str) -> float:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with usage errors on one line, like every other refusal of the CLI."""
+    """argparse with usage errors on one line, like every other refusal of the CLI.
+
+    Each error points to the --help of the parser that raised it; so that a command's
+    unknown option points to that command's --help, each command's parser refuses its own
+    unknown arguments (argparse would hand them up to the top level, whose --help does
+    not list the command's options).
+    """
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"error: {message}; see `{self.prog} --help`\n")
+
+    def add_subparsers(self, **kwargs: Any) -> Any:
+        kwargs.setdefault("parser_class", _CommandParser)
+        return super().add_subparsers(**kwargs)
+
+
+class _CommandParser(_Parser):
+    """The parser of one command (e.g. `example3a`): unknown arguments are its error."""
+
+    def parse_known_args(self, *args: Any, **kwargs: Any) -> Any:
+        namespace, extras = super().parse_known_args(*args, **kwargs)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
 
 
 def build_parser() -> argparse.ArgumentParser:
