@@ -57,6 +57,34 @@ def test_unknown_option_is_a_usage_error(tmp_path) -> None:
     assert not (tmp_path / "reports").exists()
 
 
+@pytest.mark.parametrize(
+    ("argv", "help_of"),
+    [
+        (["example3a", "--colour", "red"], "python -m validate example3a"),
+        (["run", "horizontal", "--colour"], "python -m validate run"),
+        (["crosscheck", "arm.xml", "--colour"], "python -m validate crosscheck"),
+        (["convergence", "extra"], "python -m validate convergence"),
+        (["list", "--colour"], "python -m validate list"),
+        # Before the command the option is the top level's, and so is the help.
+        (["--colour", "example3a"], "python -m validate"),
+    ],
+)
+def test_unrecognized_arguments_point_to_the_help_that_lists_the_options(
+    argv, help_of, capsys
+) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    unknown = " ".join(a for a in argv if a in ("--colour", "red", "extra"))
+    assert capsys.readouterr().err == (
+        f"error: unrecognized arguments: {unknown}; see `{help_of} --help`\n"
+    )
+    with pytest.raises(SystemExit) as exc:  # the help named is there
+        main([*help_of.split()[3:], "--help"])
+    assert exc.value.code == 0
+    assert help_of in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "0", "-0.001"])
 def test_cli_rejects_non_positive_or_non_finite_dt(value, capsys) -> None:
     with pytest.raises(SystemExit) as exc:
@@ -142,6 +170,26 @@ def test_output_directory_that_cannot_be_written(tmp_path, capsys) -> None:
     err = _refused([], blocker / "reports", capsys)
     assert "cannot write to output directory" in err
     assert blocker.read_text() == "not a folder"
+
+
+@pytest.mark.parametrize("command", [["example3a"], ["run", "horizontal"], ["crosscheck"]])
+@pytest.mark.parametrize("below", [False, True], ids=["the-file", "below-the-file"])
+def test_out_that_is_a_file_says_so(tmp_path, capsys, model_path, command, below) -> None:
+    blocker = tmp_path / "results"
+    blocker.write_text("not a folder")
+    out = blocker / "sub" if below else blocker
+    args = [*command, str(model_path)] if command == ["crosscheck"] else command
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    which = str(blocker) if below else "it"
+    assert err == (
+        f"error: cannot write to output directory {out}: {which} is a file, not a folder; "
+        "choose another folder with --out (or --json), or move the file away\n"
+    )
+    assert "File exists" not in err and "Not a directory" not in err
+    assert blocker.read_text() == "not a folder"
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]  # nothing else written
 
 
 def test_output_never_clobbers_a_foreign_file(tmp_path, capsys, model_path) -> None:
