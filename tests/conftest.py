@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
+from helpers import assert_close
 
 from validate import pipeline
 from validate.__main__ import main
@@ -27,17 +27,9 @@ from validate.arm.params import Arm
 from validate.results import Results
 from validate.task import scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-# ROOT, MODEL and assert_close stay importable by name for the test files that still
-# import them from here; the rest of the suite takes the fixtures below.
 MODEL = scenario.default_model_path()
 
 Replacement = tuple[str, str]
-
-
-def assert_close(actual, expected, *, atol: float, rtol: float, msg: str) -> None:
-    """np.testing.assert_allclose that always states both tolerances and what is compared."""
-    np.testing.assert_allclose(actual, expected, atol=atol, rtol=rtol, err_msg=msg)
 
 
 @pytest.fixture(name="assert_close", scope="session")

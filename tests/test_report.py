@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import assert_close
+from helpers import assert_close
 
 from validate import crosscheck, outputs, provenance
 from validate.__main__ import main

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import MODEL, ROOT
+from helpers import ROOT
 
 from validate.crosscheck.erd import find
 from validate.errors import ValidateError
+from validate.task.scenario import default_model_path
 from validate.testing import assert_inverse_dynamics_agree, assert_scenario_passes
 
 
@@ -66,9 +67,9 @@ def test_libraries_that_read_different_dynamics_fail(tmp_path) -> None:
 
 def test_options_are_keyword_only_and_bad_input_is_a_validate_error() -> None:
     with pytest.raises(TypeError):
-        assert_inverse_dynamics_agree(MODEL, 100)  # type: ignore[misc]
+        assert_inverse_dynamics_agree(default_model_path(), 100)  # type: ignore[misc]
     with pytest.raises(ValidateError, match="unknown effect 'friction'"):
-        assert_inverse_dynamics_agree(MODEL, allow=("friction",))
+        assert_inverse_dynamics_agree(default_model_path(), allow=("friction",))
     with pytest.raises(ValidateError, match="does not exist"):
         assert_inverse_dynamics_agree("no/such.urdf")
 
