@@ -7,6 +7,8 @@ the top of a module.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -104,3 +106,13 @@ def test_no_import_cycle() -> None:
 def test_module_is_at_most_400_lines(module: str) -> None:
     lines = len(MODULES[module].read_text("utf-8").splitlines())
     assert lines <= MAX_LINES, f"{module} has {lines} lines; split it by concept"
+
+
+@pytest.mark.parametrize("module", ["validate.results", "validate.render.html", "validate.app"])
+def test_reading_results_loads_no_engine(module: str) -> None:
+    """The report and the CLI's start read results without importing MuJoCo or Pinocchio
+    (Pinocchio alone costs a few hundred ms a command that does not need it)."""
+    engines = "('mujoco', 'pinocchio')"
+    code = f"import sys, {module}; print(sorted(m for m in {engines} if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]", f"{module} imports {done.stdout.strip()}"

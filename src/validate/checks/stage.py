@@ -16,15 +16,18 @@ itself, `field` names the :class:`validate.results.Results` field that keeps it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
-from validate.arm.closed_form import TorqueParts
-from validate.arrays import FloatArray
-from validate.checks.check import Check
-from validate.engines import mujoco_model, mujoco_sim, pinocchio_model
-from validate.engines.mujoco_arm import ArmFacts
-from validate.task.plan import Plan
-from validate.task.scenario import Scenario
+if TYPE_CHECKING:
+    # Annotations only: the results (which the report reads) import the stages' records,
+    # and must load without MuJoCo or Pinocchio.
+    from validate.arm.closed_form import TorqueParts
+    from validate.arrays import FloatArray
+    from validate.checks.check import Check
+    from validate.engines import mujoco_model, mujoco_sim, pinocchio_model
+    from validate.engines.mujoco_arm import ArmFacts
+    from validate.task.plan import Plan
+    from validate.task.scenario import Scenario
 
 
 @dataclass(frozen=True)

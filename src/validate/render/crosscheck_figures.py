@@ -6,8 +6,12 @@ SvgFigure with a stable id; :func:`validate.render.html.crosscheck_page` places 
 
 from __future__ import annotations
 
-from validate.crosscheck import Crosscheck
+from typing import TYPE_CHECKING
+
 from validate.render.figures import SvgFigure, new_figure, style, svg_figure
+
+if TYPE_CHECKING:  # the type only: drawing imports no engine
+    from validate.crosscheck import Crosscheck
 
 
 def gap_figure(r: Crosscheck) -> SvgFigure:

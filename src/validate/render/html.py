@@ -14,18 +14,22 @@ from datetime import UTC, datetime
 from functools import cache
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 from urllib.parse import quote
 
 import jinja2
 from markupsafe import Markup
 
 from validate import provenance
-from validate.crosscheck import Crosscheck
 from validate.outputs import PAGE_MARKER
 from validate.render import crosscheck_figures, run_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results
+
+if TYPE_CHECKING:
+    # Annotations only: the cross-check imports Pinocchio, which a run's page must not load.
+    from validate.crosscheck import Crosscheck
 
 _DEG = 180.0 / math.pi
 _MINUS = "\N{MINUS SIGN}"

@@ -5,11 +5,16 @@ from __future__ import annotations
 
 import textwrap
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from validate.checks.check import Check
-from validate.crosscheck import Crosscheck, Gap
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results, StudyResults, TableRow
+
+if TYPE_CHECKING:
+    # Annotations only: the cross-check imports Pinocchio, which the other commands'
+    # text must not load.
+    from validate.crosscheck import Crosscheck, Gap
 
 
 def _value(c: Check) -> str:
