@@ -12,7 +12,7 @@ Python against its plain loop:
   model without constraints.
 
 States are drawn uniformly: theta in [-pi, pi] rad, omega in [-5, 5] rad/s, alpha in
-[-10, 10] rad/s^2 (the range TORQUE_CROSSCHECK's pseudo-inertia bound assumes).
+[-10, 10] rad/s^2 (well inside the 300 rad/s^2 up to which TORQUE_ATOL holds the pseudo-inertias).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from bench_common import Record, consistency, figure, interleaved, rate, ratio, 
 from mujoco import batch as mj_batch
 
 from validate.arm import closed_form
-from validate.checks import tolerances
+from validate.checks import tolerances, torques
 from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 from validate.task import scenario
 
@@ -85,6 +85,7 @@ def torques(*, n: int, rounds: int) -> Record:
     rates = {name: rate(s, n) for name, s in samples.items()}
     one_call = closed_form.torques(theta, omega, alpha, arm).total
     rnea = pinocchio_model.rnea(pin_model, theta, omega, alpha)
+    torque_tol = tolerances.torque_tolerance(torques.torque_scale(one_call, rnea))
     best = rates["analytic"]["value"]
     return {
         "title": "vectorised analytic torques vs one pin.rnea call per state",
@@ -123,9 +124,9 @@ def torques(*, n: int, rounds: int) -> Record:
             consistency(
                 "analytic vs pin.rnea",
                 float(np.abs(one_call - rnea).max()),
-                tolerances.TORQUE_CROSSCHECK.value,
+                torque_tol.value,
                 unit="N*m",
-                reason=tolerances.TORQUE_CROSSCHECK.reason,
+                reason=torque_tol.reason,
             ),
             consistency(
                 "analytic in blocks vs one call",
@@ -217,6 +218,7 @@ def cross_check(*, n: int, rounds: int) -> Record:
         gap = float(np.abs(results[a] - results[b]).max())
         return consistency(what, gap, tolerance, unit="N*m", reason=reason)
 
+    torque_tol = tolerances.torque_tolerance(torques.torque_scale(results["rnea_loop"]))
     rnea_twice = "the same RNEA of the same model on the same states"
     inverse_twice = "the same mj_inverse calls, one MjData per thread"
     agreement = [
@@ -227,8 +229,8 @@ def cross_check(*, n: int, rounds: int) -> Record:
         same("mj_inverse, threads vs loop", "inverse_threads", "inverse_loop", 0.0, inverse_twice),
         same("mujoco.batch M qacc + bias - passive vs mj_inverse", "batch_forward",
              "inverse_loop", MJ_BATCH_ATOL, "the fields mj_inverse combines, in another order"),
-        same("RNEA vs mj_inverse", "rnea_loop", "inverse_loop", tolerances.TORQUE_CROSSCHECK.value,
-             tolerances.TORQUE_CROSSCHECK.reason),
+        same("RNEA vs mj_inverse", "rnea_loop", "inverse_loop", torque_tol.value,
+             torque_tol.reason),
     ]  # fmt: skip
     return {
         "title": "RNEA and mj_inverse: best batching from Python vs a plain loop",

@@ -109,7 +109,9 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
 def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
     c = find(example3a_results.checks, name)
     assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
-    tol = tolerances.CONTINUOUS_TIME if name == CheckId.CONTINUOUS_TIME else tolerances.ORDER
+    tol = tolerances.ORDER
+    if name == CheckId.CONTINUOUS_TIME:  # 1 m of path, coordinates up to 1.5 m, 1000 steps
+        tol = tolerances.continuous_time_tolerance(1.0, 1.5, 1000)
     assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
 
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from validate.arm import kinematics
-from validate.checks import equations, tolerances
+from validate.arm import closed_form, kinematics
+from validate.checks import equations, tolerances, torques
 from validate.checks.check import CheckId, find
 from validate.engines import pinocchio_model
 from validate.task import plan, trajectory
@@ -23,11 +23,18 @@ def motion(example3a, book_arm):
 
 
 @pytest.fixture(scope="module")
-def evaluated(motion, book_arm, model_path):
+def tol(motion, book_arm):
+    """The bound at the scale of the book's torques and their parts on these states."""
+    parts = closed_form.torques(motion.theta, motion.omega, motion.alpha, book_arm)
+    return tolerances.equations_tolerance(torques.parts_scale(parts))
+
+
+@pytest.fixture(scope="module")
+def evaluated(motion, book_arm, model_path, tol):
     model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
     tau = pinocchio_model.rnea(model, motion.theta, motion.omega, motion.alpha)
     return equations.evaluate(motion.theta, motion.omega, motion.alpha, book_arm, tau_rnea=tau,
-                              tolerance=tolerances.EQUATIONS.value)  # fmt: skip
+                              tolerance=tol.value)  # fmt: skip
 
 
 def test_every_equation_of_the_second_route_is_evaluated(evaluated) -> None:
@@ -36,9 +43,9 @@ def test_every_equation_of_the_second_route_is_evaluated(evaluated) -> None:
                    "(3.18)", "(3.19)", "(3.20)", "(3.21)"]  # fmt: skip
 
 
-def test_misprints_are_found_by_evaluation(evaluated) -> None:
+def test_misprints_are_found_by_evaluation(evaluated, tol) -> None:
     """As printed, (3.13), (3.19) and (3.20) disagree with RNEA by ~10 N*m; the rest agree."""
-    # Consistent means max_deviation <= the tolerance `evaluated` was given, EQUATIONS.
+    # Consistent means max_deviation <= the tolerance `evaluated` was given.
     wrong = {r.id for r in evaluated if not r.consistent}
     assert wrong == MISPRINTED
     for r in evaluated:
@@ -47,7 +54,7 @@ def test_misprints_are_found_by_evaluation(evaluated) -> None:
         else:
             assert r.max_deviation > 1.0, f"{r.id} off by only {r.max_deviation}"
             assert r.corrected_max_deviation is not None
-            assert r.corrected_max_deviation <= tolerances.EQUATIONS.value, r.id
+            assert r.corrected_max_deviation <= tol.value, r.id
 
 
 def test_printed_text_is_kept_with_its_misprints() -> None:
@@ -80,7 +87,7 @@ def test_accelerations_are_the_second_derivatives_of_fk(motion, book_arm, assert
     assert_close(q.a2, motion.path.a, atol=1e-13, rtol=0, msg="(1.4) = the path's a")
 
 
-def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
+def test_an_uncorrected_misprint_fails_the_check(evaluated, tol) -> None:
     """Without its corrected form, a misprinted equation makes the check fail."""
     stripped = tuple(
         r if r.id != "(3.19)" else equations.EquationResult(**{**r.__dict__,
@@ -88,14 +95,15 @@ def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
                                                                 "corrected_max_deviation": None})
         for r in evaluated
     )  # fmt: skip
-    good, bad = equations.check_of(evaluated), equations.check_of(stripped)
+    good, bad = equations.check_of(evaluated, tol), equations.check_of(stripped, tol)
     assert good.passed and not bad.passed
     assert "no corrected form for (3.19)" in bad.detail
 
 
 def test_example3a_equations_check_and_json(example3a_results) -> None:
     c = find(example3a_results.checks, CheckId.BOOK_EQUATIONS)
-    assert c.passed and c.tolerance == tolerances.EQUATIONS.value, c.detail
+    assert c.passed and c.tolerance == example3a_results.equations[0].tolerance, c.detail
+    assert c.reason.startswith("1e-09 N*m + 10 x 1000 operations x eps x"), c.reason
     assert "(3.13)" in c.detail and "(3.19)" in c.detail and "(3.20)" in c.detail
     rows = example3a_results.to_dict()["equations"]
     assert {"id", "printed", "consistent", "max_deviation", "corrected", "reading"} <= rows[

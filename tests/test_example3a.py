@@ -7,9 +7,12 @@ import json
 import pytest
 
 from validate.__main__ import main
-from validate.checks import tolerances
+from validate.arm import closed_form
+from validate.checks import tolerances, torques
 from validate.checks.check import CheckId, find
+from validate.engines import mujoco_arm
 from validate.results import TableRow
+from validate.task import plan
 
 
 @pytest.mark.parametrize(
@@ -17,8 +20,6 @@ from validate.results import TableRow
     [
         (CheckId.ARM_PARAMETERS, tolerances.ARM_PARAMETERS),
         (CheckId.ASSUMPTIONS, tolerances.ASSUMPTIONS),
-        (CheckId.TORQUE_RNEA, tolerances.TORQUE_CROSSCHECK),
-        (CheckId.TORQUE_MJ_INVERSE, tolerances.TORQUE_CROSSCHECK),
         (CheckId.WARNINGS, tolerances.WARNINGS),
     ],
 )
@@ -27,6 +28,20 @@ def test_check_passes_at_its_tolerance(example3a_results, name, tolerance) -> No
     assert (c.tolerance, c.unit, c.reason) == (tolerance.value, tolerance.unit, tolerance.reason)
     assert c.value <= tolerance.value, f"{name}: {c.value} {c.unit} > {tolerance.value}; {c.detail}"
     assert c.passed
+
+
+@pytest.mark.parametrize("name", [CheckId.TORQUE_RNEA, CheckId.TORQUE_MJ_INVERSE])
+def test_torques_pass_at_the_bound_of_their_scale(example3a_results, example3a, model_path, name):
+    """The torque bound is atol + round-off of the largest torque part on the plan's states
+    (the model's arm, as the pipeline computes them)."""
+    arm = mujoco_arm.facts(mujoco_arm.load(model_path)).arm
+    s = plan.build(example3a.path, arm, elbow=example3a.elbow, dt=example3a.dt).states
+    scale = torques.parts_scale(closed_form.torques(s.theta, s.omega, s.alpha, arm))
+    tol = tolerances.torque_tolerance(scale)
+    c = find(example3a_results.checks, name)
+    assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
+    assert 125 < scale < 130, "tau1 peaks at 125 N*m; its accelerating part a little higher"
+    assert c.passed, f"{name}: {c.value} {c.unit} > {tol.value}; {c.detail}"
 
 
 def test_tracking_passes_at_what_the_harness_accepts(example3a_results, example3a):

@@ -135,18 +135,20 @@ def test_round_trip_is_exact_to_round_off(states, model_path, assert_close) -> N
     assert_close(trip.qfrc_actuator, tau, atol=0, rtol=0, msg="gear-1 motors apply ctrl")
 
 
+# Each check and its bound, from the scales the comparison carries.
 TERM_CHECKS = [
-    (CheckId.TERM_MASS, tolerances.TERM_MASS),
-    (CheckId.TERM_VELOCITY, tolerances.TERM_TORQUE),
-    (CheckId.TERM_GRAVITY, tolerances.TERM_TORQUE),
-    (CheckId.TERM_PASSIVE, tolerances.PASSIVE_FORCES),
-    (CheckId.ROUND_TRIP, tolerances.ROUND_TRIP),
+    (CheckId.TERM_MASS, lambda r: tolerances.term_mass_tolerance(r.mass_scale)),
+    (CheckId.TERM_VELOCITY, lambda r: tolerances.term_torque_tolerance(r.torque_scale)),
+    (CheckId.TERM_GRAVITY, lambda r: tolerances.term_torque_tolerance(r.torque_scale)),
+    (CheckId.TERM_PASSIVE, lambda r: tolerances.passive_tolerance(r.torque_scale)),
+    (CheckId.ROUND_TRIP, lambda r: tolerances.round_trip_tolerance(r.torque_scale, r.condition)),
 ]
 
 
-@pytest.mark.parametrize(("name", "tol"), TERM_CHECKS, ids=[str(n) for n, _ in TERM_CHECKS])
-def test_example3a_term_checks_pass(example3a_results, name, tol) -> None:
+@pytest.mark.parametrize(("name", "bound"), TERM_CHECKS, ids=[str(n) for n, _ in TERM_CHECKS])
+def test_example3a_term_checks_pass(example3a_results, name, bound) -> None:
     c = find(example3a_results.checks, name)
+    tol = bound(example3a_results.terms)
     assert (c.tolerance, c.unit, c.reason) == (tol.value, tol.unit, tol.reason)
     assert c.passed, f"{name}: {c.value} > {c.tolerance}; {c.detail}"
 
@@ -161,6 +163,11 @@ def test_example3a_terms_json(example3a_results) -> None:
     # The pseudo-inertias, not zero: two libraries, not one computation twice.
     mass = [g["max_abs"] for g in doc["gaps"] if g["term"] == "mass"]
     assert all(1e-12 < m < 3e-12 for m in mass), mass
+    # The scales of the bounds: tau1 peaks at 125 N*m, M11 at (m1 + m2) l1^2 + m2 l2^2 +
+    # 2 m2 l1 l2 cos(theta2) < 2.268 + 4 * 4.535 kg*m^2, and M is well conditioned.
+    assert 125 < doc["torque_scale_n_m"] < 130
+    assert 10 < doc["mass_scale_kg_m2"] < 2.268 + 4 * 4.535
+    assert 1 < doc["mass_matrix_condition"] < 100
 
 
 @pytest.mark.slow

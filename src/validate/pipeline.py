@@ -193,7 +193,7 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
         title=scenario.title,
         elbow=scenario.elbow,
         study=study,
-        checks=convergence.checks_of(study),
+        checks=convergence.checks_of(study, path),
         environment=provenance.environment(model_path),
     )
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from validate.arm.params import Arm
 from validate.checks import tolerances
-from validate.checks.check import Check, CheckId, convergence_order_id, make_check
+from validate.checks.check import Check, CheckId, Tolerance, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model, mujoco_sim
 from validate.errors import ValidateError
@@ -50,7 +50,7 @@ QUICK_DTS = DTS[:4]
 ROUNDOFF_FLOOR_M = 1e-11
 # Two points always lie on a line; a third tests that the errors follow a power law.
 MIN_FIT_POINTS = 3
-# The timestep at which the continuous-time runs must stay within 1e-9 m [s].
+# The timestep at which the continuous-time runs must stay within 1e-9 m per metre [s].
 ACCURACY_DT = 0.001
 EXPLANATION = (
     "Held at the step's start, the torque is off from its average over the step by "
@@ -276,8 +276,13 @@ def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, .
     return tuple(usable)
 
 
-def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
-    """One order check per variant, and the continuous-time runs' accuracy at 1 ms."""
+def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, ...]:
+    """One order check per variant, and the continuous-time runs' accuracy at 1 ms.
+
+    Args:
+        study: From :func:`run`.
+        path: The task it ran (its length and coordinates scale the 1 ms bound).
+    """
     found = []
     span = f"{study.dts[0] * 1e3:g} to {study.dts[-1] * 1e3:g} ms" if study.dts else "none usable"
     for r in study.results:
@@ -306,9 +311,12 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
     near = min(study.dts, key=lambda h: abs(h - ACCURACY_DT))
     at_1ms = {key: study.error_at(key, near) for key in CONTINUOUS_TIME}
     where = "" if near == ACCURACY_DT else f" (at dt = {near * 1e3:.4g} ms, the study's nearest)"
+    scale = float(np.abs(np.stack([path.start, path.end])).max())
+    tol = tolerances.continuous_time_tolerance(path.length, scale, round(path.duration / near))
     found.append(
         continuous_time_accuracy(
             max(at_1ms.values()),
+            tol,
             detail=", ".join(
                 f"{study.result(key).variant.label} {e:.3g} m" for key, e in at_1ms.items()
             )
@@ -333,14 +341,15 @@ def convergence_order(label: str, observed: float, expected: int, *, detail: str
     )
 
 
-def continuous_time_accuracy(value: float, *, detail: str) -> Check:
-    """Both continuous-time runs at dt = 1 ms."""
+def continuous_time_accuracy(value: float, tol: Tolerance, *, detail: str) -> Check:
+    """Both continuous-time runs at dt = 1 ms: their larger error [m] against `tol`."""
     return make_check(
         CheckId.CONTINUOUS_TIME,
         value,
-        tolerances.CONTINUOUS_TIME,
+        tol,
         meaning="with the torque at each RK4 stage's own time, MuJoCo's RK4 and the "
-        "harness's reference RK4 stay on the path to 1e-9 m at dt = 1 ms",
+        f"harness's reference RK4 stay on the path to {tolerances.CONTINUOUS_TIME_PER_METRE:g} "
+        "m per metre of path at dt = 1 ms",
         detail=detail,
     )
 
@@ -359,4 +368,4 @@ class ConvergenceStage(Stage):
         return run(evidence.model, p.path, p.arm, elbow=p.elbow, dts=study_dts(p.path, p.dt))
 
     def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result)
+        return checks_of(result, evidence.plan.path)

@@ -15,8 +15,9 @@ from validate.arm.params import Arm
 from validate.arm.printed_equations import EQUATIONS, Form, point_masses
 from validate.arrays import FloatArray
 from validate.checks import tolerances
-from validate.checks.check import Check, CheckId, make_check
+from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
+from validate.checks.torques import parts_scale
 
 
 @dataclass(frozen=True)
@@ -98,11 +99,12 @@ def evaluate(
     return tuple(results)
 
 
-def check_of(results: tuple[EquationResult, ...]) -> Check:
+def check_of(results: tuple[EquationResult, ...], tol: Tolerance) -> Check:
     """The printed equations' verdict: the worst deviation among the forms stood by.
 
     An equation consistent as printed stands as printed; an inconsistent one by its
     corrected form; one without a correction by its printed deviation, which fails.
+    `tol` is :func:`validate.checks.tolerances.equations_tolerance` of the task.
     """
     worst = max(results, key=lambda r: r.accepted_deviation)
     wrong = [r for r in results if not r.consistent]
@@ -111,7 +113,7 @@ def check_of(results: tuple[EquationResult, ...]) -> Check:
     closed_forms = [r for r in results if r.id in ("(3.14)", "(3.21)")]
     if not wrong:
         detail = f"all {len(results)} agree with RNEA as printed"
-    elif worst.accepted_deviation <= tolerances.EQUATIONS.value:
+    elif worst.accepted_deviation <= tol.value:
         detail = (
             f"as printed, {len(wrong)} of {len(results)} disagree with RNEA: {listed}; their "
             f"corrected forms agree (worst kept form {worst.id})"
@@ -126,15 +128,15 @@ def check_of(results: tuple[EquationResult, ...]) -> Check:
         detail = f"as printed, {len(wrong)} of {len(results)} disagree with RNEA: {listed}" + (
             f"; no corrected form for {', '.join(uncorrected)}" if uncorrected else ""
         )
-    return book_equations(worst.accepted_deviation, detail=detail)
+    return book_equations(worst.accepted_deviation, tol, detail=detail)
 
 
-def book_equations(value: float, *, detail: str) -> Check:
+def book_equations(value: float, tol: Tolerance, *, detail: str) -> Check:
     """The book's printed (3.10)-(3.21), or their corrections, against RNEA."""
     return make_check(
         CheckId.BOOK_EQUATIONS,
         value,
-        tolerances.EQUATIONS,
+        tol,
         meaning="every printed intermediate equation agrees with RNEA, or has a corrected "
         "form that does",
         detail=detail,
@@ -150,8 +152,12 @@ class EquationsStage(Stage):
         s = evidence.plan.states
         return evaluate(
             s.theta, s.omega, s.alpha, evidence.facts.arm,
-            tau_rnea=evidence.tau_rnea, tolerance=tolerances.EQUATIONS.value,
+            tau_rnea=evidence.tau_rnea, tolerance=_tolerance(evidence).value,
         )  # fmt: skip
 
     def checks(self, result: tuple[EquationResult, ...], evidence: Evidence) -> tuple[Check, ...]:
-        return (check_of(result),)
+        return (check_of(result, _tolerance(evidence)),)
+
+
+def _tolerance(evidence: Evidence) -> Tolerance:
+    return tolerances.equations_tolerance(parts_scale(evidence.parts))

@@ -24,6 +24,7 @@ from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
+from validate.checks.torques import torque_scale
 from validate.engines import mujoco_model, pinocchio_model
 from validate.engines.mujoco_arm import ArmFacts
 from validate.engines.mujoco_model import RoundTrip
@@ -69,6 +70,10 @@ class TermsComparison:
         round_trip: max |mj_inverse(mj_forward(tau)) - tau| [N*m].
         round_trip_qacc: max |mj_forward's qacc - commanded alpha| [rad/s^2].
         actuator_gap: max |qfrc_actuator - ctrl| [N*m]: 0 for gear-1 torque motors.
+        torque_scale: The largest magnitude among the book's tau, M alpha, c and G [N*m]:
+            the size of the torques' round-off.
+        mass_scale: The largest entry of the book's M [kg*m^2].
+        condition: The largest 2-norm condition number of the book's M over the states.
     """
 
     gaps: tuple[TermGap, ...]
@@ -76,6 +81,9 @@ class TermsComparison:
     round_trip: float
     round_trip_qacc: float
     actuator_gap: float
+    torque_scale: float
+    mass_scale: float
+    condition: float
 
     def for_term(self, term: str) -> tuple[TermGap, ...]:
         return tuple(g for g in self.gaps if g.term == term)
@@ -99,6 +107,9 @@ class TermsComparison:
             "round_trip_n_m": self.round_trip,
             "round_trip_qacc_rad_s2": self.round_trip_qacc,
             "actuator_gap_n_m": self.actuator_gap,
+            "torque_scale_n_m": self.torque_scale,
+            "mass_scale_kg_m2": self.mass_scale,
+            "mass_matrix_condition": self.condition,
         }
 
 
@@ -128,12 +139,16 @@ def compare(
         for term in ("mass", "velocity", "gravity"):
             gaps.append(_gap(term, engine, getattr(book, term), getattr(terms, term), t))
     gaps.append(_gap("passive", "MuJoCo", np.zeros_like(passive), passive, t))
+    accelerating = (book.mass @ alpha[:, :, None])[:, :, 0]
     return TermsComparison(
         gaps=tuple(gaps),
         n_states=len(t),
         round_trip=float(np.abs(trip.qfrc_inverse - tau).max()),
         round_trip_qacc=float(np.abs(trip.qacc - alpha).max()),
         actuator_gap=float(np.abs(trip.qfrc_actuator - tau).max()),
+        torque_scale=torque_scale(tau, accelerating, book.velocity, book.gravity),
+        mass_scale=float(np.abs(book.mass).max()),
+        condition=float(np.linalg.cond(book.mass).max()),
     )
 
 
@@ -196,12 +211,7 @@ def checks_of(comparison: TermsComparison, facts: ArmFacts, scenario: Arm) -> tu
         scenario: The parameters the book's terms were evaluated with.
     """
     found = []
-    for term, tol in (
-        ("mass", tolerances.TERM_MASS),
-        ("velocity", tolerances.TERM_TORQUE),
-        ("gravity", tolerances.TERM_TORQUE),
-        ("passive", tolerances.PASSIVE_FORCES),
-    ):
+    for term, tol in term_tolerances(comparison).items():
         label, unit, _ = TERMS[term]
         gaps = comparison.for_term(term)
         worst = max(gaps, key=lambda g: g.max_abs)
@@ -218,13 +228,25 @@ def checks_of(comparison: TermsComparison, facts: ArmFacts, scenario: Arm) -> tu
         f"mj_forward's qacc is within {comparison.round_trip_qacc:.2g} rad/s^2 of the "
         "commanded alpha"
     )
-    if comparison.actuator_gap > tolerances.ROUND_TRIP.value:
+    trip_tol = tolerances.round_trip_tolerance(comparison.torque_scale, comparison.condition)
+    if comparison.actuator_gap > trip_tol.value:
         trip = (
             f"the motors' joint torque qfrc_actuator differs from ctrl by up to "
             f"{comparison.actuator_gap:.3g} N*m: gear {facts.gear}, gain {facts.gain}"
         )
-    found.append(round_trip(comparison.round_trip, detail=trip))
+    found.append(round_trip(comparison.round_trip, trip_tol, detail=trip))
     return tuple(found)
+
+
+def term_tolerances(comparison: TermsComparison) -> dict[str, Tolerance]:
+    """Each term's bound (a key of TERMS -> its Tolerance), from the problem's scales."""
+    torque = comparison.torque_scale
+    return {
+        "mass": tolerances.term_mass_tolerance(comparison.mass_scale),
+        "velocity": tolerances.term_torque_tolerance(torque),
+        "gravity": tolerances.term_torque_tolerance(torque),
+        "passive": tolerances.passive_tolerance(torque),
+    }
 
 
 _TERM_IDS = {
@@ -254,12 +276,17 @@ def term_agreement(term: str, value: float, tol: Tolerance, *, detail: str) -> C
     )
 
 
-def round_trip(value: float, *, detail: str) -> Check:
-    """mj_forward with the torques, then mj_inverse of its qacc, gives the torques back."""
+def round_trip(value: float, tol: Tolerance, *, detail: str) -> Check:
+    """mj_forward with the torques, then mj_inverse of its qacc, gives the torques back.
+
+    Args:
+        value: max |mj_inverse(mj_forward(tau)) - tau| [N*m].
+        tol: :func:`validate.checks.tolerances.round_trip_tolerance` of the task.
+    """
     return make_check(
         CheckId.ROUND_TRIP,
         value,
-        tolerances.ROUND_TRIP,
+        tol,
         meaning="MuJoCo's forward and inverse dynamics of the model invert each other, and "
         "its motors apply ctrl as the joint torque",
         detail=detail,

@@ -24,14 +24,59 @@ EXACT_ATOL = 1e-12
 # about the torque cross-check's bound, which a larger one fails (a task with much larger
 # accelerations needs pseudo-inertias below this bound, as the shipped model's 1e-12).
 PSEUDO_INERTIA_MAX = 1e-10
-TORQUE_CROSSCHECK = Tolerance(
-    1e-9,
-    "N*m",
-    "torques reach 125 N*m; float64 round-off through (3.21) and RNEA is ~1e-13 N*m and the "
-    "1e-12 kg*m^2 pseudo-inertias add < 3e-11 N*m (measured gap 7e-12); an effect one "
-    "computation has and another lacks (damping, armature, a pseudo-inertia of 1e-10 "
-    "kg*m^2 or more, a mass off its point) moves the torques by more than that",
-)
+# float64 round-off of one evaluation of the dynamics on one state: each floating-point
+# operation is off by at most eps of the magnitude it handles (Higham's gamma_n: n
+# operations, n eps), so a result of n operations on numbers up to X is off by about
+# n eps X at most. Each computation compared here -- (3.14)/(3.21), Pinocchio's RNEA and
+# CRBA, MuJoCo's mj_inverse, mj_forward and qM for two links -- takes fewer than this
+# many operations per state; roundoff_floor's ten-fold margin is kept, one operation a step.
+DYNAMICS_OPERATIONS = 1000
+
+
+def dynamics_roundoff(scale: float, condition: float = 1.0) -> float:
+    """The round-off bound of one two-link dynamics evaluation (the unit of `scale`).
+
+    Args:
+        scale: The largest magnitude the computation handles (e.g. max |tau| [N*m]).
+        condition: How much the computation may amplify round-off: cond(M) when M is
+            solved with, 1 otherwise.
+    """
+    return roundoff_floor(condition * scale, DYNAMICS_OPERATIONS)
+
+
+# Torques [N*m] below this are not told apart from zero: a floor for torques that nearly
+# vanish, which also holds the 1e-12 kg*m^2 pseudo-inertias the shipped and generated
+# models put on each point mass (MuJoCo needs them; they add I1 alpha1 + I2 (alpha1 +
+# alpha2) to tau1, which the closed form lacks: under 1e-9 N*m while |alpha| < 300 rad/s^2).
+TORQUE_ATOL = 1e-9
+# The same for the mass matrix [kg*m^2]: the pseudo-inertias add I1 + I2 = 2e-12 kg*m^2 to
+# M11 in both engines; 1e-10 times |alpha| < 10 rad/s^2 stays below TORQUE_ATOL.
+MASS_ATOL = 1e-10
+
+
+def _relative(atol: float, scale: float, unit: str, what: str, condition: float = 1.0) -> str:
+    """The formula of an atol + round-off bound, with its numbers, for a reason."""
+    cond = f" x cond(M) {condition:.3g}" if condition != 1.0 else ""
+    rel = dynamics_roundoff(scale, condition)
+    return (
+        f"{atol:g} {unit} + {ROUNDOFF_STEPS_FACTOR:g} x {DYNAMICS_OPERATIONS} operations x "
+        f"eps{cond} x {what} {scale:.4g} {unit} = {atol + rel:.3g} {unit}"
+    )
+
+
+def torque_tolerance(scale: float) -> Tolerance:
+    """The torque cross-check's bound [N*m] on torques whose parts reach `scale` [N*m]."""
+    return Tolerance(
+        TORQUE_ATOL + dynamics_roundoff(scale),
+        "N*m",
+        f"{_relative(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque part')}: float64 "
+        "round-off of each computation, with ten times its margin, above a floor that holds "
+        "the shipped models' 1e-12 kg*m^2 pseudo-inertias; an effect one computation has and "
+        "another lacks (damping, armature, a pseudo-inertia that matters, a mass off its "
+        "point) moves the torques by more",
+    )
+
+
 # What the user accepts of the simulated end effector's distance from the commanded point,
 # unless the scenario declares its own ([checks] tracking_tolerance) [m per m of path].
 TRACKING_PER_METRE = 1e-6
@@ -97,41 +142,72 @@ def extrapolation_tolerance(error_at_dt: float, floor: float, unit: str) -> Tole
 WARNINGS = Tolerance(0.0, "warnings", "MuJoCo warns only when something went wrong")
 
 
-TERM_MASS = Tolerance(
-    1e-10,
-    "kg*m^2",
-    "the 1e-12 kg*m^2 pseudo-inertias add 2e-12 to M11 in both engines (measured gap "
-    "2.0e-12), round-off ~1e-15; times |alpha| < 10 rad/s^2, 1e-10 kg*m^2 stays below the "
-    "torque bound 1e-9 N*m, and a 1e-6 relative change of a mass or length moves M by > 4e-6",
-)
-TERM_TORQUE = Tolerance(
-    1e-9,
-    "N*m",
-    "gravity reaches 89 N*m and the velocity terms 13 N*m on Example 3A; round-off through "
-    "(3.21), Pinocchio and MuJoCo is ~1e-13 (measured 6e-14); the pseudo-inertias add "
-    "nothing to either (a rotation about a principal axis, at the masses' centres); a 1e-6 "
-    "relative change of a mass, length or g moves gravity by > 1e-5 N*m",
-)
-PASSIVE_FORCES = Tolerance(
-    1e-9,
-    "N*m",
-    "the book has no passive forces and MuJoCo computes exactly 0 without damping, springs "
-    "or fluid; the bound is the torque cross-check's, below which no torque here is told apart",
-)
-ROUND_TRIP = Tolerance(
-    1e-10,
-    "N*m",
-    "mj_forward then mj_inverse on one model undo each other but for round-off through the "
-    "2x2 factorisation of M: cond(M) ~ 26 times eps times |tau| <= 125 N*m is 7e-13 N*m "
-    "(measured 1.4e-14); a gear or gain other than 1 gives back gear x tau instead",
-)
-EQUATIONS = Tolerance(
-    1e-9,
-    "N*m",
-    "each equation is a few dozen float64 operations on forces of ~100 N (round-off "
-    "~1e-13 N*m) and RNEA carries the 1e-12 kg*m^2 pseudo-inertias (measured 4.5e-12 to "
-    "6.7e-12 N*m); a misprint changes a term of ~10 N*m",
-)
+def term_mass_tolerance(scale: float) -> Tolerance:
+    """The mass-matrix check's bound [kg*m^2] on entries up to `scale` [kg*m^2]."""
+    return Tolerance(
+        MASS_ATOL + dynamics_roundoff(scale),
+        "kg*m^2",
+        f"{_relative(MASS_ATOL, scale, 'kg*m^2', 'the largest entry of M')}: round-off of "
+        "CRBA, qM and (3.14)/(3.21) above a floor that holds the 2e-12 kg*m^2 the "
+        "pseudo-inertias add to M11; a 1e-6 relative change of a mass or length moves M "
+        "by about 1e-6 of the scale",
+    )
+
+
+def term_torque_tolerance(scale: float) -> Tolerance:
+    """The velocity and gravity checks' bound [N*m] on torque terms up to `scale` [N*m]."""
+    return Tolerance(
+        TORQUE_ATOL + dynamics_roundoff(scale),
+        "N*m",
+        f"{_relative(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque term')}: "
+        "round-off of (3.14)/(3.21), Pinocchio and MuJoCo (Pinocchio's c is nle - G, so its "
+        "round-off is of G's size too) above TORQUE_ATOL; the pseudo-inertias add nothing to "
+        "either term (rotation about a principal axis, at the masses' centres); a 1e-6 "
+        "relative change of a mass, length or g moves them by about 1e-6 of the scale",
+    )
+
+
+def passive_tolerance(scale: float) -> Tolerance:
+    """The passive forces' bound [N*m] beside torques up to `scale` [N*m]."""
+    return Tolerance(
+        TORQUE_ATOL + dynamics_roundoff(scale),
+        "N*m",
+        f"{_relative(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque term')}: the "
+        "torque cross-check's bound, below which no torque of this task is told apart; the "
+        "book has no passive forces, and MuJoCo computes exactly 0 without damping, springs "
+        "or fluid",
+    )
+
+
+def round_trip_tolerance(scale: float, condition: float) -> Tolerance:
+    """The forward -> inverse round trip's bound [N*m] on torques up to `scale` [N*m].
+
+    Args:
+        scale: The largest torque or torque term [N*m].
+        condition: The largest condition number of M over the states (2-norm).
+    """
+    return Tolerance(
+        TORQUE_ATOL + dynamics_roundoff(scale, condition),
+        "N*m",
+        f"{_relative(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque term', condition)}"
+        ": mj_forward solves M qacc = tau - bias and mj_inverse multiplies back, so they undo "
+        "each other but for round-off amplified by at most cond(M); a gear or gain other "
+        "than 1, activation dynamics or a clipped ctrl gives back another torque",
+    )
+
+
+def equations_tolerance(scale: float) -> Tolerance:
+    """The printed equations' bound [N*m] against RNEA on torques up to `scale` [N*m]."""
+    return Tolerance(
+        TORQUE_ATOL + dynamics_roundoff(scale),
+        "N*m",
+        f"{_relative(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque part')}: each "
+        "equation is a few dozen float64 operations on forces and moments of the torques' "
+        "size, and RNEA carries the pseudo-inertias, which TORQUE_ATOL holds; a misprint "
+        "changes a whole term",
+    )
+
+
 # What the user accepts of the energy balance's residual |E(t) - E(0) - W(t)|: a millionth
 # of the work exchanged (as the tracking tolerance accepts a millionth of the path per
 # metre), plus the round-off floor of the running sum.
@@ -152,10 +228,30 @@ def energy_tolerance(scale: float, steps: int) -> Tolerance:
     )
 
 
-CONTINUOUS_TIME = Tolerance(
-    1e-9,
-    "m",
-    "fourth order: C dt^4 with C = 1.0 m/s^4 on Example 3A (1.0e-8 m at 10 ms), so 1e-12 m "
-    "at 1 ms (measured 8.9e-13 m; up to 6e-11 m on the shipped scenarios); torques held at "
-    "midpoints (second order, 4.6e-7 m) miss it by 460x",
-)
+# What the continuous-time runs (torque at each RK4 stage's own time) may leave at dt = 1 ms
+# [m per m of path]. A move of duration T leaves about L (dt/T)^p at order p: for T ~ 1 s,
+# 1e-12 L at fourth order and 1e-6 L at second (a torque held over the step); the bound
+# sits between them, three decades from each, as the tracking default (TRACKING_PER_METRE)
+# sits at second order.
+CONTINUOUS_TIME_PER_METRE = 1e-9
+
+
+def continuous_time_tolerance(length: float, position_scale: float, steps: int) -> Tolerance:
+    """The continuous-time runs' bound [m] at 1 ms.
+
+    Args:
+        length: The path's length L [m].
+        position_scale: The largest coordinate of the path [m] (of its round-off).
+        steps: How many steps the run at 1 ms takes.
+    """
+    floor = roundoff_floor(position_scale, steps)
+    return Tolerance(
+        CONTINUOUS_TIME_PER_METRE * length + floor,
+        "m",
+        f"{CONTINUOUS_TIME_PER_METRE:g} m per metre of path ({length:.4g} m here) plus the "
+        f"round-off floor {floor:.3g} m of {steps} steps on coordinates up to "
+        f"{position_scale:.4g} m = {CONTINUOUS_TIME_PER_METRE * length + floor:.3g} m: a "
+        "fourth-order run leaves about L (dt/T)^4 at dt = 1 ms, 1e-12 L for a 1 s move, a "
+        "second-order one (torques held at midpoints) L (dt/T)^2, 1e-6 L; the bound sits "
+        "three decades from each",
+    )
