@@ -27,7 +27,8 @@ from bench_common import Record, consistency, figure, interleaved, rate, ratio, 
 from mujoco import batch as mj_batch
 
 from validate.arm import closed_form
-from validate.checks import tolerances, torques
+from validate.checks import tolerances
+from validate.checks.torques import torque_scale
 from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 from validate.task import scenario
 
@@ -85,7 +86,7 @@ def torques(*, n: int, rounds: int) -> Record:
     rates = {name: rate(s, n) for name, s in samples.items()}
     one_call = closed_form.torques(theta, omega, alpha, arm).total
     rnea = pinocchio_model.rnea(pin_model, theta, omega, alpha)
-    torque_tol = tolerances.torque_tolerance(torques.torque_scale(one_call, rnea))
+    torque_tol = tolerances.torque_tolerance(torque_scale(one_call, rnea))
     best = rates["analytic"]["value"]
     return {
         "title": "vectorised analytic torques vs one pin.rnea call per state",
@@ -218,7 +219,7 @@ def cross_check(*, n: int, rounds: int) -> Record:
         gap = float(np.abs(results[a] - results[b]).max())
         return consistency(what, gap, tolerance, unit="N*m", reason=reason)
 
-    torque_tol = tolerances.torque_tolerance(torques.torque_scale(results["rnea_loop"]))
+    torque_tol = tolerances.torque_tolerance(torque_scale(results["rnea_loop"]))
     rnea_twice = "the same RNEA of the same model on the same states"
     inverse_twice = "the same mj_inverse calls, one MjData per thread"
     agreement = [
