@@ -58,10 +58,11 @@ SCALES = {
     # same ratio of inertial to gravity torques), dt x10 so dt / T is the book's.
     "long-slow": (100.0, 2.268, 4.535, 100.0, 10.0, 0.01),
 }
-# The fourth-order variants of the convergence study, whose errors at its fixed steps of
-# 10 to 1 ms fall to L (dt / T)^4 = 1e-10 m and below on a 10 s move: within 10x of the
-# study's fixed 1e-11 m round-off floor (checks/convergence.py ROUNDOFF_FLOOR_M), so too
-# few points are left to fit an order.
+# The fourth-order variants of the convergence study. Its steps are fixed at 10 to 1 ms
+# (QUICK_DTS), where on a 10 s move of 100 m they leave L (dt / T)^4 = 1e-10 m at 10 ms and
+# 6e-12 m at 5 ms: only one point stands above the study's fixed 1e-11 m round-off floor
+# (checks/convergence.py ROUNDOFF_FLOOR_M), and three are needed to fit an order. Steps
+# scaled with the duration (100 to 10 ms here) would fit it.
 FOURTH_ORDER = {convergence_order_id(v.label) for v in VARIANTS if v.expected_order == 4}
 # The checks whose bounds this file is about.
 SCALED = {
