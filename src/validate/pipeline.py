@@ -132,9 +132,11 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
     pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
 
     def simulate(ctrl: FloatArray, dt: float) -> mujoco_sim.Rollout:
+        # ctrl is per joint (tau1, tau2); MuJoCo takes it per actuator.
         return mujoco_sim.simulate(
-            model, s.theta[0], s.omega[0], ctrl, dt=dt, integrator=scenario.integrator
-        )
+            model, s.theta[0], s.omega[0], mujoco_arm.controls(model, ctrl), dt=dt,
+            integrator=scenario.integrator,
+        )  # fmt: skip
 
     reruns = []
     for k in (2, 4):  # solution verification: the same run at dt/2 and dt/4

@@ -2,15 +2,26 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from validate.arm import closed_form
+from validate.arm.closed_form import DynamicsTerms
 from validate.arm.params import UNITS, Arm
+from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, make_check
 from validate.checks.stage import Evidence, Stage
+from validate.engines import mujoco_model
 from validate.engines.mujoco_arm import ArmFacts
+
+# The arm configurations (theta1, theta2) [rad] at which the identified arm's M and G are
+# held to MuJoCo's, fixed before any run: theta2 over a whole turn, so cos theta2 (in M11
+# and M12) and sin theta2 take both signs, and theta1 with it, so that gravity's cos theta1
+# and cos(theta1 + theta2) do; none is a multiple of pi/2 but the straight arm.
+IDENTIFICATION_THETA = ((0.0, 0.0), (0.7, 1.2), (-1.9, 2.5), (2.6, -0.8), (-0.4, -2.9))
 
 
 def audit_parameters(model: Arm, scenario: Arm) -> Check:
@@ -37,6 +48,40 @@ def audit_parameters(model: Arm, scenario: Arm) -> Check:
     )
 
 
+def position_atol(arm: Arm) -> float:
+    """The distance [m] within which a point is "at" another: POSITION_RTOL of the reach."""
+    return tolerances.POSITION_RTOL * (arm.l1 + arm.l2)
+
+
+def stray_masses(f: ArmFacts) -> list[str]:
+    """The bodies whose mass sits neither on joint 2's axis nor at the end effector (nor,
+    on link 1, on joint 1's axis, where it never moves), one clause each naming the body."""
+    atol = position_atol(f.arm)
+    return [
+        f"body '{b.body}' (link {b.joint}) holds {b.mass:.6g} kg {b.offset:.3g} m from {b.at}"
+        for b in f.masses
+        if b.mass > 0 and b.offset > atol
+    ]
+
+
+def spread_masses(f: ArmFacts) -> list[str]:
+    """The bodies whose own inertia is too large for a point mass, one clause each.
+
+    The book's masses are points: a body's inertia I about its own centre adds I alpha to
+    the torques beside the point masses' m l^2 alpha, so it is judged relative to m l^2
+    for its mass m and the arm's shorter link l (its smallest lever).
+    """
+    scale = min(f.arm.l1, f.arm.l2) ** 2
+    found = []
+    for b in f.masses:
+        if b.inertia <= tolerances.PSEUDO_INERTIA_MAX * b.mass * scale:
+            continue
+        # A massless body with an inertia is a rotor the book does not have.
+        share = f"{b.inertia / (b.mass * scale):.3g} m l^2" if b.mass > 0 else "and no mass"
+        found.append(f"body '{b.body}' has inertia {b.inertia:.3g} kg*m^2 ({share})")
+    return found
+
+
 def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
     """(assumption, holds, what the model has) for each of the book's "off" switches."""
 
@@ -44,6 +89,7 @@ def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
         return all(abs(v) <= tolerances.EXACT_ATOL for v in values)
 
     gx, gy, gz = f.gravity
+    stray, spread = stray_masses(f), spread_masses(f)
     return [
         (
             "gravity along -y",
@@ -58,19 +104,15 @@ def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
             f"axes = {f.hinge_axes}",
         ),
         (
-            "m1 at joint 2",
-            f.m1_offset <= tolerances.EXACT_ATOL,
-            f"m1 is {f.m1_offset:.3g} m from joint 2",
+            "masses only at joint 2 (m1) and at the end effector (m2)",
+            not stray,
+            "; ".join(stray),
         ),
         (
-            "m2 at the end effector",
-            f.m2_offset <= tolerances.EXACT_ATOL,
-            f"m2 is {f.m2_offset:.3g} m from the end-effector site",
-        ),
-        (
-            f"point masses (inertia <= {tolerances.PSEUDO_INERTIA_MAX:g} kg*m^2)",
-            f.max_inertia <= tolerances.PSEUDO_INERTIA_MAX,
-            f"largest body inertia {f.max_inertia:.3g} kg*m^2",
+            f"point masses (inertia <= {tolerances.PSEUDO_INERTIA_MAX:g} m l^2 for a body of "
+            "mass m, l the shorter link)",
+            not spread,
+            "; ".join(spread),
         ),
         ("no joint damping", zeros(f.damping), f"damping = {f.damping} N*m*s/rad"),
         ("no armature", zeros(f.armature), f"armature = {f.armature} kg*m^2"),
@@ -93,7 +135,7 @@ def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
         ("no fluid forces", f.fluid <= tolerances.EXACT_ATOL, f"density/viscosity up to {f.fluid}"),
         (
             "joint 1 at the origin",
-            max(abs(x) for x in f.base) <= tolerances.EXACT_ATOL,
+            max(abs(x) for x in f.base) <= position_atol(f.arm),
             f"joint 1 at {f.base} m",
         ),
         (
@@ -131,28 +173,73 @@ def audit_assumptions(f: ArmFacts) -> Check:
         len(broken),
         tolerances.ASSUMPTIONS,
         meaning="the arm is placed and driven as the book's: base at the origin, angles from "
-        "+x, point masses, gravity acting, plain torque motors, and no contacts, limits, "
-        "damping, armature, friction, springs or constraints",
+        "+x, point masses at joint 2 and the end effector only, gravity acting, plain torque "
+        "motors, and no contacts, limits, damping, armature, friction, springs or constraints",
         detail=detail,
+    )
+
+
+def _relative_gap(book: FloatArray, engine: FloatArray) -> tuple[float, int]:
+    """max |engine - book| over max |book| (0 when both vanish), and the worst flat index."""
+    diff = np.abs(engine - book)
+    worst = int(np.argmax(diff))
+    scale = float(np.abs(book).max())
+    if scale == 0.0:
+        return (0.0 if diff.max() == 0.0 else math.inf), worst
+    return float(diff.max()) / scale, worst
+
+
+def audit_identification(book: DynamicsTerms, engine: DynamicsTerms) -> Check:
+    """The identified arm's M(theta) and G(theta) against MuJoCo's, at IDENTIFICATION_THETA.
+
+    Args:
+        book: closed_form.terms of the identified arm at IDENTIFICATION_THETA.
+        engine: MuJoCo's terms (mujoco_model.dynamics_terms) at the same states.
+    """
+    mass, k_mass = _relative_gap(book.mass, engine.mass)
+    gravity, k_gravity = _relative_gap(book.gravity, engine.gravity)
+    if mass >= gravity:
+        k, ij = divmod(k_mass, 4)
+        where = f"M{ij // 2 + 1}{ij % 2 + 1} (mass matrix) gap {mass:.3g} of max |M|"
+    else:
+        k, j = divmod(k_gravity, 2)
+        where = f"G{j + 1} (gravity) gap {gravity:.3g} of max |G|"
+    theta = IDENTIFICATION_THETA[k]
+    return make_check(
+        CheckId.IDENTIFICATION,
+        max(mass, gravity),
+        tolerances.IDENTIFICATION,
+        meaning="the arm identified in the model (l1, l2, m1, m2, g) is the arm MuJoCo "
+        f"simulates: its M and G by (3.14)/(3.21) are MuJoCo's at {len(IDENTIFICATION_THETA)} "
+        "configurations",
+        detail=f"largest: {where}, at theta = ({theta[0]:g}, {theta[1]:g}) rad",
     )
 
 
 @dataclass(frozen=True)
 class Audit:
-    """The model audit's two checks."""
+    """The model audit's three checks."""
 
     parameters: Check
+    identification: Check
     assumptions: Check
 
 
 class AuditStage(Stage):
-    """The model file encodes the scenario's arm and keeps the book's assumptions."""
+    """The model file encodes the scenario's arm, is that arm to MuJoCo, and keeps the
+    book's assumptions."""
 
     def run(self, evidence: Evidence) -> Audit:
+        theta = np.array(IDENTIFICATION_THETA)
+        still = np.zeros_like(theta)
+        engine, _ = mujoco_model.dynamics_terms(evidence.model, theta, still)
         return Audit(
             parameters=audit_parameters(evidence.facts.arm, evidence.scenario.arm),
+            identification=audit_identification(
+                closed_form.terms(theta, still, evidence.facts.arm), engine
+            ),
             assumptions=audit_assumptions(evidence.facts),
         )
 
     def checks(self, result: Audit, evidence: Evidence) -> tuple[Check, ...]:
-        return (result.parameters, result.assumptions)
+        return (result.parameters, result.identification, result.assumptions)

@@ -17,6 +17,7 @@ class CheckId(StrEnum):
 
     ARM_PARAMETERS = "model audit: arm parameters"
     ASSUMPTIONS = "model audit: book assumptions"
+    IDENTIFICATION = "model audit: identified arm is MuJoCo's (M, G)"
     TORQUE_RNEA = "torque: analytic vs RNEA"
     TORQUE_MJ_INVERSE = "torque: analytic vs mj_inverse"
     TRACKING = "tracking: max end-effector error"

@@ -31,7 +31,7 @@ from validate.arm.params import Arm
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
-from validate.engines import mujoco_model, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.errors import ValidateError
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
@@ -213,7 +213,11 @@ def run(
     found: dict[str, list[str]] = {v.key: [] for v in VARIANTS}
     for dt in dts:
         t_grid = plan.step_grid(path, dt)
-        stages = plan.stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
+        # Per-joint torques as per-actuator controls: every run below feeds them to ctrl.
+        stages = tuple(
+            mujoco_arm.controls(model, tau)
+            for tau in plan.stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
+        )
         p_cmd = path.sample(t_grid).p
         held_ctrl = {"start": stages[0], "midpoint": stages[1]}
         runs = mujoco_sim.simulate_batch(

@@ -21,10 +21,10 @@ from validate.arm import closed_form
 from validate.arm.closed_form import DynamicsTerms
 from validate.arm.params import UNITS, Arm
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import audit, tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
-from validate.engines import mujoco_model, pinocchio_model
+from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 from validate.engines.mujoco_arm import ArmFacts
 from validate.engines.mujoco_model import RoundTrip
 
@@ -162,15 +162,11 @@ def explain(term: str, facts: ArmFacts, scenario: Arm) -> str:
         > tolerances.ARM_PARAMETERS.value * abs(getattr(scenario, key))
     ]
     if term != "passive":
-        if facts.m1_offset > _ZERO:
-            causes.append(f"m1 is {facts.m1_offset:.3g} m from joint 2")
-        if facts.m2_offset > _ZERO:
-            causes.append(f"m2 is {facts.m2_offset:.3g} m from the end-effector site")
+        causes += audit.stray_masses(facts)
     if term == "mass":
         if any(abs(a) > _ZERO for a in facts.armature):
             causes.append(f"the joints have armature {facts.armature} kg*m^2")
-        if facts.max_inertia > tolerances.PSEUDO_INERTIA_MAX:
-            causes.append(f"the bodies have inertia up to {facts.max_inertia:.3g} kg*m^2")
+        causes += audit.spread_masses(facts)
     if term == "gravity" and (abs(facts.gravity[0]) > _ZERO or abs(facts.gravity[2]) > _ZERO):
         causes.append(f"gravity {facts.gravity} is not along -y")
     if term == "passive":
@@ -283,7 +279,9 @@ class TermsStage(Stage):
             passive=passive,
             tau=tau,
             alpha=states.alpha,
-            trip=mujoco_model.round_trip(evidence.model, q, qd, tau),
+            trip=mujoco_model.round_trip(
+                evidence.model, q, qd, mujoco_arm.controls(evidence.model, tau)
+            ),
         )
 
     def checks(self, result: TermsComparison, evidence: Evidence) -> tuple[Check, ...]:

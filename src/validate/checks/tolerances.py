@@ -15,15 +15,32 @@ ARM_PARAMETERS = Tolerance(
     "adds at most a few ulp (1e-16), and a real change of 1e-6 would still fail",
 )
 ASSUMPTIONS = Tolerance(0.0, "violations", "each assumption either holds or it does not")
-# An assumption stated as "zero" or "at that point" is judged at this absolute bound:
-# float64 round-off of quantities of order 1.
+# An assumption stated as "zero" is judged at this absolute bound: float64 round-off of
+# quantities of order 1 (unit axis components, angles in rad, gear and gain ratios).
 EXACT_ATOL = 1e-12
-# The pseudo-inertia that MuJoCo needs on each point mass adds to tau1 I1 alpha1 +
-# I2 (alpha1 + alpha2) and to tau2 I2 (alpha1 + alpha2), which the closed form lacks. In
-# Example 3A |alpha| < 6.5 rad/s^2, so 1e-10 kg*m^2 on each keeps that under 2e-9 N*m:
-# about the torque cross-check's bound, which a larger one fails (a task with much larger
-# accelerations needs pseudo-inertias below this bound, as the shipped model's 1e-12).
-PSEUDO_INERTIA_MAX = 1e-10
+# A point is "at" another (a mass at joint 2 or at the end effector, joint 1 at the
+# origin) within this share of the arm's reach l1 + l2: positions of size l carry
+# float64 round-off of a few eps l (eps = 2.2e-16) through MuJoCo's compile, at any length
+# scale; a mass 1e-9 of the reach off its point already moves M and G by ~1e-9.
+POSITION_RTOL = 1e-12
+# The book's masses are points; MuJoCo needs an inertia on each moving body, and a body
+# of mass m with inertia I about its own centre adds I alpha to the torques beside the
+# point masses' m l^2 alpha. A "point mass" may therefore have I <= 1e-11 m l^2, with l
+# the arm's shorter link (the smallest lever of any of its masses): relative to the
+# inertial torques that is 1e-11 per body at any mass and length scale, a hundred times
+# under the identification check's 1e-9, and on Example 3A (m l^2 ~ 2 to 5 kg*m^2,
+# |alpha| < 6.5 rad/s^2) under 5e-10 N*m, below the torque cross-check's 1e-9 N*m. The
+# generated models carry 1e-12 m l^2 rounded down to a power of ten, ten times under it.
+PSEUDO_INERTIA_MAX = 1e-11
+IDENTIFICATION = Tolerance(
+    1e-9,
+    "relative",
+    "the identified arm's M and G by (3.14)/(3.21) against MuJoCo's, relative to the largest "
+    "entry of each: float64 round-off through either is ~1e-15 of it, and pseudo-inertias "
+    "the point-mass limit admits add at most 1e-11 of m l^2 per body; a mass off its point "
+    "by 1e-6 of the arm's length, an armature, gravity not along -y or a turned zero angle "
+    "changes them by far more",
+)
 TORQUE_CROSSCHECK = Tolerance(
     1e-9,
     "N*m",

@@ -1,8 +1,14 @@
-"""The two-link arm in MuJoCo: load the book's arm, read its parameters and "off" switches.
+"""The two-link arm in MuJoCo: load the book's arm, identify it by its physics, drive it.
 
 Built on :mod:`validate.engines.mujoco_model` (any MJCF or URDF): this module adds what
-only a planar two-hinge arm has, its l1, l2, m1, m2 and g (:class:`ArmFacts`) and the
-inertial parameters of the closed form with link inertias (:func:`planar_two_link`).
+only a planar two-hinge arm has, its l1, l2, m1, m2 and g (:class:`ArmFacts`), the
+per-actuator controls of per-joint torques (:func:`controls`) and the inertial
+parameters of the closed form with link inertias (:func:`planar_two_link`).
+
+The arm is identified by where its masses sit, never by how the file groups its bodies:
+joint 1 is the hinge nearer the base in the kinematic tree (MuJoCo numbers joints in tree
+order, parents first, whatever order a file lists them in), m1 is the mass whose centre
+lies on joint 2's axis, m2 the mass at the end-effector site, whichever bodies carry them.
 """
 
 from __future__ import annotations
@@ -63,8 +69,10 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
                           for t in model.jnt_type)  # fmt: skip
         refuse(f"it has {model.njnt} joints ({kinds or 'none'}), not 2 hinges")
     body1, body2 = (int(b) for b in model.jnt_bodyid)
-    if model.body_parentid[body2] != body1:
-        refuse("joint 2's body is not a child of joint 1's body")
+    # Welded bodies between the two joints are part of link 1 (compiled joint 0 is always
+    # the one nearer the base: MuJoCo numbers bodies parents first).
+    if body2 == body1 or body2 not in subtree(model, body1):
+        refuse("joint 2 does not ride on joint 1 (both hinges on one body, or side by side)")
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
     if site < 0:
         refuse(f"it has no site named '{SITE_NAME}'")
@@ -82,23 +90,44 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
 
 
 @dataclass(frozen=True)
+class BodyMass:
+    """One moving body's mass, placed at the point of the book's arm nearest its centre.
+
+    Attributes:
+        body: The body's name ("body <id>" when it has none).
+        mass: Its mass [kg].
+        joint: The last joint it moves with: 1 (link 1) or 2 (link 2).
+        at: The book's point it counts for: "joint 2" (m1), "end effector" (m2), or, for
+            link 1 only, "joint 1" (on the base axis: it never moves).
+        offset: Distance of its centre of mass from that point in the arm's plane [m].
+        inertia: Largest principal inertia about its own centre [kg*m^2].
+    """
+
+    body: str
+    mass: float
+    joint: int
+    at: str
+    offset: float
+    inertia: float
+
+
+@dataclass(frozen=True)
 class ArmFacts:
     """What the compiled model says about the arm, read at q = 0.
 
     Attributes:
-        arm: l1 (joint 1 to joint 2), l2 (joint 2 to the end-effector site), m1 (mass
-            moving with joint 1 alone), m2 (mass moving with joint 2), g (-gravity_y).
+        arm: l1 (joint 1 to joint 2), l2 (joint 2 to the end-effector site), both in the
+            plane of motion; m1 (every mass centred on joint 2's axis, on either link), m2
+            (every mass at the end-effector site); g (-gravity_y).
+        masses: Every moving body with a mass or an inertia, where it counts (BodyMass).
         gravity: The model's gravity vector in [m/s^2], shape (3,).
         hinge_axes: World joint axes, shape (2, 3).
-        m1_offset: Distance of m1's centre of mass from joint 2 in [m].
-        m2_offset: Distance of m2's centre of mass from the end-effector site in [m].
-        max_inertia: Largest principal inertia of any moving body in [kg*m^2].
         damping, armature, frictionloss, stiffness: Per joint, shape (2,).
         limited: Joint limits active, per joint.
         contact_pairs: Whether contacts are enabled and some geom could collide.
-        gear: First gear component per motor, shape (2,).
+        gear: First gear component per motor, in joint order, shape (2,).
         gear_extra: Largest |gear[1:6]| over the motors (0 for a plain hinge motor).
-        gain: Actuator gain per motor (1 for a plain motor), shape (2,).
+        gain: Actuator gain per motor (1 for a plain motor), in joint order, shape (2,).
         bias: Whether any actuator has a bias (position/velocity servo) term.
         ctrl_limited: Per motor, whether ctrlrange clamps the control.
         force_limited: Per motor, whether forcerange clamps the force.
@@ -114,11 +143,9 @@ class ArmFacts:
     """
 
     arm: Arm
+    masses: tuple[BodyMass, ...]
     gravity: tuple[float, float, float]
     hinge_axes: tuple[tuple[float, float, float], ...]
-    m1_offset: float
-    m2_offset: float
-    max_inertia: float
     damping: tuple[float, ...]
     armature: tuple[float, ...]
     frictionloss: tuple[float, ...]
@@ -141,7 +168,7 @@ class ArmFacts:
 
 
 def facts(model: mujoco.MjModel) -> ArmFacts:
-    """Reads the arm's parameters and the model's "off" switches at q = 0."""
+    """Identifies the arm's parameters and reads the model's "off" switches at q = 0."""
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
@@ -149,28 +176,26 @@ def facts(model: mujoco.MjModel) -> ArmFacts:
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
     joint1, joint2 = data.xanchor[0], data.xanchor[1]
     tip = data.site_xpos[site]
-    group2 = subtree(model, body2)
-    group1 = subtree(model, body1) - group2
-    m1, com1 = _mass_and_com(model, data, group1)
-    m2, com2 = _mass_and_com(model, data, group2)
+    n = data.xaxis[0] / np.linalg.norm(data.xaxis[0])
+    masses = _body_masses(model, data, body1, body2, n, {
+        "joint 1": joint1, "joint 2": joint2, "end effector": tip,
+    })  # fmt: skip
     gravity = tuple(float(x) for x in model.opt.gravity)
-    moving = sorted(group1 | group2)
+    moving = sorted(subtree(model, body1))
     order = np.argsort(model.actuator_trnid[:, 0])
     contacts_on = not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     can_collide = bool(np.any(model.geom_contype != 0) and np.any(model.geom_conaffinity != 0))
     return ArmFacts(
         arm=Arm(
-            l1=float(np.linalg.norm(joint2 - joint1)),
-            l2=float(np.linalg.norm(tip - joint2)),
-            m1=m1,
-            m2=m2,
+            l1=float(np.linalg.norm(_in_plane(joint2 - joint1, n))),
+            l2=float(np.linalg.norm(_in_plane(tip - joint2, n))),
+            m1=float(sum(b.mass for b in masses if b.at == "joint 2")),
+            m2=float(sum(b.mass for b in masses if b.at == "end effector")),
             g=-gravity[1],
         ),
+        masses=masses,
         gravity=(gravity[0], gravity[1], gravity[2]),
         hinge_axes=tuple((float(a[0]), float(a[1]), float(a[2])) for a in data.xaxis),
-        m1_offset=float(np.linalg.norm(com1 - joint2)) if m1 > 0 else 0.0,
-        m2_offset=float(np.linalg.norm(com2 - tip)) if m2 > 0 else 0.0,
-        max_inertia=float(model.body_inertia[moving].max()),
         damping=tuple(float(x) for x in model.dof_damping),
         armature=tuple(float(x) for x in model.dof_armature),
         frictionloss=tuple(float(x) for x in model.dof_frictionloss),
@@ -197,6 +222,60 @@ def facts(model: mujoco.MjModel) -> ArmFacts:
     )
 
 
+def _body_masses(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    body1: int,
+    body2: int,
+    n: FloatArray,
+    points: dict[str, FloatArray],
+) -> tuple[BodyMass, ...]:
+    """Each moving body's mass at the nearest point of the book's arm it can stand for.
+
+    A mass on link 2 can be m1 (on joint 2's axis it turns with link 2 but moves as link
+    1's tip) or m2; a mass on link 1 can be m1 or sit on joint 1's axis, where it never
+    moves. Distances are in the plane normal to the hinge axis n (unit, shape (3,)): a
+    mass displaced along the axis moves and weighs the same.
+    """
+    link2 = subtree(model, body2)
+    found = []
+    for b in sorted(subtree(model, body1)):
+        mass, inertia = float(model.body_mass[b]), float(model.body_inertia[b].max())
+        if mass == 0.0 and inertia == 0.0:
+            continue
+        joint = 2 if b in link2 else 1
+        candidates = ("joint 2", "end effector") if joint == 2 else ("joint 1", "joint 2")
+        offsets = {at: float(np.linalg.norm(_in_plane(data.xipos[b] - points[at], n)))
+                   for at in candidates}  # fmt: skip
+        at = min(candidates, key=lambda c: offsets[c])
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body {b}"
+        found.append(BodyMass(name, mass, joint, at, offsets[at], inertia))
+    return tuple(found)
+
+
+def _in_plane(v: FloatArray, n: FloatArray) -> FloatArray:
+    """v without its component along the unit hinge axis n: what the arm's motion sees."""
+    return v - (v @ n) * n
+
+
+def controls(model: mujoco.MjModel, tau: FloatArray) -> FloatArray:
+    """Per-joint torques as the model's per-actuator controls.
+
+    The one place where torques meet actuators: column a of the result is the torque of
+    the joint that actuator a transmits to (`actuator_trnid`), whatever order the file
+    lists its motors in. Gear and gain are 1 on the book's arm (the model audit says
+    whether they are), so the control is the torque.
+
+    Args:
+        model: The compiled arm (two motors, one per hinge, as :func:`load` ensures).
+        tau: Torques [N*m] in joint order (tau1, tau2), shape (..., 2).
+
+    Returns:
+        Controls [N*m] in actuator order, shape (..., nu), a new contiguous array.
+    """
+    return np.ascontiguousarray(np.asarray(tau)[..., model.actuator_trnid[:, 0]])
+
+
 # Disable flags that switch off part of the book's physics (the others select solver
 # features the arm does not use, or switch off things the book does not have).
 _PHYSICS_FLAGS = (
@@ -211,17 +290,6 @@ def _direction(v: FloatArray, reference: FloatArray | None) -> float:
     if reference is not None:
         angle -= float(np.arctan2(reference[1], reference[0]))
     return float(np.angle(np.exp(1j * angle)))
-
-
-def _mass_and_com(
-    model: mujoco.MjModel, data: mujoco.MjData, bodies: set[int]
-) -> tuple[float, FloatArray]:
-    ids = sorted(bodies)
-    masses = model.body_mass[ids]
-    total = float(masses.sum())
-    if total == 0:
-        return 0.0, np.zeros(3)
-    return total, (masses[:, None] * data.xipos[ids]).sum(axis=0) / total
 
 
 def planar_two_link(model: mujoco.MjModel) -> PlanarTwoLink | str:

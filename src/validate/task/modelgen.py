@@ -11,6 +11,7 @@ then reads the parameters back from the compiled model, so a template error fail
 
 from __future__ import annotations
 
+import math
 from importlib import resources
 from pathlib import Path
 from string import Template
@@ -19,6 +20,18 @@ from validate import outputs
 from validate.task.scenario import Scenario
 
 _MJCF_INTEGRATORS = {"euler": "Euler", "implicitfast": "implicitfast", "rk4": "RK4"}
+# MuJoCo rejects a moving body without inertia, so each point mass m carries a diagonal
+# pseudo-inertia of this share of m l^2 (l the shorter link), rounded down to a power of
+# ten: it adds I alpha to torques of m l^2 alpha, so at most 1e-12 of them at any mass and
+# length scale, ten times under the model audit's point-mass limit (1e-11 m l^2). Example
+# 3A's 2.268 and 4.535 kg on 1 m links get 1e-12 kg*m^2, as models/twolink.xml has.
+PSEUDO_INERTIA_RATIO = 1e-12
+
+
+def pseudo_inertia(mass: float, length: float) -> float:
+    """The diagonal inertia [kg*m^2] written for a point mass [kg] on an arm whose shorter
+    link is `length` [m]: PSEUDO_INERTIA_RATIO m l^2 rounded down to a power of ten."""
+    return 10.0 ** math.floor(math.log10(PSEUDO_INERTIA_RATIO * mass * length**2))
 
 
 def _number(x: float) -> str:
@@ -39,6 +52,8 @@ def render(scenario: Scenario) -> str:
         l2=_number(arm.l2),
         m1=_number(arm.m1),
         m2=_number(arm.m2),
+        i1=_number(pseudo_inertia(arm.m1, min(arm.l1, arm.l2))),
+        i2=_number(pseudo_inertia(arm.m2, min(arm.l1, arm.l2))),
         g=_number(arm.g),
         timestep=_number(scenario.dt),
         integrator=_MJCF_INTEGRATORS[scenario.integrator],
