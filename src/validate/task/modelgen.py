@@ -26,12 +26,18 @@ _MJCF_INTEGRATORS = {"euler": "Euler", "implicitfast": "implicitfast", "rk4": "R
 # length scale, ten times under the model audit's point-mass limit (1e-11 m l^2). Example
 # 3A's 2.268 and 4.535 kg on 1 m links get 1e-12 kg*m^2, as models/twolink.xml has.
 PSEUDO_INERTIA_RATIO = 1e-12
+# MuJoCo's compiler rejects a moving body whose inertia is below mjMINVAL [kg*m^2]. On an
+# arm with m l^2 < 1e-3 kg*m^2 this floor, not the ratio, sets the pseudo-inertia; below
+# 1e-4 kg*m^2 it exceeds the audit's point-mass limit, and the audit says so.
+MJMINVAL = 1e-15
 
 
 def pseudo_inertia(mass: float, length: float) -> float:
     """The diagonal inertia [kg*m^2] written for a point mass [kg] on an arm whose shorter
-    link is `length` [m]: PSEUDO_INERTIA_RATIO m l^2 rounded down to a power of ten."""
-    return 10.0 ** math.floor(math.log10(PSEUDO_INERTIA_RATIO * mass * length**2))
+    link is `length` [m]: PSEUDO_INERTIA_RATIO m l^2 rounded down to a power of ten, and
+    no less than MuJoCo accepts (MJMINVAL)."""
+    decade = 10.0 ** math.floor(math.log10(PSEUDO_INERTIA_RATIO * mass * length**2))
+    return max(decade, MJMINVAL)
 
 
 def _number(x: float) -> str:
