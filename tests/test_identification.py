@@ -61,6 +61,7 @@ def test_lookalike_gets_the_shipped_models_verdict_on_every_check(
         "tip mass on a welded child body",
         "a welded body between the joints",
         "masses and site displaced along the hinge axes",
+        "a mass on joint 1's axis",
         "renamed, regrouped, motors reordered",
     ],
 )
