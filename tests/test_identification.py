@@ -272,6 +272,7 @@ def test_the_1_g_arm_passes_through_the_cli(tmp_path) -> None:
         elif line.startswith("name ="):
             line = 'name = "one-gram"'
         lines.append(line)
+    assert lines.count("m1 = 0.001") == lines.count("m2 = 0.001") == 1
     toml = tmp_path / "one-gram.toml"
     toml.write_text("\n".join(lines) + "\n", "utf-8")
     out = tmp_path / "out"
