@@ -126,7 +126,9 @@ def test_heavy_arm_was_failing_on_absolute_bounds(runs) -> None:
     bound at that scale: the bound, not the computation, was what did not scale."""
     _, doc = runs("heavy")
     torque = next(c for c in doc["checks"] if c["name"] == CheckId.TORQUE_MJ_INVERSE)
-    assert 1e-9 < torque["value"] < 1e-3 * torque["tolerance"]
+    # The generated pseudo-inertias are 1e-12 m l^2 (1e-6 kg*m^2 here): their I alpha, not
+    # round-off, is the gap now, about 1e-13 of the torques and a twentieth of the bound.
+    assert 1e-9 < torque["value"] < 0.1 * torque["tolerance"]
     assert "5.5" in torque["reason"] and "e+07 N*m" in torque["reason"], torque["reason"]
 
 
