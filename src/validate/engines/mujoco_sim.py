@@ -5,14 +5,19 @@ controls, each row held over its step; `simulate_stage_torques` sets the torque 
 RK4 stage through `mjcb_control`; `ForwardDynamics` is `mj_forward` as the right-hand side
 of the harness's own integrator, `reference_rk4`. End-effector positions are always
 recomputed from the recorded `qpos`.
+
+A run can diverge: MuJoCo then warns (mjWARN_BADQACC and friends), resets the state to
+the model's reference at t = 0, and `mujoco.rollout` stops and repeats the last state.
+Every :class:`~validate.engines.runs.Rollout` finds where its run stopped being the run's
+(its `divergence`) and holds NaN from there on.
 """
 
 from __future__ import annotations
 
 import contextlib
 import copy
+import math
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -21,6 +26,7 @@ from mujoco import rollout as mj_rollout
 from validate.arrays import FloatArray
 from validate.engines.mujoco_arm import SITE_NAME
 from validate.engines.mujoco_model import warning_texts, warnings
+from validate.engines.runs import MAX_STATE_VALUE, RESET_WARNINGS, Divergence, Rollout, why
 
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -28,25 +34,6 @@ INTEGRATORS = {
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
 }
 _STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
-
-
-@dataclass(frozen=True)
-class Rollout:
-    """An open-loop run; arrays cover the initial state and every step, length n + 1.
-
-    Attributes:
-        t: Times in [s], shape (n + 1,).
-        qpos: Joint angles [rad], shape (n + 1, 2).
-        qvel: Joint rates [rad/s], shape (n + 1, 2).
-        site: End-effector site position (x, y) in [m], recomputed from qpos, shape (n + 1, 2).
-        warnings: Names of MuJoCo warnings raised during the run, with counts.
-    """
-
-    t: FloatArray
-    qpos: FloatArray
-    qvel: FloatArray
-    site: FloatArray
-    warnings: tuple[str, ...]
 
 
 def simulate(
@@ -173,8 +160,14 @@ def simulate_stage_torques(
     MuJoCo calls the control callback at the four RK4 stages of a step [t, t + dt] with
     `d.time` = t, t + dt/2, t + dt/2, t + dt. The callback is told the current step, so
     a stage at t + dt takes the step's own (left-sided) torque even where t + dt is a
-    switch time that the next step's first stage sees from the right. The callback is
-    cleared afterwards, also on error: it would stay installed, inside `rollout` too.
+    switch time that the next step's first stage sees from the right.
+
+    A diverging run is reset by MuJoCo inside `mj_step`, which then calls the callback
+    at `d.time` = 0 (or its RK4 stages from 0): a time outside the step. The callback
+    never raises (an exception inside MuJoCo's call would leave the step half done); it
+    records the reset and holds no torque, and the run stops after that step, its
+    remaining rows NaN (see :class:`Rollout`). The callback is cleared afterwards, also
+    on error: it would stay installed, inside `rollout` too.
 
     Args:
         model: The compiled arm; a copy runs with RK4 and `dt`.
@@ -196,25 +189,41 @@ def simulate_stage_torques(
     data.qvel[:] = qvel0
     stages = (tau_start, tau_mid, tau_end)
     k, t_k = 0, 0.0  # the current step and its start time, read by the callback
+    outside: list[float] = []  # times the callback was called at outside the step
 
     def control(_m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        # 0, 1 or 2 half steps into the current step.
-        half_steps = round((d.time - t_k) / (0.5 * dt))
-        if half_steps not in (0, 1, 2):
-            raise RuntimeError(f"mjcb_control called at t = {d.time} outside step {k}")
-        d.ctrl[:] = stages[half_steps][k]
+        # 0, 1 or 2 half steps into the current step; anything else is a reset's call.
+        half_steps = round((d.time - t_k) / (0.5 * dt)) if math.isfinite(d.time) else -1
+        if half_steps in (0, 1, 2):
+            d.ctrl[:] = stages[half_steps][k]
+        else:
+            outside.append(float(d.time))
+            d.ctrl[:] = 0.0
 
-    qpos = np.empty((n + 1, run_model.nq))
-    qvel = np.empty((n + 1, run_model.nv))
-    t = np.empty(n + 1)
+    qpos = np.full((n + 1, run_model.nq), np.nan)
+    qvel = np.full((n + 1, run_model.nv), np.nan)
+    t = np.full(n + 1, np.nan)
     qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
+    resets = [int(w) for w in mujoco.mjtWarning.__members__.values() if w.name in RESET_WARNINGS]
+    diverged = None
     with control_callback(control), warning_texts() as texts:
         for k in range(n):  # the callback reads k and t_k
             t_k = data.time
             mujoco.mj_step(run_model, data)
+            warned = any(data.warning[w].number for w in resets)
+            if outside or warned:
+                # MuJoCo reset the run in this step (a reset in the first step leaves the
+                # callback's times inside it, but not the warning): row k + 1 is not the
+                # run's state, and it and the rows after stay NaN.
+                how = "MuJoCo reset the state"
+                if outside:
+                    how += f" (it called mjcb_control at t = {outside[0]:.6g} s, outside the step)"
+                diverged = Divergence(k + 1, float(t_k), how, why(warnings(data, texts)))
+                break
             qpos[k + 1], qvel[k + 1], t[k + 1] = data.qpos, data.qvel, data.time
     site = site_positions(run_model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=warnings(data, texts))
+    run_warnings = warnings(data, texts)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=run_warnings, divergence=diverged)
 
 
 class ForwardDynamics:
@@ -264,24 +273,65 @@ def reference_rk4(
         dt: Timestep [s].
 
     Returns:
-        Joint angles at the step times [rad], shape (N + 1, 2).
+        Joint angles at the step times [rad], shape (N + 1, 2); NaN from the first state
+        that is NaN, infinite or above mjMAXVAL on (`mj_forward` does not check or reset).
     """
+    return _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)[0]
+
+
+def reference_rollout(
+    model: mujoco.MjModel,
+    q0: FloatArray,
+    qd0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> Rollout:
+    """:func:`reference_rk4` over `model`'s `mj_forward`, as a Rollout at t = k dt.
+
+    Args: as :func:`reference_rk4`, with the compiled arm instead of its ForwardDynamics.
+    """
+    forward = ForwardDynamics(model)
+    qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
+    t = dt * np.arange(len(qpos), dtype=float)
+    site = site_positions(model, qpos)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=forward.warnings())
+
+
+def _reference_states(
+    forward: ForwardDynamics,
+    q0: FloatArray,
+    qd0: FloatArray,
+    tau_start: FloatArray,
+    tau_mid: FloatArray,
+    tau_end: FloatArray,
+    *,
+    dt: float,
+) -> tuple[FloatArray, FloatArray]:
+    """(qpos, qvel) of :func:`reference_rk4`, shape (N + 1, 2) each."""
     h = dt
     q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    out = np.empty((len(tau_start) + 1, len(q)))
-    out[0] = q
-    for k in range(len(tau_start)):
-        a1 = forward(q, qd, tau_start[k])
-        v2 = qd + 0.5 * h * a1
-        a2 = forward(q + 0.5 * h * qd, v2, tau_mid[k])
-        v3 = qd + 0.5 * h * a2
-        a3 = forward(q + 0.5 * h * v2, v3, tau_mid[k])
-        v4 = qd + h * a3
-        a4 = forward(q + h * v3, v4, tau_end[k])
-        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
-        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        out[k + 1] = q
-    return out
+    out = np.full((len(tau_start) + 1, len(q)), np.nan)
+    out_qd = np.full((len(tau_start) + 1, len(qd)), np.nan)
+    out[0], out_qd[0] = q, qd
+    # A diverging run overflows on its way to inf; it is stopped at its first bad state.
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(len(tau_start)):
+            a1 = forward(q, qd, tau_start[k])
+            v2 = qd + 0.5 * h * a1
+            a2 = forward(q + 0.5 * h * qd, v2, tau_mid[k])
+            v3 = qd + 0.5 * h * a2
+            a3 = forward(q + 0.5 * h * v2, v3, tau_mid[k])
+            v4 = qd + h * a3
+            a4 = forward(q + h * v3, v4, tau_end[k])
+            q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
+            qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            if not (np.abs(np.concatenate([q, qd])) <= MAX_STATE_VALUE).all():
+                break  # MuJoCo's own bound of a usable state (its mj_step would reset here)
+            out[k + 1], out_qd[k + 1] = q, qd
+    return out, out_qd
 
 
 @contextlib.contextmanager
