@@ -17,11 +17,11 @@ from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence
+from validate.checks import convergence, stability
 from validate.checks import warnings as warning_checks
 from validate.checks.audit import AuditStage
 from validate.checks.check import Check
-from validate.checks.convergence import ConvergenceStage
+from validate.checks.convergence import ConvergenceStage, ConvergenceStudy
 from validate.checks.energy import EnergyStage
 from validate.checks.equations import EquationsStage
 from validate.checks.stage import Evidence, Rerun, Stage
@@ -39,8 +39,9 @@ from validate.task.scenario import Scenario
 TABLE_TIMES = tuple(round(0.1 * k, 1) for k in range(11))
 
 
-# The stages of a run, in the order their checks are listed. The warnings check follows
-# the core stages: it judges every MuJoCo call of the run, the later stages' included.
+# The stages of a run, in the order their checks are listed. The warnings and stability
+# checks follow the core stages: they judge every MuJoCo call and simulation of the run,
+# the later stages' included.
 CORE_STAGES: tuple[Stage, ...] = (AuditStage(), TorqueStage(), TrackingStage())
 DEPTH_STAGES: tuple[Stage, ...] = (
     TermsStage(),
@@ -83,6 +84,9 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     for stage in CORE_STAGES:
         checks += stage.checks(results[stage], evidence)
     checks.append(warning_checks.mujoco_warnings(found))
+    studies = [r for r in results.values() if isinstance(r, ConvergenceStudy)]
+    runs = stability.evidence_runs(evidence) + [r for s in studies for r in stability.study_runs(s)]
+    checks.append(stability.simulation_stable(runs))
     for stage in DEPTH_STAGES:
         checks += stage.checks(results[stage], evidence)
     tracking = next(r for r in results.values() if isinstance(r, TrackingError))
@@ -193,7 +197,10 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
         title=scenario.title,
         elbow=scenario.elbow,
         study=study,
-        checks=convergence.checks_of(study),
+        checks=(
+            *convergence.checks_of(study),
+            stability.simulation_stable(stability.study_runs(study)),
+        ),
         environment=provenance.environment(model_path),
     )
 

@@ -25,6 +25,7 @@ class CheckId(StrEnum):
     ENERGY_ORDER = "solution verification: energy order"
     ENERGY_VANISHES = "solution verification: energy residuals vanish as dt -> 0"
     WARNINGS = "MuJoCo warnings"
+    STABLE = "simulation: stable"
     TERM_MASS = "term: mass matrix"
     TERM_VELOCITY = "term: velocity terms"
     TERM_GRAVITY = "term: gravity"

@@ -32,6 +32,7 @@ from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model, mujoco_sim
+from validate.engines.runs import Divergence
 from validate.errors import ValidateError
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
@@ -108,6 +109,8 @@ class VariantResult:
         fitted: Per timestep, whether its error entered the fit.
         fit_residual: Largest distance of a fitted point from the line, in decades.
         warnings: MuJoCo warnings raised during the runs.
+        divergences: Per timestep, where its run diverged or MuJoCo reset it (its error
+            is then NaN), or None.
     """
 
     variant: Variant
@@ -116,6 +119,7 @@ class VariantResult:
     fitted: tuple[bool, ...]
     fit_residual: float
     warnings: tuple[str, ...]
+    divergences: tuple[Divergence | None, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -159,6 +163,7 @@ class ConvergenceStudy:
                     "fitted": r.fitted,
                     "fit_residual_decades": r.fit_residual,
                     "warnings": r.warnings,
+                    "divergences": r.divergences,
                 }
                 for r in self.results
             ],
@@ -211,6 +216,7 @@ def run(
     held = [v for v in VARIANTS if v.controls != "stages"]
     errors: dict[str, list[float]] = {v.key: [] for v in VARIANTS}
     found: dict[str, list[str]] = {v.key: [] for v in VARIANTS}
+    diverged: dict[str, list[Divergence | None]] = {v.key: [] for v in VARIANTS}
     for dt in dts:
         t_grid = plan.step_grid(path, dt)
         stages = plan.stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
@@ -220,21 +226,21 @@ def run(
             model, q0, qd0, np.stack([held_ctrl[v.controls] for v in held]),
             dt=dt, integrators=[v.integrator for v in held],
         )  # fmt: skip
-        sites = {v.key: (r.site, r.warnings) for v, r in zip(held, runs, strict=True)}
-        callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
-        sites["rk4_mjcb_control"] = (callback.site, callback.warnings)
-        forward = mujoco_sim.ForwardDynamics(model)
-        qpos = mujoco_sim.reference_rk4(forward, q0, qd0, *stages, dt=dt)
-        sites["reference_rk4"] = (mujoco_sim.site_positions(model, qpos), forward.warnings())
-        for key, (site, warnings) in sites.items():
-            errors[key].append(float(np.linalg.norm(site - p_cmd, axis=1).max()))
-            found[key].extend(w for w in warnings if w not in found[key])
+        sites = dict(zip((v.key for v in held), runs, strict=True))
+        sites["rk4_mjcb_control"] = mujoco_sim.simulate_stage_torques(
+            model, q0, qd0, *stages, dt=dt
+        )
+        sites["reference_rk4"] = mujoco_sim.reference_rollout(model, q0, qd0, *stages, dt=dt)
+        for key, r in sites.items():
+            # A diverged run holds NaN from its divergence on: its error is NaN.
+            errors[key].append(float(np.linalg.norm(r.site - p_cmd, axis=1).max()))
+            found[key].extend(w for w in r.warnings if w not in found[key])
+            diverged[key].append(r.divergence)
     results = []
     for v in VARIANTS:
         order, fitted, residual = observed_order(dts, tuple(errors[v.key]))
-        results.append(
-            VariantResult(v, tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
-        )
+        runs_of_v = (tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
+        results.append(VariantResult(v, *runs_of_v, divergences=tuple(diverged[v.key])))
     return ConvergenceStudy(dts=tuple(dts), results=tuple(results))
 
 
@@ -286,7 +292,7 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
             detail = (
                 f"observed {r.observed_order:.3f}, expected {r.variant.expected_order}: fit over "
                 f"{used} of {len(study.dts)} timesteps ({span}), error "
-                f"{r.errors[0]:.3g} m down to {_last_fitted(r):.3g} m"
+                f"{_fitted_errors(r)[0]:.3g} m down to {_fitted_errors(r)[-1]:.3g} m"
             )
         else:
             detail = (
@@ -295,6 +301,9 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
             )
         if r.warnings:
             detail += f"; MuJoCo warned: {'; '.join(r.warnings)}"
+        unstable = [f"{dt:g} s" for dt, d in zip(study.dts, r.divergences, strict=False) if d]
+        if unstable:
+            detail += f"; the runs at dt = {', '.join(unstable)} diverged (see simulation: stable)"
         found.append(
             convergence_order(
                 r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
@@ -308,7 +317,7 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
     where = "" if near == ACCURACY_DT else f" (at dt = {near * 1e3:.4g} ms, the study's nearest)"
     found.append(
         continuous_time_accuracy(
-            max(at_1ms.values()),
+            float(np.max(list(at_1ms.values()))),  # NaN (a diverged run) must not be skipped
             detail=", ".join(
                 f"{study.result(key).variant.label} {e:.3g} m" for key, e in at_1ms.items()
             )
@@ -318,8 +327,9 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
     return tuple(found)
 
 
-def _last_fitted(r: VariantResult) -> float:
-    return [e for e, f in zip(r.errors, r.fitted, strict=True) if f][-1]
+def _fitted_errors(r: VariantResult) -> list[float]:
+    """The errors [m] that entered the fit (not a diverged run's NaN), largest dt first."""
+    return [e for e, f in zip(r.errors, r.fitted, strict=True) if f]
 
 
 def convergence_order(label: str, observed: float, expected: int, *, detail: str) -> Check:

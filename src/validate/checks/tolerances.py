@@ -95,6 +95,12 @@ def extrapolation_tolerance(error_at_dt: float, floor: float, unit: str) -> Tole
 
 
 WARNINGS = Tolerance(0.0, "warnings", "MuJoCo warns only when something went wrong")
+STABLE = Tolerance(
+    0.0,
+    "runs",
+    "a run that MuJoCo reset (its state NaN, infinite or above mjMAXVAL) or that left "
+    "non-finite states is not the run asked for, at any dt, mass or length: none may be",
+)
 
 
 TERM_MASS = Tolerance(
