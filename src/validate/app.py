@@ -90,25 +90,33 @@ def run_scenario(
     feasibility.check(sc)  # refuses an infeasible task before anything is written
     outputs.ensure_writable_dir(json_path.parent)
     new_model = generated and not model_path.exists()
-    if generated:
-        modelgen.write(sc, model_path)
-
-    started = datetime.now(UTC)
+    written = False
     try:
+        if generated:
+            modelgen.write(sc, model_path)
+        started = datetime.now(UTC)
+        # A diverging run is a failing run like any other (its stability check fails), so
+        # it gets its results, page and model too.
         results = pipeline.run(sc, model_path=model_path)
-    except ValidateError:
-        if new_model:  # a refused run leaves nothing behind
+        # Both outputs are made before either is written, so a failure while drawing cannot
+        # leave a new JSON beside an old page; a failing run gets its page too.
+        json_text = results.to_json()
+        page_text = None
+        if page is not None:
+            page_text = html.run_page(
+                results, page, command=command, date=started, json_path=json_path
+            )
+        outputs.write_atomic(json_path, json_text)
+        written = True
+        if page is not None and page_text is not None:
+            outputs.write_atomic(page, page_text)
+    except BaseException:
+        # A run that ends without its results (refused with a ValidateError, or stopped by
+        # an error or an interrupt) leaves no model it generated behind; once the results
+        # are written they name the model, which stays, whether the run passed or failed.
+        if new_model and not written:
             model_path.unlink(missing_ok=True)
         raise
-    # Both outputs are made before either is written, so a failure while drawing cannot
-    # leave a new JSON beside an old page; a failing run gets its page too.
-    json_text = results.to_json()
-    page_text = None
-    if page is not None:
-        page_text = html.run_page(results, page, command=command, date=started, json_path=json_path)
-    outputs.write_atomic(json_path, json_text)
-    if page is not None and page_text is not None:
-        outputs.write_atomic(page, page_text)
     print(text.run(results))
     for warning in results.warnings:
         print(f"warning: {warning}")
