@@ -59,8 +59,13 @@ class Refinement:
 
     @property
     def at_roundoff(self) -> bool:
-        """Whether the runs differ by no more than round-off (no order to observe)."""
-        return not math.isfinite(self.observed_order)
+        """Whether the runs differ by no more than round-off (no order to observe).
+
+        Not when a run's values are non-finite (a diverged run): then the order is NaN
+        because there is nothing to measure, and its check fails.
+        """
+        finite = all(math.isfinite(e) for e in self.errors)
+        return finite and not math.isfinite(self.observed_order)
 
     def dt_for(self, tolerance: float) -> float:
         """The timestep [s] at which the error would fall to `tolerance`, by the order."""
@@ -122,7 +127,9 @@ def order_check(name: str, r: Refinement) -> Check:
             f"observed {r.observed_order:.3f}, expected {r.expected_order} ({span}; "
             f"{r.quantity} {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} {r.unit})"
         )
-        if value > tolerances.ORDER.value:
+        if not all(math.isfinite(e) for e in r.errors):
+            detail += "; a run holds non-finite values (see simulation: stable)"
+        elif value > tolerances.ORDER.value:
             detail += (
                 "; the error does not shrink at the integrator's rate: dt is outside the "
                 "asymptotic range, or the controls are not what the integrator expects"
