@@ -204,17 +204,17 @@ def simulate_stage_torques(
     qvel = np.full((n + 1, run_model.nv), np.nan)
     t = np.full(n + 1, np.nan)
     qpos[0], qvel[0], t[0] = data.qpos, data.qvel, data.time
-    resets = [int(w) for w in mujoco.mjtWarning.__members__.values() if w.name in RESET_WARNINGS]
+    resets = [int(getattr(mujoco.mjtWarning, name)) for name in RESET_WARNINGS]
+    numbers = data.warning.number  # a live view of MuJoCo's warning counts
     diverged = None
     with control_callback(control), warning_texts() as texts:
         for k in range(n):  # the callback reads k and t_k
             t_k = data.time
             mujoco.mj_step(run_model, data)
-            warned = any(data.warning[w].number for w in resets)
-            if outside or warned:
-                # MuJoCo reset the run in this step (a reset in the first step leaves the
-                # callback's times inside it, but not the warning): row k + 1 is not the
-                # run's state, and it and the rows after stay NaN.
+            # After a reset MuJoCo calls the callback at t = 0 or its RK4 stages from 0:
+            # outside any step but the first, where only the warning tells.
+            if outside or (k == 0 and numbers.any() and numbers[resets].any()):
+                # Row k + 1 is not the run's state: it and the rows after stay NaN.
                 how = "MuJoCo reset the state"
                 if outside:
                     how += f" (it called mjcb_control at t = {outside[0]:.6g} s, outside the step)"
@@ -313,10 +313,10 @@ def _reference_states(
     """(qpos, qvel) of :func:`reference_rk4`, shape (N + 1, 2) each."""
     h = dt
     q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    out = np.full((len(tau_start) + 1, len(q)), np.nan)
-    out_qd = np.full((len(tau_start) + 1, len(qd)), np.nan)
+    out = np.empty((len(tau_start) + 1, len(q)))
+    out_qd = np.empty((len(tau_start) + 1, len(qd)))
     out[0], out_qd[0] = q, qd
-    # A diverging run overflows on its way to inf; it is stopped at its first bad state.
+    # A diverging run overflows on its way to inf and NaN, which are cut off below.
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(len(tau_start)):
             a1 = forward(q, qd, tau_start[k])
@@ -328,9 +328,14 @@ def _reference_states(
             a4 = forward(q + h * v3, v4, tau_end[k])
             q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
             qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-            if not (np.abs(np.concatenate([q, qd])) <= MAX_STATE_VALUE).all():
-                break  # MuJoCo's own bound of a usable state (its mj_step would reset here)
             out[k + 1], out_qd[k + 1] = q, qd
+        # From the first state beyond MuJoCo's own bound of a usable one (where its mj_step
+        # would reset) the run is not the run: NaN. Judged once, after the loop (per step
+        # it cost 7 us of the 40).
+        usable = (np.abs(np.concatenate([out, out_qd], axis=1)) <= MAX_STATE_VALUE).all(axis=1)
+    if not usable.all():
+        first = int(np.argmin(usable))
+        out[first:], out_qd[first:] = np.nan, np.nan
     return out, out_qd
 
 
