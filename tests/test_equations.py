@@ -88,7 +88,7 @@ def test_an_uncorrected_misprint_fails_the_check(evaluated) -> None:
                                                                 "corrected_max_deviation": None})
         for r in evaluated
     )  # fmt: skip
-    good, bad = equations.check_of(evaluated), equations.check_of(stripped)
+    good, bad = equations.kept_forms_of(evaluated), equations.kept_forms_of(stripped)
     assert good.passed and not bad.passed
     assert "no corrected form for (3.19)" in bad.detail
 

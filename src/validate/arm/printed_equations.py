@@ -5,7 +5,13 @@ their moments about the joints, (3.10)-(3.20). Each printed equation is transcri
 with its text as the source prints it (LaTeX, symbols as printed), evaluated exactly as
 printed on the Example 3A states, and compared with Pinocchio's RNEA. An equation that
 disagrees gets a corrected form, which must agree; where the text is ambiguous the
-reading is stated.
+reading is stated. MISPRINTED is the set of equations the transcription expects to
+disagree as printed: the check holds what evaluation finds to it, so a transcription that
+changes (a printed form that starts to agree, or one that stops) fails the check.
+
+The closed forms (3.14) and (3.21) are transcribed here term by term as well, apart from
+:mod:`validate.arm.closed_form` (nothing is imported from it), so a slip in either one
+shows as a disagreement between the two routes and RNEA.
 
 The accelerations of the masses, the book's (1.4) (end effector) and (1.7) (joint 2), are
 not in the source excerpt; they are derived here from the forward kinematics by
@@ -27,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 
@@ -67,6 +72,14 @@ class PointMasses:
     @property
     def s1(self) -> FloatArray:
         return np.sin(self.theta1)
+
+    @property
+    def c2(self) -> FloatArray:
+        return np.cos(self.theta2)
+
+    @property
+    def s2(self) -> FloatArray:
+        return np.sin(self.theta2)
 
     @property
     def c12(self) -> FloatArray:
@@ -140,11 +153,15 @@ def _eq_3_13_corrected(p: PointMasses) -> FloatArray:
     return m2 * l2 * p.c12 * (p.a2[:, 1] + g) - m2 * l2 * p.s12 * p.a2[:, 0]
 
 
-def _book_torques(p: PointMasses) -> FloatArray:
-    theta = np.stack([p.theta1, p.theta2], axis=1)
-    omega = np.stack([p.omega1, p.omega2], axis=1)
-    alpha = np.stack([p.alpha1, p.alpha2], axis=1)
-    return closed_form.torques(theta, omega, alpha, p.arm).total
+def _eq_3_14(p: PointMasses) -> FloatArray:
+    # Term by term as printed; not a call into closed_form, so the two can disagree.
+    l1, l2, m2, g = p.arm.l1, p.arm.l2, p.arm.m2, p.arm.g
+    return (
+        m2 * l1 * l2 * p.c2 * p.alpha1
+        + m2 * l1 * l2 * p.s2 * p.omega1**2
+        + m2 * l2**2 * (p.alpha1 + p.alpha2)
+        + m2 * g * l2 * p.c12
+    )
 
 
 def _eq_3_15(p: PointMasses) -> FloatArray:
@@ -176,6 +193,20 @@ def _eq_3_19(p: PointMasses, *, second: str = "c1") -> FloatArray:
     l1, F = p.arm.l1, p.F1 + p.F2
     trig = p.c1 if second == "c1" else p.s1
     return _tau2(p) + l1 * p.c1 * F[:, 1] - l1 * trig * F[:, 0]
+
+
+def _eq_3_21(p: PointMasses) -> FloatArray:
+    # Term by term as printed, the seven terms in the printed order.
+    l1, l2, m1, m2, g = p.arm.l1, p.arm.l2, p.arm.m1, p.arm.m2, p.arm.g
+    return (
+        m2 * l2**2 * (p.alpha1 + p.alpha2)
+        + m2 * l1 * l2 * p.c2 * (2 * p.alpha1 + p.alpha2)
+        + (m1 + m2) * l1**2 * p.alpha1
+        - m2 * l1 * l2 * p.s2 * p.omega2**2
+        - 2 * m2 * l1 * l2 * p.s2 * p.omega1 * p.omega2
+        + (m1 + m2) * g * l1 * p.c1
+        + m2 * g * l2 * p.c12
+    )
 
 
 def _eq_3_20(p: PointMasses, *, second: str = "c1") -> FloatArray:
@@ -239,7 +270,7 @@ EQUATIONS = (
         r"\tau_2 = m_2 \ell_1 \ell_2 c_2 \alpha_1 + m_2 \ell_1 \ell_2 s_2 \omega_1^2 + m_2 "
         r"\ell_2^2 (\alpha_1 + \alpha_2) + m_2 g \ell_2 c_{12}",
         "tau2",
-        (lambda p: _book_torques(p)[:, 1],),
+        (_eq_3_14,),
     ),
     PrintedEquation(
         "(3.15)",
@@ -303,6 +334,10 @@ EQUATIONS = (
         r"\ell_{2}s_{2}\omega_{2}^{2} - 2m_{2}\ell_{1}\ell_{2}s_{2}\omega_{1}\omega_{2} + "
         r"(m_{1} + m_{2}) g\ell_{1}c_{1} + m_{2}g\ell_{2}c_{12}",
         "tau1",
-        (lambda p: _book_torques(p)[:, 0],),
+        (_eq_3_21,),
     ),
 )
+
+# The equations that, as printed, disagree with the point-mass arm's dynamics: each has a
+# `corrected` form above. What the check expects to find, no more and no less.
+MISPRINTED = frozenset({"(3.13)", "(3.19)", "(3.20)"})

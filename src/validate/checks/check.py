@@ -31,6 +31,7 @@ class CheckId(StrEnum):
     TERM_PASSIVE = "term: passive forces"
     ROUND_TRIP = "round trip: mj_forward -> mj_inverse"
     BOOK_EQUATIONS = "book equations: printed or corrected vs RNEA"
+    BOOK_EQUATIONS_MISPRINTS = "book equations: misprints found as expected"
     ENERGY_MUJOCO = "energy: work vs MuJoCo's energy"
     ENERGY_POINT_MASS = "energy: work vs point-mass energy"
     CONTINUOUS_TIME = "convergence: continuous-time runs at 1 ms"

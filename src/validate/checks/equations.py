@@ -1,8 +1,11 @@
-"""The book's printed equations (3.10)-(3.21) evaluated against RNEA, and their check.
+"""The book's printed equations (3.10)-(3.21) evaluated against RNEA, and their checks.
 
 The transcriptions are :mod:`validate.arm.printed_equations`; here each printed form (and
 its correction, where one is given) is evaluated on the run's states and compared with
-Pinocchio's RNEA.
+Pinocchio's RNEA. Two checks: the set of equations that disagree as printed must be the
+set the transcription expects (MISPRINTED), so a changed transcription fails; and the
+forms the harness stands by (as printed, or corrected where a misprint is expected) must
+agree with RNEA.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arm.params import Arm
-from validate.arm.printed_equations import EQUATIONS, Form, point_masses
+from validate.arm.printed_equations import EQUATIONS, MISPRINTED, Form, point_masses
 from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, make_check
@@ -26,6 +29,7 @@ class EquationResult:
     Attributes:
         id, printed, quantity, reading, corrected: As in PrintedEquation.
         consistent: Whether the equation as printed agrees with RNEA within `tolerance`.
+        expected_misprint: Whether the transcription expects it to disagree (MISPRINTED).
         max_deviation: max |printed - RNEA| over the states and printed lines [N*m].
         corrected_max_deviation: The same for the corrected form, else None.
         tolerance: The bound of agreement [N*m].
@@ -36,6 +40,7 @@ class EquationResult:
     quantity: str
     reading: str
     consistent: bool
+    expected_misprint: bool
     max_deviation: float
     corrected: str | None
     corrected_max_deviation: float | None
@@ -43,10 +48,15 @@ class EquationResult:
 
     @property
     def accepted_deviation(self) -> float:
-        """The deviation of the form the harness stands by: as printed if consistent."""
-        if self.consistent or self.corrected_max_deviation is None:
-            return self.max_deviation
-        return self.corrected_max_deviation
+        """The deviation of the form the harness stands by [N*m].
+
+        The corrected form of an expected misprint, else the form as printed: chosen by
+        what the transcription expects, not by what agrees, so a printed form that stops
+        agreeing is judged as printed and fails.
+        """
+        if self.expected_misprint and self.corrected_max_deviation is not None:
+            return self.corrected_max_deviation
+        return self.max_deviation
 
 
 def evaluate(
@@ -89,6 +99,7 @@ def evaluate(
                 quantity=eq.quantity,
                 reading=eq.reading,
                 consistent=bool(printed <= tolerance),
+                expected_misprint=eq.id in MISPRINTED,
                 max_deviation=printed,
                 corrected=eq.corrected,
                 corrected_max_deviation=corrected,
@@ -98,35 +109,99 @@ def evaluate(
     return tuple(results)
 
 
-def check_of(results: tuple[EquationResult, ...]) -> Check:
-    """The printed equations' verdict: the worst deviation among the forms stood by.
+def check_of(results: tuple[EquationResult, ...]) -> tuple[Check, Check]:
+    """The printed equations' two verdicts: the misprints found, and the forms stood by."""
+    return misprints_of(results), kept_forms_of(results)
 
-    An equation consistent as printed stands as printed; an inconsistent one by its
-    corrected form; one without a correction by its printed deviation, which fails.
+
+def misprints_of(results: tuple[EquationResult, ...]) -> Check:
+    """The equations found to disagree as printed, held to the expected MISPRINTED.
+
+    The value is the size of the symmetric difference: each equation that disagrees but
+    is not expected to, or is expected to but agrees, counts one.
     """
-    worst = max(results, key=lambda r: r.accepted_deviation)
-    wrong = [r for r in results if not r.consistent]
-    listed = ", ".join(f"{r.id} by {r.max_deviation:.3g} N*m" for r in wrong)
-    uncorrected = [r.id for r in wrong if r.corrected_max_deviation is None]
-    closed_forms = [r for r in results if r.id in ("(3.14)", "(3.21)")]
-    if not wrong:
-        detail = f"all {len(results)} agree with RNEA as printed"
-    elif worst.accepted_deviation <= tolerances.EQUATIONS.value:
+    found = {r.id for r in results if not r.consistent}
+    expected = {r.id for r in results if r.expected_misprint}
+    new = [r for r in results if r.id in found - expected]
+    gone = [r for r in results if r.id in expected - found]
+    changes = [
+        f"{r.id} now disagrees by {r.max_deviation:.3g} N*m (expected to agree)" for r in new
+    ]
+    changes += [
+        f"{r.id} now agrees to {r.max_deviation:.3g} N*m (expected misprinted)" for r in gone
+    ]
+    if not changes:
         detail = (
-            f"as printed, {len(wrong)} of {len(results)} disagree with RNEA: {listed}; their "
-            f"corrected forms agree (worst kept form {worst.id})"
-        )
-    elif any(not r.consistent for r in closed_forms):
-        detail = (
-            f"the kept forms disagree with RNEA by up to {worst.accepted_deviation:.3g} N*m "
-            f"({worst.id}), and so do the closed forms (3.14)/(3.21): RNEA's model is not the "
-            "book's point-mass arm (see the term checks)"
+            f"as printed, {len(found)} of {len(results)} disagree with RNEA, exactly those "
+            f"expected: {', '.join(sorted(found))}"
         )
     else:
-        detail = f"as printed, {len(wrong)} of {len(results)} disagree with RNEA: {listed}" + (
-            f"; no corrected form for {', '.join(uncorrected)}" if uncorrected else ""
+        detail = "; ".join(changes)
+        if _model_differs(results):
+            detail += (
+                "; every form of a joint torque disagrees, its closed form (3.14) or (3.21) "
+                "included: RNEA's model is not the book's point-mass arm (see the term checks)"
+            )
+        else:
+            detail += ": a transcription changed, or the misprints expected are wrong"
+    return make_check(
+        CheckId.BOOK_EQUATIONS_MISPRINTS,
+        len(found ^ expected),
+        tolerances.EQUATIONS_MISPRINTS,
+        meaning="the printed equations that disagree with RNEA are exactly the misprints "
+        "the transcription expects, (3.13), (3.19) and (3.20)",
+        detail=detail,
+    )
+
+
+def kept_forms_of(results: tuple[EquationResult, ...]) -> Check:
+    """The worst deviation from RNEA among the forms stood by.
+
+    An expected misprint stands by its corrected form; every other equation as printed;
+    an expected misprint without a correction by its printed deviation, which fails.
+    """
+    worst = max(results, key=lambda r: r.accepted_deviation)
+    corrected = [r for r in results if r.expected_misprint and r.corrected is not None]
+    uncorrected = [r.id for r in results if r.expected_misprint and r.corrected is None]
+    listed = ", ".join(r.id for r in corrected)
+    if worst.accepted_deviation <= tolerances.EQUATIONS.value:
+        detail = (
+            f"{len(results) - len(corrected)} of {len(results)} agree with RNEA as printed, "
+            f"the corrected forms of {listed} agree (worst kept form {worst.id}, "
+            f"{worst.accepted_deviation:.3g} N*m)"
+        )
+    elif _model_differs(results):
+        detail = (
+            f"the kept forms disagree with RNEA by up to {worst.accepted_deviation:.3g} N*m "
+            f"({worst.id}), every form of a joint torque with them, its closed form (3.14) or "
+            "(3.21) included: RNEA's model is not the book's point-mass arm (see the term checks)"
+        )
+    else:
+        bad = [r for r in results if r.accepted_deviation > tolerances.EQUATIONS.value]
+        detail = (
+            "the kept forms of "
+            + ", ".join(
+                f"{r.id} ({'corrected' if r.expected_misprint and r.corrected else 'as printed'}, "
+                f"{r.accepted_deviation:.3g} N*m)"
+                for r in bad
+            )
+            + " disagree with RNEA"
+            + (f"; no corrected form for {', '.join(uncorrected)}" if uncorrected else "")
         )
     return book_equations(worst.accepted_deviation, detail=detail)
+
+
+def _model_differs(results: tuple[EquationResult, ...]) -> bool:
+    """Whether every printed form of tau1, or every one of tau2, disagrees with RNEA.
+
+    The mark of a model that is not the book's point-mass arm: one slip of transcription
+    changes one equation, while a different arm changes all the forms of a torque at once
+    (the closed form (3.14) or (3.21) among them).
+    """
+    return any(
+        all(not r.consistent for r in results if r.quantity == quantity)
+        for quantity in ("tau1", "tau2")
+    )
 
 
 def book_equations(value: float, *, detail: str) -> Check:
@@ -135,8 +210,8 @@ def book_equations(value: float, *, detail: str) -> Check:
         CheckId.BOOK_EQUATIONS,
         value,
         tolerances.EQUATIONS,
-        meaning="every printed intermediate equation agrees with RNEA, or has a corrected "
-        "form that does",
+        meaning="every printed intermediate equation agrees with RNEA, or, where a misprint "
+        "is expected, its corrected form does",
         detail=detail,
     )
 
@@ -154,4 +229,4 @@ class EquationsStage(Stage):
         )  # fmt: skip
 
     def checks(self, result: tuple[EquationResult, ...], evidence: Evidence) -> tuple[Check, ...]:
-        return (check_of(result),)
+        return check_of(result)

@@ -132,6 +132,13 @@ EQUATIONS = Tolerance(
     "~1e-13 N*m) and RNEA carries the 1e-12 kg*m^2 pseudo-inertias (measured 4.5e-12 to "
     "6.7e-12 N*m); a misprint changes a term of ~10 N*m",
 )
+EQUATIONS_MISPRINTS = Tolerance(
+    0.0,
+    "equations",
+    "whether a printed equation agrees with RNEA is a fact of its text: each either agrees "
+    "to round-off or misses by a whole term (~10 N*m), far either side of the EQUATIONS "
+    "bound, so every equation that changes status is counted and none may",
+)
 # What the user accepts of the energy balance's residual |E(t) - E(0) - W(t)|: a millionth
 # of the work exchanged (as the tracking tolerance accepts a millionth of the path per
 # metre), plus the round-off floor of the running sum.
