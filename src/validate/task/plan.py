@@ -23,16 +23,24 @@ from validate.errors import ValidateError
 from validate.task.path import StraightLinePath
 from validate.task.trajectory import JointTrajectory, sample
 
-# dt "divides" a time T when T / dt is within this of an integer: generous for decimal
-# inputs such as 0.5 / 0.001 (off by ~1e-13), tight against a real mismatch (>= 1e-3).
-GRID_RTOL = 1e-9
+# dt "divides" a time T when T / dt is within GRID_RTOL * T / dt of an integer N. A dt and
+# a T typed as decimals are each within half an ulp (1.1e-16 relative) of their values, and
+# the division adds another half ulp, so the step count of a true divisor is off by at most
+# a few 1e-16 relative (0.5 / 0.001 = 500.00000000000006, 1.2 / 0.00025 off by 2e-16):
+# 1e-12 accepts those with four orders to spare, and refuses a dt off by more than 1e-12
+# relative, whose steps would end that far from the switch or the end (dt = 0.001000000001
+# misses the 1 s end by 1e-9 s).
+GRID_RTOL = 1e-12
 # A run of 1e7 steps takes about a minute and 2 GB of results; a smaller dt is a typo
-# (and past 1e9 steps GRID_RTOL would let any dt "divide").
+# (and past 1e12 steps GRID_RTOL would let any dt "divide").
 MAX_STEPS = 10_000_000
 
 
 def check_timestep(path: StraightLinePath, dt: float) -> None:
     """Refuses a timestep that does not divide the duration and every switch time.
+
+    "Divides" to GRID_RTOL relative: the steps of a dt within float64 round-off of a
+    divisor land on the switch times and the end; any other dt is refused.
 
     The one place where a timestep is judged: a scenario's dt when the scenario is made,
     any other dt when a grid is built for it (:func:`step_grid`).
@@ -49,8 +57,10 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
     times = [("duration", path.duration)] + [("switch time", ts) for ts in path.switch_times]
     for name, when in times:
         if not _divides(dt, when):
+            # 15 digits: a dt off a divisor by 1e-12 relative must not print as the divisor.
             raise ValidateError(
-                f"dt = {dt:g} s does not divide the {name} {when:g} s ({when / dt:.6g} steps); "
+                f"dt = {dt:.15g} s does not divide the {name} {when:.15g} s "
+                f"({when / dt:.15g} steps, not a whole number to {GRID_RTOL:g} relative); "
                 f"choose a dt that does, such as {suggest_dt(dt, [w for _, w in times]):g} s"
             )
 
