@@ -42,12 +42,13 @@ def test_observed_order_is_the_log_log_slope(assert_close) -> None:
 
 
 def test_fit_leaves_out_the_round_off_floor() -> None:
-    dts = (0.01, 0.005, 0.0025, 0.001, 0.0005)
-    errors = (1e-8, 6.25e-10, 3.9e-11, 9e-13, 1.1e-13)
+    dts = (0.02, 0.01, 0.005, 0.0025, 0.001, 0.0005)
+    errors = (1.6e-7, 1e-8, 6.25e-10, 3.9e-11, 9e-13, 1.1e-13)
     order, fitted, _ = convergence.observed_order(dts, errors)
-    assert fitted == (True, True, True, False, False)
+    assert fitted == (True, True, True, True, False, False)
     assert abs(order - 4.0) < 0.02
-    too_few, _, _ = convergence.observed_order(dts, (1e-8, 6e-10, 1e-12, 1e-13, 1e-13))
+    # Three points above the floor are fewer than MIN_FIT_POINTS = 4.
+    too_few, _, _ = convergence.observed_order(dts, (1.6e-7, 1e-8, 6e-10, 1e-12, 1e-13, 1e-13))
     assert np.isnan(too_few)
 
 
@@ -93,7 +94,7 @@ def test_callback_is_cleared_when_a_step_fails(setup, monkeypatch) -> None:
 def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
     """A last stage that took the next step's (right-sided) torque at the switch time."""
     model, arm, path, q0, qd0 = setup
-    dts = (0.01, 0.005, 0.0025)
+    dts = (0.02, 0.01, 0.005, 0.0025)  # MIN_FIT_POINTS of them
     errors = []
     for dt in dts:
         t_grid = plan.step_grid(path, dt)
@@ -115,7 +116,7 @@ def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
 
 @pytest.mark.slow
 def test_full_study_orders(full_study) -> None:
-    """All six timesteps: each variant's observed order within 0.15 of theory's."""
+    """All eight timesteps: each variant's observed order within 0.15 of theory's."""
     s = full_study.study
     assert s.dts == convergence.DTS
     expected = {"euler": 1, "implicitfast": 1, "rk4_start": 1, "rk4_midpoint": 2,
@@ -125,8 +126,11 @@ def test_full_study_orders(full_study) -> None:
         assert abs(r.observed_order - order) <= 0.15, (key, r.observed_order, r.errors)
     for key in convergence.CONTINUOUS_TIME:
         # The three smallest steps sit on the round-off floor and are left out of the fit.
-        assert s.result(key).fitted == (True, True, True, False, False, False)
+        assert s.result(key).fitted == (True,) * 5 + (False,) * 3
         assert s.error_at(key, 0.001) <= 1e-9
+    for key in set(expected) - set(convergence.CONTINUOUS_TIME):
+        # 25 and 20 ms serve the fourth-order fits only.
+        assert s.result(key).fitted == (False,) * 2 + (True,) * 6
     # Held at the start: first order, and worse than Euler held at midpoints.
     assert s.error_at("rk4_start", 0.001) > s.error_at("euler", 0.001)
     assert full_study.passed, [c.detail for c in full_study.checks if not c.passed]
@@ -154,7 +158,7 @@ def test_convergence_command(tmp_path, capsys) -> None:
     assert doc["passed"] is True
     runs = {r["key"]: r for r in doc["convergence"]["runs"]}
     assert set(runs) == {v.key for v in convergence.VARIANTS}
-    assert all(len(r["max_error_m"]) == 6 for r in runs.values())
+    assert all(len(r["max_error_m"]) == len(convergence.DTS) == 8 for r in runs.values())
     assert doc["convergence"]["dts"] == list(convergence.DTS)
     explanation = doc["convergence"]["explanation"]
     assert explanation.endswith(".") and explanation.count(". ") == 1, "two sentences"
@@ -167,15 +171,15 @@ def test_convergence_command(tmp_path, capsys) -> None:
 
 
 def test_study_steps_divide_an_oddly_timed_task(example3a) -> None:
-    """A 0.125 s move switches at 62.5 ms, which 10, 5 and 1 ms do not divide; the study
-    takes the nearest steps that do, and keeps Example 3A's exactly."""
+    """A 0.125 s move switches at 62.5 ms, which 25, 20, 10, 5 and 1 ms do not divide; the
+    study takes the nearest steps that do, and keeps Example 3A's exactly."""
     example = example3a
     path = example.path
-    assert convergence.study_dts(path, example.dt) == (0.01, 0.005, 0.0025, 0.001)
+    assert convergence.study_dts(path, example.dt) == (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
     short = example.with_options(end=(1.5, 0.0625), duration=0.125, dt=0.0005)
     path = short.path
     dts = convergence.study_dts(path, short.dt)
-    assert len(dts) == 4
+    assert len(set(dts)) == len(convergence.QUICK_DTS)
     for h in dts:
         for t in (path.duration, *path.switch_times):
             assert abs(t / h - round(t / h)) < 1e-9, f"{h} s does not divide {t} s"

@@ -69,6 +69,7 @@ def run_scenario(
         command: The command line, for the page's provenance.
     """
     from validate import pipeline
+    from validate.checks import convergence
     from validate.render import html, text
     from validate.task import feasibility, modelgen
 
@@ -88,6 +89,7 @@ def run_scenario(
     if page is not None:
         outputs.refuse_foreign_page(page)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
+    convergence.require_quick_study(sc.path, sc.dt)  # and one its study could not fit
     outputs.ensure_writable_dir(json_path.parent)
     new_model = generated and not model_path.exists()
     if generated:
@@ -121,12 +123,14 @@ def run_scenario(
 def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: Path | None) -> int:
     """Runs the full convergence study of Example 3A and writes its JSON."""
     from validate import pipeline
+    from validate.checks import convergence as study
     from validate.render import text
 
     sc = load_named("example3a").with_options(elbow=elbow)
     model_path = model if model is not None else default_model_path()
     json_path = json_path if json_path is not None else out / "convergence.json"
     outputs.refuse_foreign_results(json_path, inputs=[model_path])
+    study.require_fit(sc.path, study.DTS)  # a step set too small to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
     results = pipeline.convergence_study(sc, model_path=model_path)

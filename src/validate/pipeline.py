@@ -58,9 +58,11 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
         model_path: The MJCF file of the arm.
 
     Raises:
-        ValidateError: bad model file, or a task the arm cannot follow.
+        ValidateError: bad model file, a task the arm cannot follow, or one whose switch
+            times leave the convergence study too few steps to fit its orders.
     """
     feasible = feasibility.check(scenario)
+    convergence.require_quick_study(scenario.path, scenario.dt)
     evidence = gather(scenario, model_path=model_path)
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
@@ -182,8 +184,10 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
     """The full convergence study (every variant at every timestep of convergence.DTS).
 
     Raises:
-        ValidateError: bad model file, or a task the arm cannot follow.
+        ValidateError: bad model file, a task the arm cannot follow, or one whose switch
+            times leave too few of the study's steps to fit the orders.
     """
+    convergence.require_fit(scenario.path, convergence.DTS)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path

@@ -21,7 +21,6 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,15 +31,23 @@ from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_model, mujoco_sim
-from validate.errors import ValidateError
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
-DTS = (0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
-# The subset `python -m validate example3a` runs: the four largest steps cost 1700 of the
-# 7700 steps per variant, and they are the only ones where the fourth-order errors stand
-# above the round-off floor anyway.
-QUICK_DTS = DTS[:4]
+# 25 and 20 ms join the steps for the fourth-order runs, whose errors fall to the round-off
+# floor by 1 ms: without them their fits had 3 points (10, 5, 2.5 ms). On Example 3A their
+# errors (3.7e-7 and 1.6e-7 m) are still in the asymptotic range: the local order between
+# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (so 50 ms, which
+# 0.5 s also allows, stays out); 40 ms does not divide the 0.5 s switch time. The lower
+# orders have points to spare above the floor and are not fitted there: at 25 ms their
+# errors (up to 0.6 m on the long diagonal) are past the asymptotic range, and bent the
+# first-order fits by up to 0.09.
+COARSE_DTS = (0.025, 0.02)
+DTS = (*COARSE_DTS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
+# The subset `python -m validate example3a` runs: the six largest steps cost 1790 of the
+# 7790 steps per variant; the fourth-order errors stand above the round-off floor only at
+# the five coarsest, and 1 ms is the continuous-time accuracy check's.
+QUICK_DTS = DTS[:6]
 # Errors at or below this are round-off, not truncation, and are left out of the fit.
 # float64 round-off in positions of 1.5 m is eps * 1.5 m = 3e-16 m a step and grows to
 # about N eps * 1.5 m = 1.3e-12 m over the N = 4000 steps of 0.25 ms; the measured
@@ -48,8 +55,15 @@ QUICK_DTS = DTS[:4]
 # 1.4e-13 m at 0.25 ms). A point within 10x of the bound has up to 10 % round-off in it,
 # which bends a fourth-order slope by more than the 0.15 the check allows.
 ROUNDOFF_FLOOR_M = 1e-11
-# Two points always lie on a line; a third tests that the errors follow a power law.
-MIN_FIT_POINTS = 3
+# Two points always lie on a line, a third tests that the errors follow a power law; a
+# fourth keeps one point with more round-off or higher-order share than the rest from
+# setting the slope alone (with three, one bent point moves a fourth-order fit by ~0.1).
+MIN_FIT_POINTS = 4
+# A task must allow MIN_FIT_POINTS steps at least this coarse [s] for the fourth-order fits,
+# or the study is refused before it runs: finer ones fall within a few times of the
+# round-off floor at the problem's own scale (on Example 3A, C dt^4 with C = 1.0 m/s^4 is
+# 3.9e-11 m at 2.5 ms and 7.7e-12 m, below the floor, at 1.67 ms).
+FOURTH_ORDER_FINEST_DT = 0.0025
 # The timestep at which the continuous-time runs must stay within 1e-9 m [s].
 ACCURACY_DT = 0.001
 EXPLANATION = (
@@ -166,9 +180,18 @@ class ConvergenceStudy:
 
 
 def observed_order(
-    dts: tuple[float, ...], errors: tuple[float, ...], *, floor: float = ROUNDOFF_FLOOR_M
+    dts: tuple[float, ...],
+    errors: tuple[float, ...],
+    *,
+    floor: float = ROUNDOFF_FLOOR_M,
+    use: tuple[bool, ...] | None = None,
 ) -> tuple[float, tuple[bool, ...], float]:
     """Least-squares slope of log(error) against log(dt), over errors above `floor`.
+
+    Args:
+        dts: Timesteps [s]. errors: The max error [m] at each.
+        floor: Errors at or below it are round-off and left out [m].
+        use: Per timestep, whether it may enter the fit at all (None: every one).
 
     Returns:
         (order, fitted, residual): the slope (NaN with fewer than MIN_FIT_POINTS usable
@@ -176,6 +199,8 @@ def observed_order(
     """
     e = np.asarray(errors, dtype=float)
     fitted = np.isfinite(e) & (e > floor)
+    if use is not None:
+        fitted &= np.asarray(use, dtype=bool)
     if fitted.sum() < MIN_FIT_POINTS:
         return float("nan"), tuple(bool(f) for f in fitted), float("nan")
     x, y = np.log10(np.asarray(dts)[fitted]), np.log10(e[fitted])
@@ -191,6 +216,7 @@ def run(
     *,
     elbow: str,
     dts: tuple[float, ...] = DTS,
+    coarse: int = len(COARSE_DTS),
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
 
@@ -199,13 +225,15 @@ def run(
         path: The commanded motion.
         arm: Parameters of the torques (the model's, so only the integration is tested).
         elbow: Inverse-kinematics branch.
-        dts: Timesteps [s]; those that do not divide the duration and every switch time
-            are left out.
+        dts: Timesteps [s], largest first; those that do not divide the duration and every
+            switch time are left out.
+        coarse: How many of the first `dts` enter the fourth-order fits only.
 
     Raises:
-        ValidateError: a path the arm cannot follow.
+        ValidateError: a path the arm cannot follow, or too few usable steps to fit
+            (:func:`require_fit`).
     """
-    dts = usable_dts(path, dts)
+    dts, coarse_steps = require_fit(path, dts, coarse=coarse)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
     held = [v for v in VARIANTS if v.controls != "stages"]
@@ -231,7 +259,8 @@ def run(
             found[key].extend(w for w in warnings if w not in found[key])
     results = []
     for v in VARIANTS:
-        order, fitted, residual = observed_order(dts, tuple(errors[v.key]))
+        use = tuple(v.expected_order >= 4 or not c for c in coarse_steps)
+        order, fitted, residual = observed_order(dts, tuple(errors[v.key]), use=use)
         results.append(
             VariantResult(v, tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
         )
@@ -241,39 +270,46 @@ def run(
 def study_dts(
     path: StraightLinePath, dt: float, targets: tuple[float, ...] = QUICK_DTS
 ) -> tuple[float, ...]:
-    """Timesteps [s] near `targets` that divide the duration and every switch time.
-
-    The scenario's own `dt` divides them all (the step grid requires it), so in units of
-    dt the times are integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too.
-    Each target h becomes T_c / round(T_c / h): Example 3A keeps exactly 10, 5, 2.5 and
-    1 ms, and a short or oddly timed task gets steps close to them instead of none.
-
-    Args:
-        path: The task.
-        dt: The scenario's timestep [s], which divides every time of the task.
-        targets: The timesteps wanted [s], largest first.
-    """
-    times = (path.duration, *path.switch_times)
-    counts = [round(t / dt) for t in times]
-    common = math.gcd(*counts) * dt
-    chosen = [common / max(1, round(common / h)) for h in targets]
-    return tuple(sorted(set(chosen), reverse=True))
+    """Distinct timesteps [s] near `targets` that divide every time of the task, one per
+    target (:func:`validate.task.plan.study_steps`): exactly QUICK_DTS for Example 3A."""
+    return plan.study_steps(path, dt, targets)
 
 
 def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, ...]:
-    """The timesteps [s] of `dts` that divide the path's duration and every switch time.
+    """The timesteps [s] of `dts` that divide the path's duration and every switch time."""
+    return plan.dividing(path, dts)
 
-    A step that straddled a jump of the acceleration would cost every variant its order,
-    so the others are left out of the study (and the checks say how many remain).
+
+def require_fit(
+    path: StraightLinePath, dts: tuple[float, ...], *, coarse: int = len(COARSE_DTS)
+) -> tuple[tuple[float, ...], tuple[bool, ...]]:
+    """The usable steps of `dts` [s] and which of them are coarse (fitted for fourth order
+    only), refused before anything runs when too few to fit.
+
+    Each order is a fit over at least MIN_FIT_POINTS errors above the round-off floor. The
+    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_DT, so their fits need
+    MIN_FIT_POINTS usable steps at least that coarse; the lower orders are fitted on the
+    steps after the first `coarse`, and need MIN_FIT_POINTS of those. A study without them
+    could only fail its order checks as NaN: that is bad input (the task's times allow too
+    few steps), not a failed check.
+
+    Raises:
+        ValidateError: naming the steps the task allows and what to change.
     """
-    usable = []
-    for dt in dts:
-        try:
-            plan.step_grid(path, dt)
-        except ValidateError:
-            continue
-        usable.append(dt)
-    return tuple(usable)
+    return plan.require_steps(
+        path,
+        dts,
+        coarse=coarse,
+        points=MIN_FIT_POINTS,
+        finest=FOURTH_ORDER_FINEST_DT,
+        grid=QUICK_DTS,
+    )
+
+
+def require_quick_study(path: StraightLinePath, dt: float) -> None:
+    """Refuses, before anything runs, a task whose quick study (a run's depth stage, at
+    :func:`study_dts`) has too few steps to fit; see :func:`require_fit`."""
+    require_fit(path, study_dts(path, dt), coarse=len(COARSE_DTS))
 
 
 def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
@@ -283,10 +319,12 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
     for r in study.results:
         used = sum(r.fitted)
         if np.isfinite(r.observed_order):
+            steps = [(h, e) for h, e, f in zip(study.dts, r.errors, r.fitted, strict=True) if f]
             detail = (
                 f"observed {r.observed_order:.3f}, expected {r.variant.expected_order}: fit over "
-                f"{used} of {len(study.dts)} timesteps ({span}), error "
-                f"{r.errors[0]:.3g} m down to {_last_fitted(r):.3g} m"
+                f"{used} of {len(study.dts)} timesteps ({steps[0][0] * 1e3:g} to "
+                f"{steps[-1][0] * 1e3:g} ms of {span}), error {steps[0][1]:.3g} m down to "
+                f"{steps[-1][1]:.3g} m"
             )
         else:
             detail = (
@@ -316,10 +354,6 @@ def checks_of(study: ConvergenceStudy) -> tuple[Check, ...]:
         )
     )
     return tuple(found)
-
-
-def _last_fitted(r: VariantResult) -> float:
-    return [e for e, f in zip(r.errors, r.fitted, strict=True) if f][-1]
 
 
 def convergence_order(label: str, observed: float, expected: int, *, detail: str) -> Check:

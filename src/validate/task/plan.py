@@ -102,6 +102,95 @@ def suggest_dt(dt: float, times: Sequence[float]) -> float:
     return dt
 
 
+def study_steps(path: StraightLinePath, dt: float, targets: Sequence[float]) -> tuple[float, ...]:
+    """Distinct timesteps [s] near `targets` that divide the duration and every switch time.
+
+    `dt` divides them all (the step grid requires it), so in units of dt the times are
+    integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too. Each target h
+    becomes T_c / k with k = round(T_c / h), raised where needed to one more than the
+    previous target's k, so targets that round alike still give distinct steps: the
+    convergence study's 25, 20, 10, 5, 2.5 and 1 ms stay exact for Example 3A (T_c = 0.5 s);
+    a short or oddly timed task gets steps close to them, or finer ones where T_c is coarse
+    for the targets (T_c = 10 ms gives 10, 5, 3.33, 2.5, 2 and 1 ms).
+
+    Args:
+        path: The task.
+        dt: A timestep [s] that divides every time of the task.
+        targets: The timesteps wanted [s], largest first.
+
+    Returns:
+        One step per target [s], strictly decreasing.
+    """
+    counts = [round(t / dt) for t in (path.duration, *path.switch_times)]
+    common = math.gcd(*counts) * dt
+    chosen, k = [], 0
+    for h in targets:
+        k = max(k + 1, round(common / h))
+        chosen.append(common / k)
+    return tuple(chosen)
+
+
+def dividing(path: StraightLinePath, dts: Sequence[float]) -> tuple[float, ...]:
+    """The timesteps [s] of `dts` that divide the duration and every switch time."""
+    return tuple(dt for dt in dts if _divides_all(path, dt))
+
+
+def _divides_all(path: StraightLinePath, dt: float) -> bool:
+    try:
+        check_timestep(path, dt)
+    except ValidateError:
+        return False
+    return True
+
+
+def require_steps(
+    path: StraightLinePath,
+    dts: Sequence[float],
+    *,
+    coarse: int,
+    points: int,
+    finest: float,
+    grid: Sequence[float],
+) -> tuple[tuple[float, ...], tuple[bool, ...]]:
+    """The steps of `dts` [s] that divide the task's times, if enough remain for a study.
+
+    A study of the observed order needs `points` dividing steps at least `finest`, and
+    `points` among those after the first `coarse` of `dts` (see
+    :func:`validate.checks.convergence.require_fit`).
+
+    Args:
+        path: The task. dts: The steps wanted [s], largest first.
+        coarse: How many of the first `dts` are fitted for the highest order only.
+        points: Least number of points of a fit.
+        finest: Steps [s] finer than it do not count for the highest order.
+        grid: The steps a suggested time grid must admit [s].
+
+    Returns:
+        (usable, coarse_steps): the dividing steps, and per step whether it is one of the
+        first `coarse`.
+
+    Raises:
+        ValidateError: naming the steps the task allows and a grid of times that works.
+    """
+    kept = [(dt, i < coarse) for i, dt in enumerate(dts) if _divides_all(path, dt)]
+    usable = tuple(dt for dt, _ in kept)
+    highest = [h for h in usable if h >= finest * (1 - GRID_RTOL)]
+    lower = [h for h, c in kept if not c]
+    if len(highest) >= points and len(lower) >= points:
+        return usable, tuple(c for _, c in kept)
+    times = ", ".join(f"{t:g} s" for t in path.switch_times)
+    where = f"the duration {path.duration:g} s" + (f" and switch times {times}" if times else "")
+    allowed = ", ".join(f"{h * 1e3:.4g}" for h in usable) or "none"
+    # Multiples of the least common multiple of `grid` (in whole microseconds) admit it all.
+    suggested = math.lcm(*(round(h * 1e6) for h in grid)) / 1e6
+    raise ValidateError(
+        f"the convergence study needs {points} timesteps of at least {finest * 1e3:g} ms "
+        f"(and {points} finer than its {coarse} coarsest) that divide {where}, but the steps "
+        f"it can take are {allowed} ms; make those times multiples of a coarser step, such "
+        f"as {suggested:g} s"
+    )
+
+
 @dataclass(frozen=True)
 class ControlPlan:
     """Torques to hold over each step.
