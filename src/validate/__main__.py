@@ -220,8 +220,8 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
     cmd = commands.add_parser(
         "convergence",
         help="observed order of accuracy of six ways of simulating Example 3A",
-        description="Run Example 3A at dt = 25, 20, 10, 5, 2.5, 1, 0.5, 0.25 ms with MuJoCo's Euler, "
-        "implicitfast and RK4 (torques held at step starts or midpoints, or set at each RK4 "
+        description="Run Example 3A at dt = 25, 20, 10, 5, 2.5, 1, 0.5, 0.25 ms with MuJoCo's "
+        "Euler, implicitfast and RK4 (torques held at step starts or midpoints, or set at each RK4 "
         "stage by mjcb_control) and the harness's reference RK4; fit the observed orders, "
         "check them against theory; write the JSON results.",
     )
