@@ -136,8 +136,11 @@ def simulate_batch(
         nthread: Threads of the rollout (one MjData each).
 
     Returns:
-        One Rollout per run; each carries the warnings of the whole batch (MuJoCo counts
-        them per thread, not per run).
+        One Rollout per run, with the warnings of that run alone. MuJoCo counts warnings
+        per MjData, and the rollout's threads share theirs among the runs in whatever
+        order they pick them up, so a batch's warnings cannot be told apart: when any run
+        warned, every run is made again on its own (:func:`simulate`, one MjData each),
+        which computes the same states, and each keeps its own warnings.
     """
     if ctrl.ndim != 3 or ctrl.shape[0] != len(integrators) or ctrl.shape[2] != model.nu:
         raise ValueError(
@@ -148,13 +151,17 @@ def simulate_batch(
     initial = _initial_state(models[0], qpos0, qvel0, data=datas[0])
     with control_callback(None), warning_texts() as texts:
         state, _ = mj_rollout.rollout(models, datas, np.tile(initial, (len(models), 1)), ctrl)
-    found = tuple(dict.fromkeys(w for d in datas for w in warnings(d, texts)))
+    if texts or any(warnings(d) for d in datas):
+        return tuple(
+            simulate(model, qpos0, qvel0, run_ctrl, dt=dt, integrator=name)
+            for run_ctrl, name in zip(ctrl, integrators, strict=True)
+        )
     runs = []
     for run_model, run_state in zip(models, state, strict=True):
         states = np.concatenate([initial[None], run_state])
         t, qpos, qvel = _split_state(run_model, states)
         site = site_positions(run_model, qpos, data=datas[0])
-        runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=found))
+        runs.append(Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=()))
     return tuple(runs)
 
 
