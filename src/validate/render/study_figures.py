@@ -92,8 +92,9 @@ def convergence_figure(results: Results) -> SvgFigure:
         caption = (
             "The largest distance of the simulated end effector from the commanded point, "
             "for each way of simulating the path, at each timestep; the observed order is "
-            "the least-squares slope over the filled markers (open ones sit at or below the "
-            "round-off floor and are not fitted). Dashed: reference slopes 1, 2 and 4. "
+            "the least-squares slope over the filled markers (open ones are not fitted: at or "
+            "below the round-off floor, or a coarse step that only the fourth-order fits "
+            "use). Dashed: reference slopes 1, 2 and 4. "
             + _coincide_note(study)
             + f"{study.explanation} The full study, down to 0.25 ms, is the command "
             "python -m validate convergence."
