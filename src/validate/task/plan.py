@@ -60,7 +60,7 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
             # 15 digits: a dt off a divisor by 1e-12 relative must not print as the divisor.
             raise ValidateError(
                 f"dt = {dt:.15g} s does not divide the {name} {when:.15g} s "
-                f"({when / dt:.15g} steps, not a whole number to {GRID_RTOL:g} relative); "
+                f"({when / dt:.12g} steps, not a whole number to {GRID_RTOL:g} relative); "
                 f"choose a dt that does, such as {suggest_dt(dt, [w for _, w in times]):g} s"
             )
 
