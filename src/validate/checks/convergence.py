@@ -34,14 +34,11 @@ from validate.engines import mujoco_model, mujoco_sim
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
-# 25 and 20 ms join the steps for the fourth-order runs, whose errors fall to the round-off
-# floor by 1 ms: without them their fits had 3 points (10, 5, 2.5 ms). On Example 3A their
-# errors (3.7e-7 and 1.6e-7 m) are still in the asymptotic range: the local order between
-# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (so 50 ms, which
-# 0.5 s also allows, stays out); 40 ms does not divide the 0.5 s switch time. The lower
-# orders have points to spare above the floor and are not fitted there: at 25 ms their
-# errors (up to 0.6 m on the long diagonal) are past the asymptotic range, and bent the
-# first-order fits by up to 0.09.
+# 25 and 20 ms are there for the fourth-order runs, whose errors reach the round-off floor
+# by 1 ms (their fits had 3 points, 10 to 2.5 ms). On Example 3A the local order between
+# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out); 40 ms does
+# not divide 0.5 s. The lower orders are not fitted there: past their asymptotic range
+# (0.6 m on the long diagonal at 25 ms), those steps bent its Euler fit by 0.09.
 COARSE_DTS = (0.025, 0.02)
 DTS = (*COARSE_DTS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
 # The subset `python -m validate example3a` runs: the six largest steps cost 1790 of the
@@ -56,8 +53,7 @@ QUICK_DTS = DTS[:6]
 # which bends a fourth-order slope by more than the 0.15 the check allows.
 ROUNDOFF_FLOOR_M = 1e-11
 # Two points always lie on a line, a third tests that the errors follow a power law; a
-# fourth keeps one point with more round-off or higher-order share than the rest from
-# setting the slope alone (with three, one bent point moves a fourth-order fit by ~0.1).
+# fourth keeps one point with more round-off or higher-order share from setting the slope.
 MIN_FIT_POINTS = 4
 # A task must allow MIN_FIT_POINTS steps at least this coarse [s] for the fourth-order fits,
 # or the study is refused before it runs: finer ones fall within a few times of the
@@ -297,13 +293,9 @@ def require_fit(
         ValidateError: naming the steps the task allows and what to change.
     """
     return plan.require_steps(
-        path,
-        dts,
-        coarse=coarse,
-        points=MIN_FIT_POINTS,
-        finest=FOURTH_ORDER_FINEST_DT,
-        grid=QUICK_DTS,
-    )
+        path, dts, coarse=coarse, points=MIN_FIT_POINTS,
+        finest=FOURTH_ORDER_FINEST_DT, grid=QUICK_DTS,
+    )  # fmt: skip
 
 
 def require_quick_study(path: StraightLinePath, dt: float) -> None:
