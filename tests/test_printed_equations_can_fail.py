@@ -142,3 +142,15 @@ def test_a_wrong_model_is_named_as_the_culprit(mutant_results) -> None:
     assert "(3.18)" not in misprints.detail
     kept = find(results.checks, CheckId.BOOK_EQUATIONS)
     assert not kept.passed and "not the book's point-mass arm" in kept.detail
+
+
+@pytest.mark.parametrize(("offset", "agrees"), [(0.5, True), (2.0, False)])
+def test_just_inside_the_bound_agrees_and_just_outside_not(
+    example3a, model_path, monkeypatch, offset: float, agrees: bool
+) -> None:
+    """(3.10) moved by 0.5 or 2 times the EQUATIONS bound, 1e-9 N*m."""
+    original = _by_id("(3.10)").forms[0]
+    shift = offset * tolerances.EQUATIONS.value
+    _replaced(monkeypatch, "(3.10)", lambda p: original(p) + shift)
+    misprints, kept = _verdicts(example3a, model_path)
+    assert misprints.passed is agrees and kept.passed is agrees, (misprints.detail, kept.detail)
