@@ -95,7 +95,7 @@ def test_an_uncorrected_misprint_fails_the_check(evaluated, tol) -> None:
                                                                 "corrected_max_deviation": None})
         for r in evaluated
     )  # fmt: skip
-    good, bad = equations.check_of(evaluated, tol), equations.check_of(stripped, tol)
+    good, bad = equations.kept_forms_of(evaluated, tol), equations.kept_forms_of(stripped, tol)
     assert good.passed and not bad.passed
     assert "no corrected form for (3.19)" in bad.detail
 

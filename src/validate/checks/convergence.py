@@ -21,7 +21,6 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,15 +32,20 @@ from validate.checks.check import Check, CheckId, Tolerance, convergence_order_i
 from validate.checks.stage import Evidence, Stage
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.engines.runs import Divergence
-from validate.errors import ValidateError
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
-DTS = (0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
-# The subset `python -m validate example3a` runs: the four largest steps cost 1700 of the
-# 7700 steps per variant, and they are the only ones where the fourth-order errors stand
-# above the round-off floor anyway.
-QUICK_DTS = DTS[:4]
+# 25 and 20 ms are there for the fourth-order runs, whose errors reach the round-off floor
+# by 1 ms (their fits had 3 points, 10 to 2.5 ms). On Example 3A the local order between
+# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out); 40 ms does
+# not divide 0.5 s. The lower orders are not fitted there: past their asymptotic range
+# (0.6 m on the long diagonal at 25 ms), those steps bent its Euler fit by 0.09.
+COARSE_DTS = (0.025, 0.02)
+DTS = (*COARSE_DTS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
+# The subset `python -m validate example3a` runs: the six largest steps cost 1790 of the
+# 7790 steps per variant; the fourth-order errors stand above the round-off floor only at
+# the five coarsest, and 1 ms is the continuous-time accuracy check's.
+QUICK_DTS = DTS[:6]
 # Errors at or below this are round-off, not truncation, and are left out of the fit.
 # float64 round-off in positions of 1.5 m is eps * 1.5 m = 3e-16 m a step and grows to
 # about N eps * 1.5 m = 1.3e-12 m over the N = 4000 steps of 0.25 ms; the measured
@@ -49,8 +53,14 @@ QUICK_DTS = DTS[:4]
 # 1.4e-13 m at 0.25 ms). A point within 10x of the bound has up to 10 % round-off in it,
 # which bends a fourth-order slope by more than the 0.15 the check allows.
 ROUNDOFF_FLOOR_M = 1e-11
-# Two points always lie on a line; a third tests that the errors follow a power law.
-MIN_FIT_POINTS = 3
+# Two points always lie on a line, a third tests that the errors follow a power law; a
+# fourth keeps one point with more round-off or higher-order share from setting the slope.
+MIN_FIT_POINTS = 4
+# A task must allow MIN_FIT_POINTS steps at least this coarse [s] for the fourth-order fits,
+# or the study is refused before it runs: finer ones fall within a few times of the
+# round-off floor at the problem's own scale (on Example 3A, C dt^4 with C = 1.0 m/s^4 is
+# 3.9e-11 m at 2.5 ms and 7.7e-12 m, below the floor, at 1.67 ms).
+FOURTH_ORDER_FINEST_DT = 0.0025
 # The timestep at which the continuous-time runs must stay within 1e-9 m per metre [s].
 ACCURACY_DT = 0.001
 EXPLANATION = (
@@ -171,9 +181,18 @@ class ConvergenceStudy:
 
 
 def observed_order(
-    dts: tuple[float, ...], errors: tuple[float, ...], *, floor: float = ROUNDOFF_FLOOR_M
+    dts: tuple[float, ...],
+    errors: tuple[float, ...],
+    *,
+    floor: float = ROUNDOFF_FLOOR_M,
+    use: tuple[bool, ...] | None = None,
 ) -> tuple[float, tuple[bool, ...], float]:
     """Least-squares slope of log(error) against log(dt), over errors above `floor`.
+
+    Args:
+        dts: Timesteps [s]. errors: The max error [m] at each.
+        floor: Errors at or below it are round-off and left out [m].
+        use: Per timestep, whether it may enter the fit at all (None: every one).
 
     Returns:
         (order, fitted, residual): the slope (NaN with fewer than MIN_FIT_POINTS usable
@@ -181,6 +200,8 @@ def observed_order(
     """
     e = np.asarray(errors, dtype=float)
     fitted = np.isfinite(e) & (e > floor)
+    if use is not None:
+        fitted &= np.asarray(use, dtype=bool)
     if fitted.sum() < MIN_FIT_POINTS:
         return float("nan"), tuple(bool(f) for f in fitted), float("nan")
     x, y = np.log10(np.asarray(dts)[fitted]), np.log10(e[fitted])
@@ -196,6 +217,7 @@ def run(
     *,
     elbow: str,
     dts: tuple[float, ...] = DTS,
+    coarse: int = len(COARSE_DTS),
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
 
@@ -204,13 +226,15 @@ def run(
         path: The commanded motion.
         arm: Parameters of the torques (the model's, so only the integration is tested).
         elbow: Inverse-kinematics branch.
-        dts: Timesteps [s]; those that do not divide the duration and every switch time
-            are left out.
+        dts: Timesteps [s], largest first; those that do not divide the duration and every
+            switch time are left out.
+        coarse: How many of the first `dts` enter the fourth-order fits only.
 
     Raises:
-        ValidateError: a path the arm cannot follow.
+        ValidateError: a path the arm cannot follow, or too few usable steps to fit
+            (:func:`require_fit`).
     """
-    dts = usable_dts(path, dts)
+    dts, coarse_steps = require_fit(path, dts, coarse=coarse)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
     held = [v for v in VARIANTS if v.controls != "stages"]
@@ -242,7 +266,8 @@ def run(
             diverged[key].append(r.divergence)
     results = []
     for v in VARIANTS:
-        order, fitted, residual = observed_order(dts, tuple(errors[v.key]))
+        use = tuple(v.expected_order >= 4 or not c for c in coarse_steps)
+        order, fitted, residual = observed_order(dts, tuple(errors[v.key]), use=use)
         runs_of_v = (tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
         results.append(VariantResult(v, *runs_of_v, divergences=tuple(diverged[v.key])))
     return ConvergenceStudy(dts=tuple(dts), results=tuple(results))
@@ -251,39 +276,42 @@ def run(
 def study_dts(
     path: StraightLinePath, dt: float, targets: tuple[float, ...] = QUICK_DTS
 ) -> tuple[float, ...]:
-    """Timesteps [s] near `targets` that divide the duration and every switch time.
-
-    The scenario's own `dt` divides them all (the step grid requires it), so in units of
-    dt the times are integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too.
-    Each target h becomes T_c / round(T_c / h): Example 3A keeps exactly 10, 5, 2.5 and
-    1 ms, and a short or oddly timed task gets steps close to them instead of none.
-
-    Args:
-        path: The task.
-        dt: The scenario's timestep [s], which divides every time of the task.
-        targets: The timesteps wanted [s], largest first.
-    """
-    times = (path.duration, *path.switch_times)
-    counts = [round(t / dt) for t in times]
-    common = math.gcd(*counts) * dt
-    chosen = [common / max(1, round(common / h)) for h in targets]
-    return tuple(sorted(set(chosen), reverse=True))
+    """Distinct timesteps [s] near `targets` that divide every time of the task, one per
+    target (:func:`validate.task.plan.study_steps`): exactly QUICK_DTS for Example 3A."""
+    return plan.study_steps(path, dt, targets)
 
 
 def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, ...]:
-    """The timesteps [s] of `dts` that divide the path's duration and every switch time.
+    """The timesteps [s] of `dts` that divide the path's duration and every switch time."""
+    return plan.dividing(path, dts)
 
-    A step that straddled a jump of the acceleration would cost every variant its order,
-    so the others are left out of the study (and the checks say how many remain).
+
+def require_fit(
+    path: StraightLinePath, dts: tuple[float, ...], *, coarse: int = len(COARSE_DTS)
+) -> tuple[tuple[float, ...], tuple[bool, ...]]:
+    """The usable steps of `dts` [s] and which of them are coarse (fitted for fourth order
+    only), refused before anything runs when too few to fit.
+
+    Each order is a fit over at least MIN_FIT_POINTS errors above the round-off floor. The
+    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_DT, so their fits need
+    MIN_FIT_POINTS usable steps at least that coarse; the lower orders are fitted on the
+    steps after the first `coarse`, and need MIN_FIT_POINTS of those. A study without them
+    could only fail its order checks as NaN: that is bad input (the task's times allow too
+    few steps), not a failed check.
+
+    Raises:
+        ValidateError: naming the steps the task allows and what to change.
     """
-    usable = []
-    for dt in dts:
-        try:
-            plan.step_grid(path, dt)
-        except ValidateError:
-            continue
-        usable.append(dt)
-    return tuple(usable)
+    return plan.require_steps(
+        path, dts, coarse=coarse, points=MIN_FIT_POINTS,
+        finest=FOURTH_ORDER_FINEST_DT, grid=QUICK_DTS,
+    )  # fmt: skip
+
+
+def require_quick_study(path: StraightLinePath, dt: float) -> None:
+    """Refuses, before anything runs, a task whose quick study (a run's depth stage, at
+    :func:`study_dts`) has too few steps to fit; see :func:`require_fit`."""
+    require_fit(path, study_dts(path, dt), coarse=len(COARSE_DTS))
 
 
 def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, ...]:
@@ -298,10 +326,12 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
     for r in study.results:
         used = sum(r.fitted)
         if np.isfinite(r.observed_order):
+            steps = [(h, e) for h, e, f in zip(study.dts, r.errors, r.fitted, strict=True) if f]
             detail = (
                 f"observed {r.observed_order:.3f}, expected {r.variant.expected_order}: fit over "
-                f"{used} of {len(study.dts)} timesteps ({span}), error "
-                f"{_fitted_errors(r)[0]:.3g} m down to {_fitted_errors(r)[-1]:.3g} m"
+                f"{used} of {len(study.dts)} timesteps ({steps[0][0] * 1e3:g} to "
+                f"{steps[-1][0] * 1e3:g} ms of {span}), error {steps[0][1]:.3g} m down to "
+                f"{steps[-1][1]:.3g} m"
             )
         else:
             detail = (
@@ -337,11 +367,6 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
         )
     )
     return tuple(found)
-
-
-def _fitted_errors(r: VariantResult) -> list[float]:
-    """The errors [m] that entered the fit (not a diverged run's NaN), largest dt first."""
-    return [e for e, f in zip(r.errors, r.fitted, strict=True) if f]
 
 
 def convergence_order(label: str, observed: float, expected: int, *, detail: str) -> Check:

@@ -231,6 +231,13 @@ def equations_tolerance(scale: float) -> Tolerance:
     )
 
 
+EQUATIONS_MISPRINTS = Tolerance(
+    0.0,
+    "equations",
+    "whether a printed equation agrees with RNEA is a fact of its text: each either agrees "
+    "to round-off or misses by a whole term (~10 N*m), far either side of the "
+    "equations bound, so every equation that changes status is counted and none may",
+)
 # What the user accepts of the energy balance's residual |E(t) - E(0) - W(t)|: a millionth
 # of the work exchanged (as the tracking tolerance accepts a millionth of the path per
 # metre), plus the round-off floor of the running sum.

@@ -23,16 +23,24 @@ from validate.errors import ValidateError
 from validate.task.path import StraightLinePath
 from validate.task.trajectory import JointTrajectory, sample
 
-# dt "divides" a time T when T / dt is within this of an integer: generous for decimal
-# inputs such as 0.5 / 0.001 (off by ~1e-13), tight against a real mismatch (>= 1e-3).
-GRID_RTOL = 1e-9
+# dt "divides" a time T when T / dt is within GRID_RTOL * T / dt of an integer N. A dt and
+# a T typed as decimals are each within half an ulp (1.1e-16 relative) of their values, and
+# the division adds another half ulp, so the step count of a true divisor is off by at most
+# a few 1e-16 relative (0.5 / 0.001 = 500.00000000000006, 1.2 / 0.00025 off by 2e-16):
+# 1e-12 accepts those with four orders to spare, and refuses a dt off by more than 1e-12
+# relative, whose steps would end that far from the switch or the end (dt = 0.001000000001
+# misses the 1 s end by 1e-9 s).
+GRID_RTOL = 1e-12
 # A run of 1e7 steps takes about a minute and 2 GB of results; a smaller dt is a typo
-# (and past 1e9 steps GRID_RTOL would let any dt "divide").
+# (and past 1e12 steps GRID_RTOL would let any dt "divide").
 MAX_STEPS = 10_000_000
 
 
 def check_timestep(path: StraightLinePath, dt: float) -> None:
     """Refuses a timestep that does not divide the duration and every switch time.
+
+    "Divides" to GRID_RTOL relative: the steps of a dt within float64 round-off of a
+    divisor land on the switch times and the end; any other dt is refused.
 
     The one place where a timestep is judged: a scenario's dt when the scenario is made,
     any other dt when a grid is built for it (:func:`step_grid`).
@@ -49,8 +57,10 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
     times = [("duration", path.duration)] + [("switch time", ts) for ts in path.switch_times]
     for name, when in times:
         if not _divides(dt, when):
+            # 15 digits: a dt off a divisor by 1e-12 relative must not print as the divisor.
             raise ValidateError(
-                f"dt = {dt:g} s does not divide the {name} {when:g} s ({when / dt:.6g} steps); "
+                f"dt = {dt:.15g} s does not divide the {name} {when:.15g} s "
+                f"({when / dt:.12g} steps, not a whole number to {GRID_RTOL:g} relative); "
                 f"choose a dt that does, such as {suggest_dt(dt, [w for _, w in times]):g} s"
             )
 
@@ -90,6 +100,95 @@ def suggest_dt(dt: float, times: Sequence[float]) -> float:
             if candidate <= dt and all(_divides(candidate, t) for t in times):
                 return candidate
     return dt
+
+
+def study_steps(path: StraightLinePath, dt: float, targets: Sequence[float]) -> tuple[float, ...]:
+    """Distinct timesteps [s] near `targets` that divide the duration and every switch time.
+
+    `dt` divides them all (the step grid requires it), so in units of dt the times are
+    integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too. Each target h
+    becomes T_c / k with k = round(T_c / h), raised where needed to one more than the
+    previous target's k, so targets that round alike still give distinct steps: the
+    convergence study's 25, 20, 10, 5, 2.5 and 1 ms stay exact for Example 3A (T_c = 0.5 s);
+    a short or oddly timed task gets steps close to them, or finer ones where T_c is coarse
+    for the targets (T_c = 10 ms gives 10, 5, 3.33, 2.5, 2 and 1 ms).
+
+    Args:
+        path: The task.
+        dt: A timestep [s] that divides every time of the task.
+        targets: The timesteps wanted [s], largest first.
+
+    Returns:
+        One step per target [s], strictly decreasing.
+    """
+    counts = [round(t / dt) for t in (path.duration, *path.switch_times)]
+    common = math.gcd(*counts) * dt
+    chosen, k = [], 0
+    for h in targets:
+        k = max(k + 1, round(common / h))
+        chosen.append(common / k)
+    return tuple(chosen)
+
+
+def dividing(path: StraightLinePath, dts: Sequence[float]) -> tuple[float, ...]:
+    """The timesteps [s] of `dts` that divide the duration and every switch time."""
+    return tuple(dt for dt in dts if _divides_all(path, dt))
+
+
+def _divides_all(path: StraightLinePath, dt: float) -> bool:
+    try:
+        check_timestep(path, dt)
+    except ValidateError:
+        return False
+    return True
+
+
+def require_steps(
+    path: StraightLinePath,
+    dts: Sequence[float],
+    *,
+    coarse: int,
+    points: int,
+    finest: float,
+    grid: Sequence[float],
+) -> tuple[tuple[float, ...], tuple[bool, ...]]:
+    """The steps of `dts` [s] that divide the task's times, if enough remain for a study.
+
+    A study of the observed order needs `points` dividing steps at least `finest`, and
+    `points` among those after the first `coarse` of `dts` (see
+    :func:`validate.checks.convergence.require_fit`).
+
+    Args:
+        path: The task. dts: The steps wanted [s], largest first.
+        coarse: How many of the first `dts` are fitted for the highest order only.
+        points: Least number of points of a fit.
+        finest: Steps [s] finer than it do not count for the highest order.
+        grid: The steps a suggested time grid must admit [s].
+
+    Returns:
+        (usable, coarse_steps): the dividing steps, and per step whether it is one of the
+        first `coarse`.
+
+    Raises:
+        ValidateError: naming the steps the task allows and a grid of times that works.
+    """
+    kept = [(dt, i < coarse) for i, dt in enumerate(dts) if _divides_all(path, dt)]
+    usable = tuple(dt for dt, _ in kept)
+    highest = [h for h in usable if h >= finest * (1 - GRID_RTOL)]
+    lower = [h for h, c in kept if not c]
+    if len(highest) >= points and len(lower) >= points:
+        return usable, tuple(c for _, c in kept)
+    times = ", ".join(f"{t:g} s" for t in path.switch_times)
+    where = f"the duration {path.duration:g} s" + (f" and switch times {times}" if times else "")
+    allowed = ", ".join(f"{h * 1e3:.4g}" for h in usable) or "none"
+    # Multiples of the least common multiple of `grid` (in whole microseconds) admit it all.
+    suggested = math.lcm(*(round(h * 1e6) for h in grid)) / 1e6
+    raise ValidateError(
+        f"the convergence study needs {points} timesteps of at least {finest * 1e3:g} ms "
+        f"(and {points} finer than its {coarse} coarsest) that divide {where}, but the steps "
+        f"it can take are {allowed} ms; make those times multiples of a coarser step, such "
+        f"as {suggested:g} s"
+    )
 
 
 @dataclass(frozen=True)
