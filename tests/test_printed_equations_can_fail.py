@@ -46,7 +46,7 @@ def test_the_shipped_transcription_passes_both(example3a_results) -> None:
     assert (misprints.tolerance, misprints.unit) == (0.0, "equations")
     assert misprints.reason == tolerances.EQUATIONS_MISPRINTS.reason
     assert "(3.13), (3.19), (3.20)" in misprints.detail
-    assert kept.passed and kept.value <= tolerances.EQUATIONS.value, kept.detail
+    assert kept.passed and kept.value <= kept.tolerance, kept.detail
 
 
 def test_a_misprint_transcribed_as_its_correction_fails(example3a, model_path, monkeypatch):
@@ -146,11 +146,11 @@ def test_a_wrong_model_is_named_as_the_culprit(mutant_results) -> None:
 
 @pytest.mark.parametrize(("offset", "agrees"), [(0.5, True), (2.0, False)])
 def test_just_inside_the_bound_agrees_and_just_outside_not(
-    example3a, model_path, monkeypatch, offset: float, agrees: bool
+    example3a, example3a_results, model_path, monkeypatch, offset: float, agrees: bool
 ) -> None:
-    """(3.10) moved by 0.5 or 2 times the EQUATIONS bound, 1e-9 N*m."""
+    """(3.10) moved by 0.5 or 2 times the equations' bound on Example 3A (1.3e-9 N*m)."""
     original = _by_id("(3.10)").forms[0]
-    shift = offset * tolerances.EQUATIONS.value
+    shift = offset * find(example3a_results.checks, CheckId.BOOK_EQUATIONS).tolerance
     _replaced(monkeypatch, "(3.10)", lambda p: original(p) + shift)
     misprints, kept = _verdicts(example3a, model_path)
     assert misprints.passed is agrees and kept.passed is agrees, (misprints.detail, kept.detail)

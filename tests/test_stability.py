@@ -170,7 +170,8 @@ def test_example3a_is_stable(example3a_results) -> None:
         tolerances.STABLE.value, tolerances.STABLE.unit, tolerances.STABLE.reason,
     )  # fmt: skip
     # The run, its two reruns and the study's six variants at its four timesteps.
-    assert c.detail == "all 27 runs went through without a reset or a non-finite state"
+    # The run, its reruns at dt/2 and dt/4, and the quick study's 6 variants at 6 steps.
+    assert c.detail == "all 39 runs went through without a reset or a non-finite state"
 
 
 # --- the engines: a reset is recorded, never raised --------------------------------------

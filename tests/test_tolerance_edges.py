@@ -180,7 +180,7 @@ def test_equations_at_their_bound(example3a, masses, model_path) -> None:
         tau[:, 0] += factor * tol.value
         found = equations.evaluate(s.theta, s.omega, s.alpha, arm, tau_rnea=tau,
                                    tolerance=tol.value)  # fmt: skip
-        c = equations.check_of(found, tol)
+        c = equations.kept_forms_of(found, tol)
         assert c.passed is passes, (masses, factor, c.value, c.tolerance)
 
 
@@ -195,7 +195,7 @@ def test_rnea_is_what_the_equations_bound_holds(example3a, book_arm, model_path)
     )
     found = equations.evaluate(s.theta, s.omega, s.alpha, book_arm, tau_rnea=tau,
                                tolerance=tol.value)  # fmt: skip
-    assert equations.check_of(found, tol).passed
+    assert equations.kept_forms_of(found, tol).passed
 
 
 # --- tracking ----------------------------------------------------------------------------

@@ -23,7 +23,7 @@ from validate.provenance import Environment
 if TYPE_CHECKING:
     # Annotations only: the convergence study imports the engines, and results (read by
     # the report) must load without them.
-    from validate.checks.convergence import ConvergenceStudy
+    from validate.checks.study import ConvergenceStudy
     from validate.checks.energy import EnergyBalance
     from validate.checks.equations import EquationResult
     from validate.checks.terms import TermsComparison

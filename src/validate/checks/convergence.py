@@ -21,193 +21,29 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 
 from validate.arm.params import Arm
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
+from validate.checks.study import (
+    ACCURACY_DT,
+    COARSE_DTS,
+    CONTINUOUS_TIME,
+    DTS,
+    FOURTH_ORDER_FINEST_DT,
+    MIN_FIT_POINTS,
+    QUICK_DTS,
+    VARIANTS,
+    ConvergenceStudy,
+    VariantResult,
+    observed_order,
+)
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.engines.runs import Divergence
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
-
-# 25 and 20 ms are there for the fourth-order runs, whose errors reach the round-off floor
-# by 1 ms (their fits had 3 points, 10 to 2.5 ms). On Example 3A the local order between
-# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out); 40 ms does
-# not divide 0.5 s. The lower orders are not fitted there: past their asymptotic range
-# (0.6 m on the long diagonal at 25 ms), those steps bent its Euler fit by 0.09.
-COARSE_DTS = (0.025, 0.02)
-DTS = (*COARSE_DTS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
-# The subset `python -m validate example3a` runs: the six largest steps cost 1790 of the
-# 7790 steps per variant; the fourth-order errors stand above the round-off floor only at
-# the five coarsest, and 1 ms is the continuous-time accuracy check's.
-QUICK_DTS = DTS[:6]
-# Errors at or below this are round-off, not truncation, and are left out of the fit.
-# float64 round-off in positions of 1.5 m is eps * 1.5 m = 3e-16 m a step and grows to
-# about N eps * 1.5 m = 1.3e-12 m over the N = 4000 steps of 0.25 ms; the measured
-# fourth-order errors stop falling there (8.9e-13 m at 1 ms, 1.1e-13 m at 0.5 ms,
-# 1.4e-13 m at 0.25 ms). A point within 10x of the bound has up to 10 % round-off in it,
-# which bends a fourth-order slope by more than the 0.15 the check allows.
-ROUNDOFF_FLOOR_M = 1e-11
-# Two points always lie on a line, a third tests that the errors follow a power law; a
-# fourth keeps one point with more round-off or higher-order share from setting the slope.
-MIN_FIT_POINTS = 4
-# A task must allow MIN_FIT_POINTS steps at least this coarse [s] for the fourth-order fits,
-# or the study is refused before it runs: finer ones fall within a few times of the
-# round-off floor at the problem's own scale (on Example 3A, C dt^4 with C = 1.0 m/s^4 is
-# 3.9e-11 m at 2.5 ms and 7.7e-12 m, below the floor, at 1.67 ms).
-FOURTH_ORDER_FINEST_DT = 0.0025
-# The timestep at which the continuous-time runs must stay within 1e-9 m per metre [s].
-ACCURACY_DT = 0.001
-EXPLANATION = (
-    "Held at the step's start, the torque is off from its average over the step by "
-    "τ′·Δt/2, an O(Δt) error in every step's impulse that always has the same sign, so the "
-    "path error is O(Δt) whatever the integrator: RK4 falls from its fourth order to the "
-    "first, one order below the midpoint hold, where the first-order term cancels and "
-    "O(Δt²) is left. Only a torque evaluated at each RK4 stage's own time (the two "
-    "continuous-time runs) lets RK4 keep its fourth order."
-)
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One way of simulating the commanded motion.
-
-    Attributes:
-        key: Stable identifier (JSON, check names).
-        label: For people.
-        integrator: MuJoCo integrator, or "reference" for the harness's own RK4.
-        controls: "start" or "midpoint" (held over the step) or "stages" (each stage's own).
-        expected_order: What theory gives.
-    """
-
-    key: str
-    label: str
-    integrator: str
-    controls: str
-    expected_order: int
-
-
-VARIANTS = (
-    Variant("euler", "MuJoCo Euler, held at midpoints", "euler", "midpoint", 1),
-    Variant(
-        "implicitfast", "MuJoCo implicitfast, held at midpoints", "implicitfast", "midpoint", 1
-    ),
-    Variant("rk4_start", "MuJoCo RK4, held at step starts", "rk4", "start", 1),
-    Variant("rk4_midpoint", "MuJoCo RK4, held at midpoints", "rk4", "midpoint", 2),
-    Variant("rk4_mjcb_control", "MuJoCo RK4, stage torques by mjcb_control", "rk4", "stages", 4),
-    Variant(
-        "reference_rk4", "harness RK4 over mj_forward, stage torques", "reference", "stages", 4
-    ),
-)
-CONTINUOUS_TIME = tuple(v.key for v in VARIANTS if v.controls == "stages")
-
-
-@dataclass(frozen=True)
-class VariantResult:
-    """One variant's errors over the timesteps and its observed order.
-
-    Attributes:
-        variant: What was run.
-        errors: Max end-effector error [m] per timestep of the study, in its order.
-        observed_order: Least-squares slope of log(error) vs log(dt) over `fitted`; NaN
-            when fewer than MIN_FIT_POINTS errors stand above the round-off floor.
-        fitted: Per timestep, whether its error entered the fit.
-        fit_residual: Largest distance of a fitted point from the line, in decades.
-        warnings: MuJoCo warnings raised during the runs.
-        divergences: Per timestep, where its run diverged or MuJoCo reset it (its error
-            is then NaN), or None.
-    """
-
-    variant: Variant
-    errors: tuple[float, ...]
-    observed_order: float
-    fitted: tuple[bool, ...]
-    fit_residual: float
-    warnings: tuple[str, ...]
-    divergences: tuple[Divergence | None, ...] = ()
-
-
-@dataclass(frozen=True)
-class ConvergenceStudy:
-    """Every variant at every timestep.
-
-    Attributes:
-        dts: Timesteps [s], largest first.
-        results: One per variant, in VARIANTS order.
-        roundoff_floor_m: Errors at or below it were left out of the fits [m].
-        explanation: Why holding the torque at the step's start costs RK4 its order.
-    """
-
-    dts: tuple[float, ...]
-    results: tuple[VariantResult, ...]
-    roundoff_floor_m: float = ROUNDOFF_FLOOR_M
-    explanation: str = EXPLANATION
-
-    def result(self, key: str) -> VariantResult:
-        return next(r for r in self.results if r.variant.key == key)
-
-    def error_at(self, key: str, dt: float) -> float:
-        """The max error [m] of variant `key` at timestep `dt`."""
-        return self.result(key).errors[self.dts.index(dt)]
-
-    def json_fields(self) -> dict[str, Any]:
-        """The JSON form (see :func:`validate.results.jsonable`)."""
-        return {
-            "dts": self.dts,
-            "roundoff_floor_m": self.roundoff_floor_m,
-            "explanation": self.explanation,
-            "runs": [
-                {
-                    "key": r.variant.key,
-                    "label": r.variant.label,
-                    "integrator": r.variant.integrator,
-                    "controls": r.variant.controls,
-                    "expected_order": r.variant.expected_order,
-                    "observed_order": r.observed_order,
-                    "max_error_m": r.errors,
-                    "fitted": r.fitted,
-                    "fit_residual_decades": r.fit_residual,
-                    "warnings": r.warnings,
-                    "divergences": r.divergences,
-                }
-                for r in self.results
-            ],
-        }
-
-
-def observed_order(
-    dts: tuple[float, ...],
-    errors: tuple[float, ...],
-    *,
-    floor: float = ROUNDOFF_FLOOR_M,
-    use: tuple[bool, ...] | None = None,
-) -> tuple[float, tuple[bool, ...], float]:
-    """Least-squares slope of log(error) against log(dt), over errors above `floor`.
-
-    Args:
-        dts: Timesteps [s]. errors: The max error [m] at each.
-        floor: Errors at or below it are round-off and left out [m].
-        use: Per timestep, whether it may enter the fit at all (None: every one).
-
-    Returns:
-        (order, fitted, residual): the slope (NaN with fewer than MIN_FIT_POINTS usable
-        points); which points entered; their largest distance from the line [decades].
-    """
-    e = np.asarray(errors, dtype=float)
-    fitted = np.isfinite(e) & (e > floor)
-    if use is not None:
-        fitted &= np.asarray(use, dtype=bool)
-    if fitted.sum() < MIN_FIT_POINTS:
-        return float("nan"), tuple(bool(f) for f in fitted), float("nan")
-    x, y = np.log10(np.asarray(dts)[fitted]), np.log10(e[fitted])
-    slope, intercept = np.polyfit(x, y, 1)
-    residual = float(np.abs(y - (slope * x + intercept)).max())
-    return float(slope), tuple(bool(f) for f in fitted), residual
 
 
 def run(
@@ -279,11 +115,6 @@ def study_dts(
     """Distinct timesteps [s] near `targets` that divide every time of the task, one per
     target (:func:`validate.task.plan.study_steps`): exactly QUICK_DTS for Example 3A."""
     return plan.study_steps(path, dt, targets)
-
-
-def usable_dts(path: StraightLinePath, dts: tuple[float, ...]) -> tuple[float, ...]:
-    """The timesteps [s] of `dts` that divide the path's duration and every switch time."""
-    return plan.dividing(path, dts)
 
 
 def require_fit(

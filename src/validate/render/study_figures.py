@@ -26,7 +26,7 @@ from validate.render.figures import (
 from validate.results import Results
 
 if TYPE_CHECKING:  # the type only: the report computes nothing
-    from validate.checks.convergence import ConvergenceStudy
+    from validate.checks.study import ConvergenceStudy
 
 # One colour and marker per variant, in convergence.VARIANTS order (colour-blind safe).
 _VARIANT_STYLE = {
