@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from validate.arrays import MAX_ROWS
 from validate.checks import energy, tolerances
 from validate.checks.check import CheckId, find
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
@@ -116,8 +117,12 @@ def test_energy_json(example3a_results) -> None:
     doc = example3a_results.to_dict()["energy"]
     series = doc["series"]
     assert set(series) == {
-        "t", "work", "kinetic", "potential", "mujoco_kinetic", "mujoco_potential",
-        "residual_point_mass", "residual_mujoco",
+        "decimation", "t", "work", "kinetic", "potential", "mujoco_kinetic",
+        "mujoco_potential", "residual_point_mass", "residual_mujoco",
+    }  # fmt: skip
+    # 1001 rows are under arrays.MAX_ROWS: every one is kept.
+    assert series.pop("decimation") == {
+        "every": 1, "rows": 1001, "of": 1001, "max_rows": MAX_ROWS, "index": list(range(1001))
     }  # fmt: skip
     assert all(len(v) == 1001 for v in series.values())
     assert series["work"][0] == 0.0

@@ -7,6 +7,7 @@ in the README; `series` holds the time series the report draws.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 from collections.abc import Mapping
@@ -15,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from validate.arrays import FloatArray
+from validate.arrays import Decimation, FloatArray, decimation
 from validate.checks.check import Check
 from validate.checks.tracking import Tracking
 from validate.provenance import Environment
@@ -70,6 +71,9 @@ class Settings:
 class Series:
     """Time series on the step grid, for figures; arrays have n = N + 1 rows.
 
+    The JSON holds them at the rows of :attr:`decimation` (at most arrays.MAX_ROWS);
+    `--series PATH.npz` writes every row.
+
     Attributes:
         t: Step times [s], shape (n,).
         p_cmd: Commanded end-effector position [m], shape (n, 2).
@@ -99,6 +103,45 @@ class Series:
     tau_rnea: FloatArray
     tau_mujoco: FloatArray
     parts: dict[str, FloatArray]
+
+    @functools.cached_property
+    def decimation(self) -> Decimation:
+        """The rows the JSON and the figures keep: at most arrays.MAX_ROWS, with the
+        extremes of every column and of each pair of torques' difference among them."""
+        columns = [a for name, a in self._arrays().items() if name != "t"]
+        gaps = (
+            self.tau_analytic - self.tau_rnea,
+            self.tau_analytic - self.tau_mujoco,
+            self.tau_rnea - self.tau_mujoco,
+        )
+        return decimation(len(self.t), [*columns, *gaps])
+
+    def decimated(self) -> Series:
+        """The series at the rows of :attr:`decimation` (itself when every row is kept)."""
+        d = self.decimation
+        if d.rows == d.of:
+            return self
+        k = d.index
+        fields = {
+            name: value[k]
+            for name, value in ((f.name, getattr(self, f.name)) for f in dataclasses.fields(self))
+            if name != "parts"
+        }
+        return Series(**fields, parts={name: v[k] for name, v in self.parts.items()})
+
+    def _arrays(self) -> dict[str, FloatArray]:
+        """Every array by the name the JSON and the .npz give it (parts as parts_NAME)."""
+        plain = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        parts = plain.pop("parts")
+        return {**plain, **{f"parts_{name}": v for name, v in parts.items()}}
+
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form: `decimation` (which rows are kept), then the arrays at those rows."""
+        view = self.decimated()
+        return {
+            "decimation": self.decimation,
+            **{f.name: getattr(view, f.name) for f in dataclasses.fields(view)},
+        }
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import numpy as np
 
 from validate.arm.energy import point_mass_energy, work_of_held_torques
 from validate.arm.params import Arm
-from validate.arrays import FloatArray
+from validate.arrays import Decimation, FloatArray, decimation
 from validate.checks import tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
@@ -57,9 +57,9 @@ class EnergyBalance:
         e = self.mujoco_kinetic + self.mujoco_potential
         return e - e[0] - self.work
 
-    def json_fields(self) -> dict[str, Any]:
-        """The JSON form (see :func:`validate.results.jsonable`)."""
-        arrays = {
+    def arrays(self) -> dict[str, FloatArray]:
+        """Every series, full length, by the name the JSON and the .npz give it."""
+        return {
             "t": self.t,
             "work": self.work,
             "kinetic": self.kinetic,
@@ -69,10 +69,22 @@ class EnergyBalance:
             "residual_point_mass": self.residual_point_mass,
             "residual_mujoco": self.residual_mujoco,
         }
+
+    def decimation(self) -> Decimation:
+        """The rows the JSON and the figure keep: at most arrays.MAX_ROWS, each series'
+        extremes among them, so the maxima below are those of the rows written."""
+        return decimation(len(self.t), list(self.arrays().values()))
+
+    def json_fields(self) -> dict[str, Any]:
+        """The JSON form (see :func:`validate.results.jsonable`)."""
+        kept = self.decimation()
         return {
             "max_residual_point_mass_j": float(np.abs(self.residual_point_mass).max()),
             "max_residual_mujoco_j": float(np.abs(self.residual_mujoco).max()),
-            "series": arrays,
+            "series": {
+                "decimation": kept,
+                **{name: v[kept.index] for name, v in self.arrays().items()},
+            },
             "refinements": self.refinements,
         }
 

@@ -48,9 +48,10 @@ def switch_times(results: Results) -> tuple[float, ...]:
 
 def path_figure(results: Results) -> SvgFigure:
     fig_id = "fig-path"
-    s = results.series
-    n = len(s.t)
-    strobe = sorted({round(f * (n - 1)) for f in _STROBE})
+    s = results.series.decimated()  # the rows of the JSON
+    # The rows nearest each fraction of the run (the decimated rows are not evenly spaced).
+    when = s.t[0] + np.array(_STROBE) * (s.t[-1] - s.t[0])
+    strobe = sorted({int(np.argmin(np.abs(s.t - w))) for w in when})
     along = np.linalg.norm(s.p_cmd - s.p_cmd[0], axis=1)  # distance along the straight line
     keep, keep_cross = plot_indices(s.p_sim), plot_indices(s.cross_track)
     with style(fig_id):
@@ -110,7 +111,7 @@ def path_figure(results: Results) -> SvgFigure:
 
 def tracking_figure(results: Results) -> SvgFigure:
     fig_id = "fig-tracking"
-    s = results.series
+    s = results.series.decimated()  # the rows of the JSON
     worst = int(np.nanargmax(s.error))
     tol = find(results.checks, CheckId.TRACKING).tolerance
     with style(fig_id):
@@ -150,7 +151,7 @@ def tracking_figure(results: Results) -> SvgFigure:
 
 def joints_figure(results: Results) -> SvgFigure:
     fig_id = "fig-joints"
-    s = results.series
+    s = results.series.decimated()  # the rows of the JSON
     rows = (
         (s.theta, "θ", "angle [deg]"),
         (s.omega, "ω", "rate [deg/s]"),
@@ -181,7 +182,7 @@ def joints_figure(results: Results) -> SvgFigure:
 
 def torques_figure(results: Results) -> SvgFigure:
     fig_id = "fig-torques"
-    s = results.series
+    s = results.series.decimated()  # the rows of the JSON
     # The analytic-vs-engine differences often coincide; the wider one goes underneath.
     pairs = (
         (s.tau_analytic - s.tau_rnea, "|analytic − RNEA|", {"color": RNEA["color"], "lw": 3.0}),
@@ -229,7 +230,7 @@ def torques_figure(results: Results) -> SvgFigure:
 
 def parts_figure(results: Results) -> SvgFigure:
     fig_id = "fig-parts"
-    s = results.series
+    s = results.series.decimated()  # the rows of the JSON
     rms = {name: np.sqrt(np.mean(values**2, axis=0)) for name, values in s.parts.items()}
     largest = [max(rms, key=lambda name: float(rms[name][j])) for j in range(2)]
     with style(fig_id):

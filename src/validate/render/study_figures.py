@@ -111,10 +111,12 @@ def energy_figure(results: Results) -> SvgFigure:
             top.set_axis_off()
             bottom.set_axis_off()
             return svg_figure(fig_id, fig, title="Energy balance", caption="Not run.")
-        t = balance.t
-        point_mass = balance.kinetic + balance.potential
-        mujoco = balance.mujoco_kinetic + balance.mujoco_potential
-        line(top, t, balance.work, color="#000000", lw=3.0, alpha=0.35, label="work ∫τ·ω dt")
+        # The rows of the JSON, each series' extremes among them.
+        rows = {name: v[balance.decimation().index] for name, v in balance.arrays().items()}
+        t = rows["t"]
+        point_mass = rows["kinetic"] + rows["potential"]
+        mujoco = rows["mujoco_kinetic"] + rows["mujoco_potential"]
+        line(top, t, rows["work"], color="#000000", lw=3.0, alpha=0.35, label="work ∫τ·ω dt")
         line(top, t, point_mass - point_mass[0], color="#0072B2", lw=1.4,
              label="ΔE, point-mass formulas")  # fmt: skip
         line(top, t, mujoco - mujoco[0], color="#009E73", lw=1.4, ls=(0, (1, 2)),
@@ -125,8 +127,8 @@ def energy_figure(results: Results) -> SvgFigure:
         top.set_title("Work of the joint torques and the change of K + V")
         top.legend(**_LEGEND_RIGHT)
         residuals = (
-            (balance.residual_point_mass, "#0072B2", "point-mass"),
-            (balance.residual_mujoco, "#009E73", "MuJoCo"),
+            (rows["residual_point_mass"], "#0072B2", "point-mass"),
+            (rows["residual_mujoco"], "#009E73", "MuJoCo"),
         )
         for residual, color, label in residuals:
             line(bottom, t, np.abs(residual), color=color, lw=1.2, label=label)
