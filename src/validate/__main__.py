@@ -19,6 +19,7 @@ from typing import Any, NoReturn
 
 from validate import app
 from validate.app import EXIT_BAD_INPUT
+from validate.arrays import MAX_ROWS
 from validate.errors import ValidateError
 from validate.task.scenario import load_named
 
@@ -75,6 +76,11 @@ def _add_run_options(
         "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
     )
     _add_output_options(cmd, default_json=f"{default_name}.json", report=True)
+    cmd.add_argument(
+        "--series", type=Path, metavar="PATH.npz",
+        help="also write every row of the time series to PATH.npz (the JSON keeps at most "
+        f"{MAX_ROWS} rows of each)",
+    )  # fmt: skip
 
 
 def _add_arm_options(cmd: argparse.ArgumentParser, *, default_model: str) -> None:
@@ -238,6 +244,7 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
         "model": args.model, "elbow": args.elbow, "dt": args.dt,
         "integrator": args.integrator, "out": args.out, "json_path": args.json,
         "report": not args.no_report, "command": args.command_line,
+        "series_path": args.series,
     }  # fmt: skip
 
 

@@ -54,6 +54,7 @@ def run_scenario(
     report: bool,
     command: str,
     generate: bool = False,
+    series_path: Path | None = None,
 ) -> int:
     """Runs one scenario end to end and writes its JSON (and page).
 
@@ -67,6 +68,7 @@ def run_scenario(
         report: Whether to write the HTML page beside the JSON.
         generate: Generate the model when `model` is None.
         command: The command line, for the page's provenance.
+        series_path: Where to write every row of the time series (.npz), or None.
     """
     from validate import pipeline
     from validate.render import html, text
@@ -87,8 +89,16 @@ def run_scenario(
     page = outputs.page_path(json_path) if report else None
     if page is not None:
         outputs.refuse_foreign_page(page)
+    if series_path is not None:
+        others = {"model": model_path, "results file": json_path}
+        if page is not None:
+            others["report"] = page
+        outputs.refuse_foreign_series(series_path, others=others)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
+    pipeline.refuse_beyond_memory(sc)  # ... and one this machine has no memory for
     outputs.ensure_writable_dir(json_path.parent)
+    if series_path is not None:
+        outputs.ensure_writable_dir(series_path.parent)
     new_model = generated and not model_path.exists()
     if generated:
         modelgen.write(sc, model_path)
@@ -106,6 +116,8 @@ def run_scenario(
     page_text = None
     if page is not None:
         page_text = html.run_page(results, page, command=command, date=started, json_path=json_path)
+    if series_path is not None:  # first: the largest, so the likeliest to fail
+        outputs.write_series(series_path, results.series_arrays())
     outputs.write_atomic(json_path, json_text)
     if page is not None and page_text is not None:
         outputs.write_atomic(page, page_text)
@@ -115,6 +127,8 @@ def run_scenario(
     if generated:
         print(f"\nwrote {model_path} (generated from the scenario's [arm])")
     _print_written(json_path, page)
+    if series_path is not None:
+        print(f"wrote {series_path} (every row of the time series)")
     return EXIT_PASS if results.passed else EXIT_FAIL
 
 

@@ -7,6 +7,8 @@ scenario's declared parameters are what the model audit holds the model to.
 
 from __future__ import annotations
 
+import contextlib
+import os
 from pathlib import Path
 from typing import Any
 
@@ -107,13 +109,74 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     )
 
 
+# Memory of a run, estimated before it starts: the libraries (~110 MB resident once
+# imported, matplotlib for the page included), then per step of the run the peak of
+# gather(): the plan's states, the three torque computations, the run and its reruns at
+# dt/2 and dt/4 (7 steps simulated per step of the run), and the transient of sampling
+# the dt/4 rerun's 4 midpoints per step (~1.6 kB per step measured by tracemalloc at
+# dt = 1e-5 s on Example 3A, docs/performance.md); rounded up, as an estimate that must
+# not be short.
+BASE_BYTES = 256 * 2**20
+BYTES_PER_STEP = 2048
+RERUN_FACTOR = 1 + 2 + 4  # steps simulated per step of the run
+
+
+def memory_estimate(scenario: Scenario) -> int:
+    """Bytes a run of `scenario` needs at its peak (an upper estimate, see BYTES_PER_STEP)."""
+    return BASE_BYTES + BYTES_PER_STEP * round(scenario.path.duration / scenario.dt)
+
+
+def available_memory() -> int | None:
+    """Bytes this process may still take: MemAvailable of /proc/meminfo (else the free
+    pages by os.sysconf), less where a cgroup v2 limit (a container's) leaves less; None
+    when none of them can be read."""
+    found: list[int] = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            kb = [int(line.split()[1]) for line in f if line.startswith("MemAvailable:")]
+        found += [1024 * k for k in kb]
+    except (OSError, ValueError, IndexError):
+        pass
+    if not found and hasattr(os, "sysconf"):
+        with contextlib.suppress(OSError, ValueError):
+            found.append(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    with contextlib.suppress(OSError, ValueError):
+        cgroup = Path("/sys/fs/cgroup")
+        limit = (cgroup / "memory.max").read_text().strip()
+        if limit != "max":
+            found.append(int(limit) - int((cgroup / "memory.current").read_text()))
+    return min(found) if found else None
+
+
+def refuse_beyond_memory(scenario: Scenario) -> None:
+    """Refuses, before any work, a run that would need more memory than is available.
+
+    Raises:
+        ValidateError: with the estimate, what is available, and the smallest dt that fits.
+    """
+    available = available_memory()
+    need = memory_estimate(scenario)
+    if available is None or need <= available:
+        return
+    steps = round(scenario.path.duration / scenario.dt)
+    fit = max(available - BASE_BYTES, BYTES_PER_STEP) // BYTES_PER_STEP
+    raise ValidateError(
+        f"dt = {scenario.dt:g} s makes {steps:.3g} steps ({RERUN_FACTOR * steps:.3g} simulated "
+        f"with the reruns at dt/2 and dt/4), which need about {need / 1e9:.2g} GB of memory, "
+        f"and {available / 1e9:.2g} GB is available: choose a dt of at least "
+        f"{scenario.path.duration / fit:.2g} s, or free memory"
+    )
+
+
 def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
     """The evidence every stage reads: the model in both engines, the plan, the three
     torque computations on the plan's states, and the open-loop simulation.
 
     Raises:
-        ValidateError: bad model file, or a task the model's arm cannot follow.
+        ValidateError: bad model file, a task the model's arm cannot follow, or a run
+            this machine has not the memory for (:func:`refuse_beyond_memory`).
     """
+    refuse_beyond_memory(scenario)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     try:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from validate.arrays import Decimation, FloatArray, decimation
 from validate.checks.check import Check
@@ -108,7 +109,7 @@ class Series:
     def decimation(self) -> Decimation:
         """The rows the JSON and the figures keep: at most arrays.MAX_ROWS, with the
         extremes of every column and of each pair of torques' difference among them."""
-        columns = [a for name, a in self._arrays().items() if name != "t"]
+        columns = [a for name, a in self.arrays().items() if name != "t"]
         gaps = (
             self.tau_analytic - self.tau_rnea,
             self.tau_analytic - self.tau_mujoco,
@@ -129,8 +130,9 @@ class Series:
         }
         return Series(**fields, parts={name: v[k] for name, v in self.parts.items()})
 
-    def _arrays(self) -> dict[str, FloatArray]:
-        """Every array by the name the JSON and the .npz give it (parts as parts_NAME)."""
+    def arrays(self) -> dict[str, FloatArray]:
+        """Every array, full length, by its name in the .npz (the book's parts as
+        parts_NAME)."""
         plain = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         parts = plain.pop("parts")
         return {**plain, **{f"parts_{name}": v for name, v in parts.items()}}
@@ -186,6 +188,18 @@ class Results:
             "terms": self.terms,
             "equations": self.equations,
         }
+
+    def series_arrays(self) -> dict[str, NDArray[Any]]:
+        """Every row of every time series, for `--series PATH.npz` (docs/json.md lists them).
+
+        The run's series by their JSON names (the book's parts as `parts_NAME`), the
+        energy balance's as `energy_NAME`, and `dt` [s], a 0-d array.
+        """
+        arrays: dict[str, NDArray[Any]] = {"dt": np.array(self.settings.dt)}
+        arrays |= self.series.arrays()
+        if self.energy is not None:
+            arrays |= {f"energy_{name}": v for name, v in self.energy.arrays().items()}
+        return arrays
 
     def to_dict(self) -> dict[str, Any]:
         return jsonable(self)
