@@ -16,7 +16,9 @@ from validate import outputs, pipeline
 from validate.__main__ import main
 from validate.arrays import MAX_ROWS, decimation
 from validate.checks.check import CheckId
+from validate.errors import ValidateError
 from validate.results import Series
+from validate.task import plan
 from validate.task.scenario import default_model_path, load_named
 
 MB = 2**20
@@ -213,7 +215,7 @@ def test_estimate_just_inside_passes_just_outside_refuses(monkeypatch) -> None:
     monkeypatch.setattr(pipeline, "available_memory", lambda: need)
     pipeline.refuse_beyond_memory(sc)
     monkeypatch.setattr(pipeline, "available_memory", lambda: need - 1)
-    with pytest.raises(pipeline.ValidateError, match="GB of memory"):
+    with pytest.raises(ValidateError, match="GB of memory"):
         pipeline.refuse_beyond_memory(sc)
 
 
@@ -272,3 +274,11 @@ def test_default_json_keeps_every_row(example3a_results) -> None:
     assert series["p_sim"] == example3a_results.series.p_sim.tolist()
     assert len(doc["energy"]["series"]["t"]) == 1001
     assert example3a_results.series.decimated() is example3a_results.series
+
+
+def test_dt_beyond_max_steps_is_refused_just_inside_is_not() -> None:
+    """MAX_STEPS = 1e6: dt = 1e-6 s on the 1 s move is the finest accepted."""
+    path = load_named("example3a").path
+    plan.check_timestep(path, path.duration / plan.MAX_STEPS)
+    with pytest.raises(ValidateError, match="more than the 1e\\+06 the harness runs"):
+        plan.check_timestep(path, path.duration / (plan.MAX_STEPS + 10))
