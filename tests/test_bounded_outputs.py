@@ -87,12 +87,14 @@ def test_too_many_extremes_for_the_rows_is_an_error() -> None:
 # A run fine enough that the full series would not fit in 2 MB.
 
 
+@pytest.mark.slow
 def test_fine_run_would_exceed_2_mb_undecimated(fine: Path) -> None:
     with np.load(fine / "full.npz", allow_pickle=False) as npz:
         full = {k: npz[k].tolist() for k in npz.files if k != outputs.SERIES_MARKER}
     assert len(json.dumps(full)) > 5 * LIMIT  # even compact, it would be far over
 
 
+@pytest.mark.slow
 def test_fine_run_json_and_page_are_under_2_mb(fine: Path, fine_doc: dict[str, Any]) -> None:
     assert (fine / "example3a.json").stat().st_size <= LIMIT
     assert (fine / "example3a.html").stat().st_size <= LIMIT
@@ -104,6 +106,7 @@ def test_fine_run_json_and_page_are_under_2_mb(fine: Path, fine_doc: dict[str, A
         assert d["every"] > 1
 
 
+@pytest.mark.slow
 def test_fine_run_maxima_of_the_json_rows_are_the_checks_values(
     fine_doc: dict[str, Any],
 ) -> None:
@@ -120,6 +123,7 @@ def test_fine_run_maxima_of_the_json_rows_are_the_checks_values(
     assert residual == _check(fine_doc, CheckId.ENERGY_POINT_MASS)
 
 
+@pytest.mark.slow
 def test_fine_run_series_file_holds_every_row(fine: Path, fine_doc: dict[str, Any]) -> None:
     with np.load(fine / "full.npz", allow_pickle=False) as npz:
         assert str(npz[outputs.SERIES_MARKER]) == outputs.SERIES_FORMAT
@@ -169,11 +173,13 @@ def _refused(args: list[str], out: Path, capsys: pytest.CaptureFixture[str]) -> 
     return err
 
 
+@pytest.mark.slow
 def test_no_series_file_unless_asked(tmp_path: Path) -> None:
     assert main(["example3a", "--out", str(tmp_path), "--no-report"]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["example3a.json"]
 
 
+@pytest.mark.slow
 def test_series_file_replaces_its_own_kind(fine: Path, tmp_path: Path) -> None:
     target = tmp_path / "again.npz"
     target.write_bytes((fine / "full.npz").read_bytes())
@@ -239,13 +245,16 @@ def test_available_memory_is_read() -> None:
     assert available is None or available > 0
 
 
+@pytest.mark.slow
 def test_estimate_is_not_short() -> None:
-    """The traced peak of gather() at 10 000 steps stays under the per-step estimate."""
+    """A whole run's traced peak (its JSON included) at 10 000 steps stays under the
+    per-step part of the estimate: the libraries' part, BASE_BYTES, is not traced, and the
+    run's few MB that do not grow with the steps fit in the per-step part's margin."""
     sc = load_named("example3a").with_options(dt=1e-4)
     steps = round(sc.path.duration / sc.dt)
     tracemalloc.start()
     try:
-        pipeline.gather(sc, model_path=default_model_path())
+        pipeline.run(sc, model_path=default_model_path()).to_json()
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()

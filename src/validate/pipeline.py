@@ -109,13 +109,14 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     )
 
 
-# Memory of a run, estimated before it starts: the libraries (~110 MB resident once
-# imported, matplotlib for the page included), then per step of the run the peak of
-# gather(): the plan's states, the three torque computations, the run and its reruns at
-# dt/2 and dt/4 (7 steps simulated per step of the run, 40 B of MuJoCo state each), and
-# the transient of sampling the dt/4 rerun's 4 midpoints per step, ~260 B each. Rounded
-# up: an estimate that must not be short (tests/test_bounded_outputs.py holds gather's
-# traced peak to it). The JSON and the page do not grow with the steps (MAX_ROWS).
+# Memory of a run, estimated before it starts: the libraries (~120 MB resident once
+# imported, matplotlib for the page included), then per step of the run what the run
+# holds at its peak: the plan's states and the three torque computations on them, the
+# run and its reruns at dt/2 and dt/4 (7 steps simulated per step of the run), and,
+# largest at the end, the energy balances of all three runs (~1.6 kB per step of the
+# run traced, alike at dt = 1e-4 s and 1e-6 s). Rounded up: an estimate that must not be
+# short (tests/test_bounded_outputs.py holds a run's traced peak to it). The JSON and
+# the page do not grow with the steps (arrays.MAX_ROWS).
 BASE_BYTES = 256 * 2**20
 BYTES_PER_STEP = 2048
 RERUN_FACTOR = 1 + 2 + 4  # steps simulated per step of the run
