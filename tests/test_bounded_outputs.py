@@ -4,6 +4,7 @@ for, and a run this machine has not the memory for is refused before it starts."
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import tracemalloc
 from pathlib import Path
@@ -144,6 +145,33 @@ def test_fine_run_series_file_holds_every_row(fine: Path, fine_doc: dict[str, An
             npz["energy_work"][index], np.array(fine_doc["energy"]["series"]["work"])
         )
         assert npz["error"].max() == fine_doc["tracking"]["max_error_m"]
+
+
+def test_longest_numbers_stay_under_2_mb(example3a_results) -> None:
+    """The worst case of arrays.MAX_ROWS: every number of every series at its longest."""
+    n = 100_001
+    longest = -1.2345678901234567e-100
+    assert len(repr(longest)) == 24
+
+    def full(*shape: int) -> np.ndarray:
+        return np.full((n, *shape), longest)
+
+    series = Series(
+        t=full(), p_cmd=full(2), p_sim=full(2), p_elbow=full(2), cross_track=full(),
+        along_track=full(), error=full(), theta=full(2), omega=full(2), alpha=full(2),
+        tau_analytic=full(2), tau_rnea=full(2), tau_mujoco=full(2),
+        parts={name: full(2) for name in example3a_results.series.parts},
+    )  # fmt: skip
+    energy = dataclasses.replace(
+        example3a_results.energy, t=full(), work=full(), kinetic=full(), potential=full(),
+        mujoco_kinetic=full(), mujoco_potential=full(),
+    )  # fmt: skip
+    worst = dataclasses.replace(example3a_results, series=series, energy=energy)
+    doc = json.loads(text := worst.to_json())
+    rows = doc["series"]["decimation"]["rows"]
+    assert MAX_ROWS - 10 <= rows <= MAX_ROWS  # regular rows; constant columns add none
+    # Scaled to MAX_ROWS rows (the rest of the results scaled too: an overestimate).
+    assert len(text.encode()) * MAX_ROWS / rows <= LIMIT, len(text.encode())
 
 
 def test_torque_differences_keep_their_maxima() -> None:

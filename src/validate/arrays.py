@@ -11,10 +11,13 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.floating[Any]]
 
 
-# A time series in the JSON results has at most this many rows, whatever the dt: 1500
-# rows of the run's ~40 columns are ~1.5 MB of JSON, under the 2 MB the results and the
-# page are held to. The full series go to --series PATH.npz.
-MAX_ROWS = 1500
+# A time series in the JSON results has at most this many rows, whatever the dt, so
+# that the results stay under 2 MB. A row of the run's series and its energy balance is
+# 40 numbers: with every number at its longest (24 characters, "-1.2345678901234567e-100")
+# and the indented JSON's lines and brackets, at most ~1.45 kB, so 1200 rows are at most
+# ~1.75 MB, and the rest of the results ~40 kB (tests/test_bounded_outputs.py builds that
+# worst case). The full series go to --series PATH.npz.
+MAX_ROWS = 1200
 
 
 @dataclass(frozen=True)
