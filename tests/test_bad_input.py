@@ -66,7 +66,7 @@ def test_cli_rejects_non_positive_or_non_finite_dt(value, capsys) -> None:
 
 
 def test_absurdly_small_dt_is_refused_not_allocated(tmp_path, capsys) -> None:
-    assert "more than the 1e+06 the harness runs" in _refused(["--dt", "1e-13"], tmp_path, capsys)
+    assert "more than the 4e+06 the harness runs" in _refused(["--dt", "1e-13"], tmp_path, capsys)
 
 
 # Models.

@@ -313,9 +313,15 @@ def test_default_json_keeps_every_row(example3a_results) -> None:
     assert example3a_results.series.decimated() is example3a_results.series
 
 
-def test_dt_beyond_max_steps_is_refused_just_inside_is_not() -> None:
-    """MAX_STEPS = 1e6: dt = 1e-6 s on the 1 s move is the finest accepted."""
-    path = load_named("example3a").path
-    plan.check_timestep(path, path.duration / plan.MAX_STEPS)
-    with pytest.raises(ValidateError, match="more than the 1e\\+06 the harness runs"):
-        plan.check_timestep(path, path.duration / (plan.MAX_STEPS + 10))
+def test_dt_whose_reruns_exceed_max_steps_is_refused_before_the_run(tmp_path, capsys) -> None:
+    """MAX_STEPS bounds the finest grid, the rerun at dt/4: dt = 1e-6 s on the 1 s move is
+    the finest run accepted, dt = 5e-7 s is refused before any work."""
+    sc = load_named("example3a")
+    finest = sc.path.duration * pipeline.FINEST_RERUN / plan.MAX_STEPS
+    assert finest == 1e-6
+    pipeline.refuse_too_fine(sc.with_options(dt=finest))
+    with pytest.raises(ValidateError, match="more than the 4e\\+06 the harness runs"):
+        pipeline.refuse_too_fine(sc.with_options(dt=finest / 2))
+    err = _refused(["--dt", "5e-7"], tmp_path, capsys)
+    assert "its rerun at dt/4 (the solution verification) 8e+06" in err
+    assert "choose a dt of at least 1e-06 s" in err

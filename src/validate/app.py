@@ -95,7 +95,8 @@ def run_scenario(
             others["report"] = page
         outputs.refuse_foreign_series(series_path, others=others)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
-    pipeline.refuse_beyond_memory(sc)  # ... and one this machine has no memory for
+    pipeline.refuse_too_fine(sc)  # ... and one too fine for its reruns at dt/2, dt/4
+    pipeline.refuse_beyond_memory(sc)  # ... or for this machine's memory
     outputs.ensure_writable_dir(json_path.parent)
     if series_path is not None:
         outputs.ensure_writable_dir(series_path.parent)

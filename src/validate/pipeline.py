@@ -120,6 +120,24 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
 BASE_BYTES = 256 * 2**20
 BYTES_PER_STEP = 2048
 RERUN_FACTOR = 1 + 2 + 4  # steps simulated per step of the run
+FINEST_RERUN = 4  # the finest rerun is at dt / 4
+
+
+def refuse_too_fine(scenario: Scenario) -> None:
+    """Refuses, before any work, a dt whose rerun at dt/4 would make more than
+    plan.MAX_STEPS steps (the run's own grid is judged when the scenario is made).
+
+    Raises:
+        ValidateError: with the steps, the limit and the smallest dt the harness runs.
+    """
+    steps = round(scenario.path.duration / scenario.dt)
+    if FINEST_RERUN * steps > plan.MAX_STEPS:
+        finest = FINEST_RERUN * scenario.path.duration / plan.MAX_STEPS
+        raise ValidateError(
+            f"dt = {scenario.dt:g} s makes {steps:.3g} steps, and its rerun at dt/4 (the "
+            f"solution verification) {FINEST_RERUN * steps:.3g}, more than the "
+            f"{plan.MAX_STEPS:.0e} the harness runs; choose a dt of at least {finest:.3g} s"
+        )
 
 
 def memory_estimate(scenario: Scenario) -> int:
@@ -175,8 +193,10 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
 
     Raises:
         ValidateError: bad model file, a task the model's arm cannot follow, or a run
-            this machine has not the memory for (:func:`refuse_beyond_memory`).
+            this machine has not the memory for (:func:`refuse_beyond_memory`), or one
+            whose reruns would be too fine (:func:`refuse_too_fine`).
     """
+    refuse_too_fine(scenario)
     refuse_beyond_memory(scenario)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)

@@ -26,13 +26,14 @@ from validate.task.trajectory import JointTrajectory, sample
 # dt "divides" a time T when T / dt is within this of an integer: generous for decimal
 # inputs such as 0.5 / 0.001 (off by ~1e-13), tight against a real mismatch (>= 1e-3).
 GRID_RTOL = 1e-9
-# A run of 1e6 steps simulates 7e6 (its reruns at dt/2 and dt/4 included) in about 3
-# minutes and 1.7 GB on 2 cores; Example 3A's three runs at dt = 1e-6 s already differ by
-# no more than round-off (solution verification: nothing is left to converge), so a
-# smaller dt buys nothing but time and memory, and is more likely a typo (past 1e9 steps
-# GRID_RTOL would let any dt "divide"). Memory is judged on its own before a run starts
-# (pipeline.refuse_beyond_memory).
-MAX_STEPS = 1_000_000
+# The most steps of any grid a run builds, the finest being its rerun at dt/4: a run of
+# 1e6 steps (4e6 at dt/4, 7e6 simulated in all) takes about 4 minutes and 1.7 GB on 2
+# cores, and Example 3A's three runs at dt = 1e-6 s already differ by no more than
+# round-off (solution verification: nothing is left to converge), so a smaller dt buys
+# nothing but time and memory, and is more likely a typo (past 1e9 steps GRID_RTOL would
+# let any dt "divide"). pipeline.refuse_too_fine holds the reruns to it, and
+# pipeline.refuse_beyond_memory judges memory, both before a run starts.
+MAX_STEPS = 4_000_000
 
 
 def check_timestep(path: StraightLinePath, dt: float) -> None:
