@@ -216,11 +216,19 @@ def test_series_file_replaces_its_own_kind(fine: Path, tmp_path: Path) -> None:
         assert npz["t"].shape == (1001,)  # the new run's, at dt = 1 ms
 
 
+def _save_bare_npy(path: Path) -> None:
+    """A lone .npy array (not a zip) under a .npz name."""
+    with path.open("wb") as f:
+        np.save(f, np.arange(3))
+
+
 @pytest.mark.parametrize(
     ("name", "make", "message"),
     [
         ("text.npz", lambda p: p.write_text("my notes"), "not a validate series file"),
         ("data.npz", lambda p: np.savez(p, x=np.arange(3)), "not a validate series file"),
+        ("bare.npz", lambda p: _save_bare_npy(p), "not a validate series file"),
+        ("fake.npz", lambda p: np.savez(p, validate_series=np.array("x")), "not a validate"),
         ("folder.npz", lambda p: p.mkdir(), "is a directory"),
         ("series.csv", lambda p: None, "must end in .npz"),
     ],

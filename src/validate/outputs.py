@@ -160,10 +160,16 @@ def refuse_foreign_series(target: Path, *, others: Mapping[str, Path]) -> None:
 def _is_series_file(path: Path) -> bool:
     """Whether `path` is an .npz that holds validate's marker array."""
     try:
-        with np.load(path, allow_pickle=False) as npz:
-            return SERIES_MARKER in npz.files and str(npz[SERIES_MARKER]) == SERIES_FORMAT
+        loaded = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile):
         return False
+    if not isinstance(loaded, np.lib.npyio.NpzFile):  # a bare .npy array of the user's
+        return False
+    with loaded as npz:
+        try:
+            return SERIES_MARKER in npz.files and str(npz[SERIES_MARKER]) == SERIES_FORMAT
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            return False
 
 
 def write_series(path: Path, arrays: Mapping[str, NDArray[Any]]) -> None:
