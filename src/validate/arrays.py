@@ -14,9 +14,9 @@ FloatArray = NDArray[np.floating[Any]]
 # A time series in the JSON results has at most this many rows, whatever the dt, so
 # that the results stay under 2 MB. A row of the run's series and its energy balance is
 # 40 numbers: with every number at its longest (24 characters, "-1.2345678901234567e-100")
-# and the indented JSON's lines and brackets, at most ~1.45 kB, so 1200 rows are at most
-# ~1.75 MB, and the rest of the results ~40 kB (tests/test_bounded_outputs.py builds that
-# worst case). The full series go to --series PATH.npz.
+# and the indented JSON's lines and brackets, ~1.3 kB, so that the whole results file is
+# ~1.6 MB at 1200 rows (tests/test_bounded_outputs.py builds that worst case and holds it
+# under 2 MB). The full series go to --series PATH.npz.
 MAX_ROWS = 1200
 
 
