@@ -31,9 +31,14 @@ from validate.task.trajectory import JointTrajectory, sample
 # relative, whose steps would end that far from the switch or the end (dt = 0.001000000001
 # misses the 1 s end by 1e-9 s).
 GRID_RTOL = 1e-12
-# A run of 1e7 steps takes about a minute and 2 GB of results; a smaller dt is a typo
-# (and past 1e12 steps GRID_RTOL would let any dt "divide").
-MAX_STEPS = 10_000_000
+# The most steps of any grid a run builds, the finest being its rerun at dt/4: a run of
+# 1e6 steps (4e6 at dt/4, 7e6 simulated in all) takes about 4 minutes and 1.7 GB on 2
+# cores, and Example 3A's three runs at dt = 1e-6 s already differ by no more than
+# round-off (solution verification: nothing is left to converge), so a smaller dt buys
+# nothing but time and memory, and is more likely a typo (past 1e12 steps GRID_RTOL would
+# let any dt "divide"). pipeline.refuse_too_fine holds the reruns to it, and
+# pipeline.refuse_beyond_memory judges memory, both before a run starts.
+MAX_STEPS = 4_000_000
 
 
 def check_timestep(path: StraightLinePath, dt: float) -> None:
