@@ -160,6 +160,13 @@ def _nonnegative_int(text: str) -> int:
     return int(text)
 
 
+# validate.crosscheck.EFFECTS, written out: that package imports MuJoCo and Pinocchio,
+# which the parser must not (tests/test_crosscheck_input.py holds the two equal).
+CROSSCHECK_EFFECTS = (
+    "contacts", "constraints", "gravcomp", "fluid", "damping", "springs", "armature", "gravity",
+)  # fmt: skip
+
+
 def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
     cmd = commands.add_parser(
         "crosscheck",
@@ -174,29 +181,38 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
     source.add_argument(
         "--erd", metavar="NAME", help="a URDF of example-robot-data, e.g. double_pendulum_simple"
     )
-    cmd.add_argument("--states", type=_positive_int, default=1000, help="random states (1000)")
+    cmd.add_argument(
+        "--against", type=Path, metavar="OTHER",
+        help="the file Pinocchio loads instead of MODEL (e.g. the URDF MODEL was converted "
+        "from): is it the same robot? joints matched by name",
+    )  # fmt: skip
+    cmd.add_argument(
+        "--states", type=_positive_int, default=1000,
+        help="random states, 1 to 1000000 (1000)",
+    )  # fmt: skip
     cmd.add_argument(
         "--seed", type=_nonnegative_int, default=0, help="seed of the random states (0)"
     )
     cmd.add_argument(
         "--qd-max", type=_nonnegative_float, default=5.0, metavar="RAD_S",
-        help="joint speeds uniform in [-RAD_S, RAD_S] (5 rad/s)",
+        help="joint speeds uniform in [-RAD_S, RAD_S], RAD_S <= 1000 (5 rad/s)",
     )  # fmt: skip
     cmd.add_argument(
         "--qdd-max", type=_nonnegative_float, default=20.0, metavar="RAD_S2",
-        help="joint accelerations uniform in [-RAD_S2, RAD_S2] (20 rad/s^2)",
+        help="joint accelerations uniform in [-RAD_S2, RAD_S2], RAD_S2 <= 1e+06 (20 rad/s^2)",
     )  # fmt: skip
     cmd.add_argument(
         "--atol", type=_nonnegative_float, default=1e-9, help="absolute bound [N*m] (1e-9)"
     )
     cmd.add_argument(
-        "--rtol", type=_nonnegative_float, default=1e-9,
-        help="relative bound, times the largest torque (1e-9)",
+        "--rtol", type=_nonnegative_float, default=None,
+        help="relative bound in [0, 1), times the largest torque (1e-9; with --against "
+        "2e-05, from the 6 significant digits a converter writes)",
     )  # fmt: skip
     cmd.add_argument("--strict", action="store_true", help="also fail unless they agree as loaded")
     cmd.add_argument(
         "--allow", action="append", default=[], metavar="EFFECT",
-        choices=("contacts", "constraints", "damping", "springs", "armature", "gravity"),
+        choices=CROSSCHECK_EFFECTS,
         help="an effect the model means to have (repeatable); implies --strict: every "
         "effect that explains part of the gap must then be allowed",
     )  # fmt: skip
@@ -211,7 +227,7 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
             qdd_max=a.qdd_max, atol=a.atol, rtol=a.rtol,
             allow=tuple(a.allow) if a.strict or a.allow else None,
             package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,
-            report=not a.no_report, command=a.command_line,
+            report=not a.no_report, command=a.command_line, against=a.against,
         )
     )  # fmt: skip
 

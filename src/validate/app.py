@@ -146,19 +146,21 @@ def crosscheck(
     qd_max: float,
     qdd_max: float,
     atol: float,
-    rtol: float,
+    rtol: float | None,
     allow: Sequence[str] | None,
     package_dirs: Sequence[Path],
     out: Path,
     json_path: Path | None,
     report: bool,
     command: str,
+    against: Path | None = None,
 ) -> int:
     """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
 
     Args:
         model: The MJCF or URDF file; None with `erd_name`.
         erd_name: A URDF of example-robot-data by name, instead of `model`.
+        against: The file Pinocchio loads instead (e.g. the URDF `model` came from).
         allow: None to judge only what remains after the attribution; else the effects
             the model means to have (also require agreement with only those off).
         Others: as `validate.crosscheck.run` takes them; out, json_path, report and
@@ -168,20 +170,24 @@ def crosscheck(
     from validate.crosscheck import erd
     from validate.render import html, text
 
+    xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
     if model is None:
         assert erd_name is not None, "give a model file or an example-robot-data name"
         model = erd.find(erd_name)
     json_path = json_path if json_path is not None else out / f"crosscheck-{model.stem}.json"
-    outputs.refuse_foreign_results(json_path, inputs=[model])
+    outputs.refuse_foreign_results(json_path, inputs=[model, *([against] if against else [])])
     page = outputs.page_path(json_path) if report else None
     if page is not None:
         outputs.refuse_foreign_page(page)
     xc.model_format(model)  # refuses a missing or foreign file before any output
+    if against is not None:
+        xc.model_format(against)
     outputs.ensure_writable_dir(json_path.parent)
     started = datetime.now(UTC)
     result = xc.run(
         model, n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
         package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+        against=against,
     )  # fmt: skip
     # As for a run: both outputs are made before either is written.
     json_text = result.to_json()

@@ -1,23 +1,40 @@
 """Cross-check any model: MuJoCo's `mj_inverse` against Pinocchio's RNEA, and why they differ.
 
-:mod:`.states` draws the seeded states, :mod:`.attribution` switches effects off to
-explain the gap, :mod:`.inverse` runs it all and judges; :mod:`.erd` finds the robots of
+:mod:`.states` draws the seeded states, :mod:`.attribution` removes effects to explain
+the gap, :mod:`.bodies` names the body and quantity a rigid-body gap comes from,
+:mod:`.closed` is the closed form of a planar two-link arm, :mod:`.inverse` runs it all
+and judges (one file, or MuJoCo's against Pinocchio's); :mod:`.erd` finds the robots of
 example-robot-data.
 """
 
 from validate.crosscheck.attribution import EFFECTS, Gap
-from validate.crosscheck.inverse import ATOL, RTOL, Crosscheck, run
+from validate.crosscheck.inverse import (
+    ATOL,
+    QD_LIMIT,
+    QDD_LIMIT,
+    RTOL,
+    RTOL_WRITTEN,
+    STATES_MAX,
+    Crosscheck,
+    check_options,
+    run,
+)
 from validate.crosscheck.states import QD_MAX, QDD_MAX, STATES, model_format, sample_states
 
 __all__ = [
     "ATOL",
     "EFFECTS",
+    "QDD_LIMIT",
     "QDD_MAX",
+    "QD_LIMIT",
     "QD_MAX",
     "RTOL",
+    "RTOL_WRITTEN",
     "STATES",
+    "STATES_MAX",
     "Crosscheck",
     "Gap",
+    "check_options",
     "model_format",
     "run",
     "sample_states",

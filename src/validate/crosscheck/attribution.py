@@ -1,8 +1,13 @@
 """Attribution: which effect explains how much of the gap between mj_inverse and RNEA.
 
-Each effect is switched off in MuJoCo (armature zeroed in both libraries, Pinocchio
-given MuJoCo's gravity), alone and in sequence; an effect *explains* the part of the gap
-that disappears with it.
+Each effect is removed from the loaded model alone, and in sequence after the ones
+before it (switched off in MuJoCo; armature zeroed in both libraries; Pinocchio given
+MuJoCo's gravity). An effect is *part of the gap* when removing it moves the gap
+d = tau_MuJoCo - tau_RNEA, on some state and joint, by more than the bound, alone or in
+sequence: the per-state change is measured, not the change of the maximum, so an effect
+that moves the torques by 1.5 N*m under a 600 N*m one is still named. The set of effects
+named is completed so that removing exactly those leaves the rigid-body gap: `--allow`
+of exactly them passes, of fewer fails naming the missing ones.
 """
 
 from __future__ import annotations
@@ -13,26 +18,34 @@ from typing import Any
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.engines import mujoco_model, pinocchio_model
+from validate.engines import inertial, mujoco_model, pinocchio_model
 
-# (effect, what it is, how it is switched off), in the order they are switched off.
+# (effect, what it is, what is done to remove it, how), in the order they are removed.
+# Gravity compensation and fluid go before damping and springs: with both DAMPER and
+# SPRING set MuJoCo drops every passive force, so in turn they would take those along.
 STEPS = (
-    ("contacts", "contacts between geoms", "mjDSBL_CONTACT in MuJoCo; RNEA has no contacts"),
-    (
-        "constraints",
-        "joint limits, friction loss and equality constraints",
-        "mjDSBL_LIMIT, FRICTIONLOSS and EQUALITY in MuJoCo; RNEA has no constraints",
-    ),
-    ("damping", "joint damping", "mjDSBL_DAMPER in MuJoCo; RNEA ignores damping"),
-    (
-        "springs",
-        "joint springs, gravity compensation and fluid forces",
-        "mjDSBL_SPRING in MuJoCo (with DAMPER: no passive force at all); RNEA has none",
-    ),
-    ("armature", "rotor inertia (armature)", "zeroed in both libraries"),
-    ("gravity", "gravity", "Pinocchio given MuJoCo's gravity vector"),
-)
-EFFECTS = tuple(effect for effect, _, _ in STEPS)
+    ("contacts", "contacts between geoms", "contacts off",
+     "mjDSBL_CONTACT in MuJoCo; RNEA has no contacts"),
+    ("constraints", "joint limits, friction loss and equality constraints", "constraints off",
+     "mjDSBL_LIMIT, FRICTIONLOSS and EQUALITY in MuJoCo; RNEA has no constraints"),
+    ("gravcomp", "gravity compensation of bodies", "gravity compensation off",
+     "body_gravcomp zeroed in MuJoCo; RNEA has none"),
+    ("fluid", "fluid forces (density, viscosity, wind)", "fluid forces off",
+     "density, viscosity and wind zeroed in MuJoCo; RNEA has none"),
+    ("damping", "joint and tendon damping", "damping off",
+     "mjDSBL_DAMPER in MuJoCo; RNEA ignores damping"),
+    ("springs", "joint and tendon springs", "springs off",
+     "mjDSBL_SPRING in MuJoCo; RNEA has no springs"),
+    ("armature", "rotor inertia (armature)", "armature zeroed", "zeroed in both libraries"),
+    ("gravity", "gravity", "gravity aligned", "Pinocchio given MuJoCo's gravity vector"),
+)  # fmt: skip
+EFFECTS = tuple(effect for effect, _, _, _ in STEPS)
+DONE = {effect: done for effect, _, done, _ in STEPS}
+
+
+def removed(effects: tuple[str, ...]) -> str:
+    """What was done, in words: "damping off, gravity aligned"; "nothing" for none."""
+    return ", ".join(DONE[e] for e in EFFECTS if e in effects) or "nothing"
 
 
 @dataclass(frozen=True)
@@ -68,29 +81,39 @@ class Step:
     Attributes:
         effect: Key, e.g. "damping".
         what: What the effect is.
-        how: How it is switched off.
+        done: What was done to remove it, e.g. "gravity aligned".
+        how: How, in each library.
         model_has: What the model has of it (e.g. damping per joint).
-        torque: Largest change of MuJoCo's (or both) torques when it alone is off [N*m].
-        alone: The gap with only this effect off.
-        after: The gap with this and every earlier effect off.
-        explains: Whether switching it off removed more than the bound of the gap.
+        torque: Largest change of either library's torques when it alone is removed [N*m].
+        moves_alone: Largest change of the gap d (per state and joint) when it alone is
+            removed from the loaded model [N*m].
+        moves_in_turn: Largest change of d when it is removed after every effect above
+            it [N*m].
+        alone: The gap with only this effect removed.
+        after: The gap with this and every earlier effect removed.
+        explains: Whether it is part of the gap: named in the verdict's "explained by",
+            and must be allowed by `--allow`.
     """
 
     effect: str
     what: str
+    done: str
     how: str
     model_has: str
     torque: float
+    moves_alone: float
+    moves_in_turn: float
     alone: Gap
     after: Gap
     explains: bool
 
 
 class Pair:
-    """Both libraries on the same states, with effects switched off by name.
+    """Both libraries on the same states, with effects removed by name.
 
     "armature" is zeroed in both, "gravity" means Pinocchio takes MuJoCo's gravity
     vector; every other effect is switched off in MuJoCo alone (RNEA has none of them).
+    Each combination is evaluated once.
     """
 
     def __init__(
@@ -100,60 +123,129 @@ class Pair:
         self.q, self.qd, self.qdd = states
         self.gravity_mujoco = mujoco_model.gravity(mj_model)
         self.full = mujoco_model.inverse(mj_model, self.q, self.qd, self.qdd)
+        self._mj: dict[tuple[str, ...], FloatArray] = {(): self.full.tau}
+        self._pin: dict[tuple[bool, bool], FloatArray] = {}
 
     def mujoco(self, off: tuple[str, ...]) -> FloatArray:
-        off = tuple(e for e in off if e != "gravity")
-        if not off:
-            return self.full.tau
-        return mujoco_model.inverse(self.mj_model, self.q, self.qd, self.qdd, off=off).tau
+        key = tuple(e for e in mujoco_model.EFFECTS if e in off and e != "gravity")
+        if key not in self._mj:
+            self._mj[key] = mujoco_model.inverse(
+                self.mj_model, self.q, self.qd, self.qdd, off=key
+            ).tau
+        return self._mj[key]
 
     def rnea(self, off: tuple[str, ...]) -> FloatArray:
-        return pinocchio_model.rnea_by_name(
-            self.pin_model, self.names, self.q, self.qd, self.qdd,
-            zero_armature="armature" in off,
-            gravity=np.array(self.gravity_mujoco) if "gravity" in off else None,
-        )  # fmt: skip
+        key = ("armature" in off, "gravity" in off)
+        if key not in self._pin:
+            self._pin[key] = pinocchio_model.rnea_by_name(
+                self.pin_model, self.names, self.q, self.qd, self.qdd,
+                zero_armature=key[0],
+                gravity=np.array(self.gravity_mujoco) if key[1] else None,
+            )  # fmt: skip
+        return self._pin[key]
+
+    def diff(self, off: tuple[str, ...]) -> FloatArray:
+        return self.mujoco(off) - self.rnea(off)
 
     def gap(self, off: tuple[str, ...]) -> Gap:
-        return Gap.of(self.mujoco(off) - self.rnea(off), self.names)
+        return Gap.of(self.diff(off), self.names)
 
 
-def attribute(
-    pair: Pair, joints: tuple[mujoco_model.Joint, ...], *, bound: float
-) -> tuple[tuple[Step, ...], Gap]:
-    """Switches the effects off in turn; returns each step and the gap after all of them."""
+@dataclass(frozen=True)
+class Attribution:
+    """The steps, the gap with everything removed, and the effects the gap is made of.
+
+    Attributes:
+        steps: One per effect, in the order of EFFECTS.
+        remaining: The gap with every effect removed (the rigid-body dynamics).
+        explained_by: The effects that are part of the gap, in the order of EFFECTS.
+        explained_gap: The gap with exactly those removed (what `--allow` of them gets).
+    """
+
+    steps: tuple[Step, ...]
+    remaining: Gap
+    explained_by: tuple[str, ...]
+    explained_gap: Gap
+
+
+def _largest(x: FloatArray) -> float:
+    return float(np.abs(x).max()) if x.size else 0.0
+
+
+def attribute(pair: Pair, has: dict[str, str], *, bound: float) -> Attribution:
+    """Removes each effect alone and in turn; names the effects the gap is made of.
+
+    Args:
+        pair: Both libraries on the states.
+        has: Effect -> what the model has of it, for the rows.
+        bound: The agreement bound [N*m]: an effect moving the gap by more is part of it.
+    """
+    d_plain = pair.diff(())
+    steps = []
+    off: tuple[str, ...] = ()
+    d_before = d_plain
+    for effect, what, done, how in STEPS:
+        d_alone = pair.diff((effect,))
+        moved = np.concatenate(
+            [pair.mujoco(()) - pair.mujoco((effect,)), pair.rnea(()) - pair.rnea((effect,))]
+        )
+        off = (*off, effect)
+        d_after = pair.diff(off)
+        moves_alone, moves_in_turn = _largest(d_plain - d_alone), _largest(d_before - d_after)
+        steps.append(
+            Step(
+                effect=effect, what=what, done=done, how=how, model_has=has[effect],
+                torque=_largest(moved), moves_alone=moves_alone, moves_in_turn=moves_in_turn,
+                alone=Gap.of(d_alone, pair.names), after=Gap.of(d_after, pair.names),
+                explains=max(moves_alone, moves_in_turn) > bound,
+            )
+        )  # fmt: skip
+        d_before = d_after
+    remaining = Gap.of(d_before, pair.names)
+    named = [s.effect for s in steps if s.explains]
+    # Effects can interact (one hides another on the states drawn): complete the set,
+    # in the order of EFFECTS, until removing exactly it leaves what removing all does.
+    for effect in EFFECTS:
+        if _largest(pair.diff(tuple(named)) - d_before) <= bound:
+            break
+        if (
+            effect not in named
+            and _largest(pair.diff((*named, effect)) - pair.diff(tuple(named))) > bound
+        ):
+            named.append(effect)
+    explained_by = tuple(e for e in EFFECTS if e in named)
+    steps = [s if s.explains or s.effect not in explained_by else _named(s) for s in steps]
+    return Attribution(
+        steps=tuple(steps),
+        remaining=remaining,
+        explained_by=explained_by,
+        explained_gap=pair.gap(explained_by),
+    )
+
+
+def _named(step: Step) -> Step:
+    return Step(**{**step.__dict__, "explains": True})
+
+
+def model_has(pair: Pair, joints: tuple[mujoco_model.Joint, ...]) -> dict[str, str]:
+    """Effect -> what the loaded model has of it, in words, for the attribution's rows."""
     n = len(pair.q)
+    facts = inertial.passive_facts(pair.mj_model)
     armature_pin = pinocchio_model.armature(pair.pin_model, pair.names).tolist()
-    has = {
+    tendon_damping = [(t, d) for t, _, d in facts.tendons if d]
+    tendon_springs = [(t, k) for t, k, _ in facts.tendons if k]
+    return {
         "contacts": f"{pair.full.contact_states} of {n} states have contacts",
         "constraints": f"{pair.full.constraint_states} of {n} states have limit, friction or "
         f"equality rows; limited joints: {[j.name for j in joints if j.limited] or 'none'}",
-        "damping": f"damping {[j.damping for j in joints]}",
-        "springs": f"stiffness {[j.stiffness for j in joints]}",
+        "damping": f"joint damping {[j.damping for j in joints]}; tendon damping "
+        f"{tendon_damping or 'none'}",
+        "springs": f"joint stiffness {[j.stiffness for j in joints]}; tendon stiffness "
+        f"{tendon_springs or 'none'}",
+        "gravcomp": f"bodies compensated {list(facts.gravcomp) or 'none'}",
+        "fluid": f"density {facts.density:g} kg/m^3, viscosity {facts.viscosity:g} Pa*s, "
+        f"wind {facts.wind} m/s",
         "armature": f"MuJoCo {[j.armature for j in joints]}, Pinocchio {armature_pin}",
         "gravity": f"MuJoCo {pair.gravity_mujoco}, Pinocchio "
         f"{pinocchio_model.gravity(pair.pin_model)}",
     }
-    plain_mj, plain_pin = pair.mujoco(()), pair.rnea(())
-    steps = []
-    before = pair.gap(())
-    off: tuple[str, ...] = ()
-    for effect, what, how in STEPS:
-        alone_mj, alone_pin = pair.mujoco((effect,)), pair.rnea((effect,))
-        off = (*off, effect)
-        after = pair.gap(off)
-        moved = np.concatenate([plain_mj - alone_mj, plain_pin - alone_pin])
-        steps.append(
-            Step(
-                effect=effect,
-                what=what,
-                how=how,
-                model_has=has[effect],
-                torque=float(np.abs(moved).max()),
-                alone=Gap.of(alone_mj - alone_pin, pair.names),
-                after=after,
-                explains=before.max - after.max > bound,
-            )
-        )
-        before = after
-    return tuple(steps), before

@@ -2,32 +2,33 @@
 
 On N seeded random states (q, qd, qdd) both libraries compute the joint forces that
 produce qdd. They need not agree as loaded: MuJoCo's inverse dynamics includes contact
-and other constraint forces and passive forces (damping, springs), which RNEA does not.
-The attribution switches those effects off in MuJoCo one after another (and zeroes the
-armature in both, and gives Pinocchio MuJoCo's gravity) and measures the gap after each
-step: an effect *explains* the part of the gap that disappears with it. What remains
-after every step is the difference in the rigid-body dynamics the two libraries read
-from the file, which must be round-off.
+and other constraint forces and passive forces (damping, springs, gravity compensation,
+fluid), which RNEA does not. The attribution (:mod:`.attribution`) removes each effect
+alone and in turn and names the ones the gap is made of. What remains with every effect
+removed is the difference in the rigid-body dynamics the two libraries read, which must
+be round-off; when it is not, :mod:`.bodies` names the body and quantity that differ.
 
-For a planar two-hinge arm (such as example-robot-data's double pendulum) the closed
-form of :mod:`validate.analytic_inertia` is a third computation, checked against RNEA
-and against `mj_inverse` with constraints off (its joint terms added).
+With `against`, MuJoCo loads one file and Pinocchio another (an MJCF and the URDF it was
+converted from): the same comparison, joints matched by name, asks whether the two files
+are the same robot.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from validate.arm import link_inertia
-from validate.arm.link_inertia import PlanarTwoLink
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import erd
-from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute
+from validate.crosscheck import bodies, closed, erd
+from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
+from validate.crosscheck.bodies import Difference
+from validate.crosscheck.closed import ClosedForm
 from validate.crosscheck.states import (
     QD_MAX,
     QDD_MAX,
@@ -36,41 +37,73 @@ from validate.crosscheck.states import (
     sample_range,
     sample_states,
 )
-from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
+from validate.engines import inertial, mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
 from validate.results import to_json
 
 # The agreement bound is ATOL + RTOL * max|tau|. Round-off through two recursive
-# algorithms is ~1e-15 of the torques (measured: 3e-16 N*m on the double pendulum,
-# 6e-14 relative on the book's arm); 1e-9 relative leaves five orders of margin, and a
+# algorithms is ~1e-15 of the torques; 1e-9 relative leaves five orders of margin, and a
 # 1e-6 relative error in any mass, length or inertia exceeds it. ATOL is a floor for
 # models whose torques nearly vanish.
 ATOL = 1e-9  # [N*m]
 RTOL = 1e-9
+# Two files (`against`): a converter writes numbers to 6 significant digits (MuJoCo's
+# compiler writes %g), each off by up to half a unit of the 6th digit, 5e-6 of itself. A
+# torque's terms are products of up to four written numbers (a mass or an inertia, two
+# lengths, an orientation), so each is off by up to 4 x 5e-6 = 2e-5 of itself.
+DIGITS_WRITTEN = 6
+RTOL_WRITTEN = 4 * 0.5 * 10.0 ** (1 - DIGITS_WRITTEN)
+# Ranges of the options, refused outside them (bad input, exit 2). Beyond these no robot
+# joint moves, and the torques (quadratic in qd) leave the range float64 keeps exact
+# to the bounds above.
+STATES_MAX = 1_000_000  # a state costs ~0.1 ms per pass: under 10 min for the attribution
+QD_LIMIT = 1e3  # [rad/s], ~10^4 rpm
+QDD_LIMIT = 1e6  # [rad/s^2]
 
 
-@dataclass(frozen=True)
-class ClosedForm:
-    """The third computation, for a planar two-hinge arm (else `reason` says why not)."""
+def check_options(n: int, qd_max: float, qdd_max: float, atol: float, rtol: float | None) -> None:
+    """Refuses an option outside its stated range, with one line.
 
-    reason: str
-    arm: PlanarTwoLink | None = None
-    vs_rnea: float = float("nan")
-    vs_mujoco: float = float("nan")
+    Raises:
+        ValidateError: states outside [1, STATES_MAX]; qd_max or qdd_max not finite in
+            [0, QD_LIMIT] / [0, QDD_LIMIT]; atol not finite >= 0; rtol not finite in [0, 1).
+    """
+    if not 1 <= n <= STATES_MAX:
+        raise ValidateError(f"states must be from 1 to {STATES_MAX}, got {n}")
+    for name, value, limit, unit in (("qd-max", qd_max, QD_LIMIT, "rad/s"),
+                                     ("qdd-max", qdd_max, QDD_LIMIT, "rad/s^2")):  # fmt: skip
+        if not (math.isfinite(value) and 0 <= value <= limit):
+            raise ValidateError(
+                f"--{name} must be finite, from 0 to {limit:g} {unit} (faster than any robot "
+                f"joint), got {value:g}"
+            )
+    if not (math.isfinite(atol) and atol >= 0):
+        raise ValidateError(f"--atol must be a finite number >= 0 N*m, got {atol:g}")
+    if rtol is not None and not (math.isfinite(rtol) and 0 <= rtol < 1):
+        raise ValidateError(f"--rtol must be a finite number in [0, 1), got {rtol:g}")
 
 
 @dataclass(frozen=True)
 class Crosscheck:
-    """Everything the cross-check found; `checks` decide `passed`."""
+    """Everything the cross-check found; `checks` decide `passed`.
+
+    `against` is the file Pinocchio read when it is not `model_path` (None: the same).
+    `differences` localize a rigid-body gap: per body and quantity, largest first.
+    """
 
     model_path: str
     model_format: str
+    against: str | None
+    against_format: str
+    against_sha256: str | None
     joints: tuple[str, ...]
     n_states: int
     seed: int
     qd_max: float
     qdd_max: float
+    atol: float
+    rtol: float
     gravity_mujoco: tuple[float, float, float]
     gravity_pinocchio: tuple[float, float, float]
     torque_scale: float
@@ -78,6 +111,9 @@ class Crosscheck:
     plain: Gap
     steps: tuple[Step, ...]
     remaining: Gap
+    explained_by: tuple[str, ...]
+    explained_gap: Gap
+    differences: tuple[Difference, ...]
     allow: tuple[str, ...] | None
     allowed_gap: Gap | None
     closed_form: ClosedForm
@@ -89,10 +125,6 @@ class Crosscheck:
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
 
-    @property
-    def explained_by(self) -> tuple[str, ...]:
-        return tuple(s.effect for s in self.steps if s.explains)
-
     def verdict(self) -> str:
         """One line: whether the libraries agree, which effects explain the gap, what remains."""
         agree = self.plain.max <= self.bound
@@ -102,26 +134,22 @@ class Crosscheck:
             else f"mj_inverse and RNEA differ by up to {self.plain.max:.3g} N*m as loaded"
         )
         if not agree:
-            causes = ", ".join(self.explained_by) or "no switched effect"
-            head += f"; explained by: {causes}"
+            head += f"; explained by: {', '.join(self.explained_by) or 'no removed effect'}"
         head += f"; {self.remaining.max:.3g} N*m remains (bound {self.bound:.3g} N*m)"
         if self.remaining.max > self.bound:
-            head += (
-                ", unexplained: the libraries read different masses, centres of mass, "
-                "inertias or joint placements from the file"
+            head += ", unexplained: " + (
+                self.differences[0].line()
+                if self.differences
+                else "the libraries read different rigid-body dynamics, though every body's "
+                "mass, centre of mass, inertia and joint placement agree"
             )
         failed = [c.name for c in self.checks if not c.passed]
         return ("FAIL: " + ", ".join(failed) + "; " if failed else "PASS: ") + head
 
     def json_fields(self) -> dict[str, Any]:
-        """The JSON form: every field, `passed`, `explained_by` and the verdict line."""
+        """The JSON form: every field, `passed` and the verdict line."""
         fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        return {
-            **fields,
-            "passed": self.passed,
-            "explained_by": self.explained_by,
-            "verdict": self.verdict(),
-        }
+        return {**fields, "passed": self.passed, "verdict": self.verdict()}
 
     def to_json(self) -> str:
         return to_json(self)
@@ -135,169 +163,160 @@ def run(
     qd_max: float = QD_MAX,
     qdd_max: float = QDD_MAX,
     atol: float = ATOL,
-    rtol: float = RTOL,
+    rtol: float | None = None,
     allow: tuple[str, ...] | None = None,
     package_dirs: tuple[Path, ...] = (),
+    against: Path | None = None,
 ) -> Crosscheck:
     """Cross-checks the model at `path` (MJCF or URDF) on `n` seeded random states.
 
     Args:
-        path: The model file.
-        n: Number of random states.
+        path: The model file MuJoCo loads (and Pinocchio, without `against`).
+        n: Number of random states, 1 to STATES_MAX.
         seed: Seed of numpy's default_rng.
-        qd_max: Bound of the joint velocities [rad/s].
-        qdd_max: Bound of the joint accelerations [rad/s^2].
+        qd_max: Bound of the joint velocities [rad/s], at most QD_LIMIT.
+        qdd_max: Bound of the joint accelerations [rad/s^2], at most QDD_LIMIT.
         atol: Absolute part of the agreement bound [N*m].
-        rtol: Relative part, times the largest RNEA torque.
+        rtol: Relative part, times the largest RNEA torque; None: RTOL for one file,
+            RTOL_WRITTEN for two (`against`).
         allow: None: judge only the rigid-body dynamics left after the attribution. A
             tuple of effect names (from EFFECTS; () for none): also require agreement
-            with only those switched off, e.g. () for "as loaded".
+            with only those removed, e.g. () for "as loaded".
         package_dirs: Folders holding the ROS packages a URDF's package:// paths name.
+        against: The file Pinocchio loads instead of `path` (e.g. the URDF `path` was
+            converted from).
 
     Raises:
-        ValidateError: unreadable model, joints the libraries do not share by name,
-            or bad options.
+        ValidateError: unreadable model, joints or trees the libraries do not share by
+            name, or bad options.
     """
-    if n < 1 or not (qd_max >= 0 and qdd_max >= 0 and atol >= 0 and rtol >= 0):
-        raise ValidateError("states must be >= 1 and the bounds and tolerances >= 0")
+    check_options(n, qd_max, qdd_max, atol, rtol)
+    rtol = rtol if rtol is not None else (RTOL_WRITTEN if against is not None else RTOL)
     unknown = sorted(set(allow or ()) - set(EFFECTS))
     if unknown:
         raise ValidateError(f"unknown effect {unknown[0]!r}; effects are {', '.join(EFFECTS)}")
     fmt = model_format(path)
+    pin_path = against if against is not None else path
+    pin_fmt = model_format(pin_path)
     dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
     mj_model, load_warnings = mujoco_model.load(path, package_dirs=dirs)
     joints = mujoco_model.joints(mj_model)
     if not joints:
         raise ValidateError(f"model file {path} has no joints: there is no dynamics to compare")
-    pin_model = pinocchio_model.load(path, fmt=fmt)
+    pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt)
     names = tuple(j.name for j in joints)
-    _match_names(names, tuple(pinocchio_model.layout(pin_model)), path)
+    _match_names(names, tuple(pinocchio_model.layout(pin_model)), path, pin_path)
+    mj_bodies, pin_bodies = inertial.mujoco_bodies(mj_model), inertial.pinocchio_bodies(pin_model)
+    if against is not None and (why := bodies.tree_mismatch(mj_bodies, pin_bodies)):
+        raise ValidateError(f"the kinematic trees of {path} and {pin_path} differ: {why}")
     ranges = [sample_range(j) for j in joints]
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
     pair = Pair(mj_model, pin_model, names, states)
     scale = float(np.abs(pair.rnea(())).max())
-    tol = Tolerance(
-        atol + rtol * scale,
-        "N*m",
-        f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: "
-        "round-off through two recursive algorithms is ~1e-15 relative; a 1e-6 relative "
-        "error in a mass, length or inertia exceeds it",
-    )
-    steps, remaining = attribute(pair, joints, bound=tol.value)
-    closed = _closed_form(pair)
+    tol = _tolerance(atol, rtol, scale, two_files=against is not None)
+    found = attribute(pair, model_has(pair, joints), bound=tol.value)
+    differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=pin_fmt == "mjcf")
+    where = f"; differs most: {differences[0].line()}" if differences else ""
     check_list = [
         make_check(
             CheckId.CROSSCHECK_RIGID_BODY,
-            remaining.max,
+            found.remaining.max,
             tol,
-            meaning="with contacts, constraints, passive forces and armature off and gravity "
-            "aligned, mj_inverse and RNEA give the same joint forces on every state",
-            detail=f"largest at {remaining.worst_joint}, state {remaining.worst_state}, over "
-            f"{n} states",
+            meaning=f"with {removed(EFFECTS)}, mj_inverse and RNEA give the same joint "
+            "forces on every state",
+            detail=f"largest at {found.remaining.worst_joint}, state "
+            f"{found.remaining.worst_state}, over {n} states{where}",
         )
     ]
     allowed_gap = None if allow is None else pair.gap(tuple(allow))
-    if allowed_gap is not None:
-        explained = ", ".join(s.effect for s in steps if s.explains) or "no switched effect"
-        check_list.insert(0, _allowed_check(allowed_gap, tuple(allow or ()), explained, tol))
-    check_list += _closed_form_checks(closed, tol, n)
+    if allow is not None and allowed_gap is not None:
+        check_list.insert(0, _allowed_check(allowed_gap, tuple(allow), found, tol))
+    closed_form = closed.closed_form(pair)
+    check_list += closed.checks(closed_form, tol, n)
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)
-    if fmt == "mjcf" and g_mj != g_pin:
+    if pin_fmt == "mjcf" and g_mj != g_pin:
         notes.append(
             "Pinocchio's MJCF parser does not read <option gravity>: its model keeps "
             f"{g_pin}; copy MuJoCo's {g_mj} into model.gravity.linear"
         )
     return Crosscheck(
-        model_path=str(path),
-        model_format=fmt,
-        joints=names,
-        n_states=n,
-        seed=seed,
-        qd_max=qd_max,
-        qdd_max=qdd_max,
-        gravity_mujoco=g_mj,
-        gravity_pinocchio=g_pin,
-        torque_scale=scale,
-        bound=tol.value,
-        plain=pair.gap(()),
-        steps=steps,
-        remaining=remaining,
-        allow=None if allow is None else tuple(allow),
-        allowed_gap=allowed_gap,
-        closed_form=closed,
-        checks=tuple(check_list),
-        notes=tuple(notes),
-        environment=environment(path),
+        model_path=str(path), model_format=fmt,
+        against=None if against is None else str(against), against_format=pin_fmt,
+        against_sha256=None if against is None else _sha256(against),
+        joints=names, n_states=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+        gravity_mujoco=g_mj, gravity_pinocchio=g_pin, torque_scale=scale, bound=tol.value,
+        plain=pair.gap(()), steps=found.steps, remaining=found.remaining,
+        explained_by=found.explained_by, explained_gap=found.explained_gap,
+        differences=differences, allow=None if allow is None else tuple(allow),
+        allowed_gap=allowed_gap, closed_form=closed_form, checks=tuple(check_list),
+        notes=tuple(notes), environment=environment(path),
+    )  # fmt: skip
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _tolerance(atol: float, rtol: float, scale: float, *, two_files: bool) -> Tolerance:
+    if two_files and rtol == RTOL_WRITTEN:
+        why = (
+            f"two files: a converter writes {DIGITS_WRITTEN} significant digits, each number "
+            "off by up to 5e-6 of itself; a torque's terms are products of up to four of "
+            "them (2e-5); a 1 % change of a mass or a dropped inertia rotation exceeds it"
+        )
+    elif rtol == RTOL:
+        why = (
+            "round-off through two recursive algorithms is ~1e-15 relative; a 1e-6 relative "
+            "error in a mass, length or inertia exceeds it"
+        )
+    else:
+        why = "the rtol given (--rtol): what the user accepts"
+    return Tolerance(
+        atol + rtol * scale,
+        "N*m",
+        f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: {why}",
     )
 
 
-def _match_names(mujoco_names: tuple[str, ...], pin_names: tuple[str, ...], path: Path) -> None:
+def _match_names(
+    mujoco_names: tuple[str, ...], pin_names: tuple[str, ...], path: Path, pin_path: Path
+) -> None:
     if sorted(mujoco_names) != sorted(pin_names):
         only_mj = sorted(set(mujoco_names) - set(pin_names))
         only_pin = sorted(set(pin_names) - set(mujoco_names))
+        hint = (
+            " (Pinocchio's MJCF parser reads only the first top-level body)"
+            if path == pin_path
+            else ""
+        )
         raise ValidateError(
-            f"MuJoCo and Pinocchio read different joints from {path}: only in MuJoCo "
-            f"{only_mj}, only in Pinocchio {only_pin} (Pinocchio's MJCF parser reads only "
-            "the first top-level body); joints are matched by name"
+            f"MuJoCo ({path}) and Pinocchio ({pin_path}) read different joints: only in "
+            f"MuJoCo {only_mj}, only in Pinocchio {only_pin}{hint}; joints are matched by name"
         )
 
 
-def _allowed_check(gap: Gap, allow: tuple[str, ...], explained: str, tol: Tolerance) -> Check:
-    what = f"with {', '.join(allow)} off" if allow else "as loaded"
+def _allowed_check(gap: Gap, allow: tuple[str, ...], found: Any, tol: Tolerance) -> Check:
+    """Agreement with only the allowed effects removed.
+
+    Its value is the larger of the gap left and the size of every effect the gap is made
+    of that is not allowed: allowing exactly the effects named passes (their removal
+    leaves the rigid-body gap), allowing fewer fails and names the missing ones.
+    """
+    sizes = {s.effect: max(s.moves_alone, s.moves_in_turn) for s in found.steps}
+    missing = [e for e in found.explained_by if e not in allow]
+    value = max([gap.max, *(sizes[e] for e in missing)])
+    detail = f"largest at {gap.worst_joint}, state {gap.worst_state}; the gap is made of: "
+    detail += ", ".join(found.explained_by) or "no removed effect"
+    if missing:
+        detail += "; not allowed: " + ", ".join(
+            f"{e} (moves it by {sizes[e]:.3g} N*m)" for e in missing
+        )
     return make_check(
         crosscheck_allowed_id(allow),
-        gap.max,
+        value,
         tol,
-        meaning=f"the two libraries give the same joint forces for the file {what}",
-        detail=f"largest at {gap.worst_joint}, state {gap.worst_state}; the attribution "
-        f"finds the gap explained by: {explained}",
+        meaning=f"the two libraries give the same joint forces with {removed(allow)} "
+        "(only the effects the model means to have removed)",
+        detail=detail,
     )
-
-
-def _closed_form(pair: Pair) -> ClosedForm:
-    arm = mujoco_arm.planar_two_link(pair.mj_model)
-    if isinstance(arm, str):
-        return ClosedForm(reason=f"not a planar two-link arm: {arm}")
-    parts = link_inertia.torques(pair.q, pair.qd, pair.qdd, arm)
-    # RNEA with MuJoCo's gravity, as the closed form's parameters have it, and no
-    # armature: the rigid body alone. mj_inverse without contacts and constraints: the
-    # rigid body plus the joint terms (armature, damping, springs).
-    rnea = pair.rnea(("armature", "gravity"))
-    mujoco_tau = pair.mujoco(("contacts", "constraints"))
-    return ClosedForm(
-        reason="planar two-hinge arm: parameters read from MuJoCo's compiled model at q = 0",
-        arm=arm,
-        vs_rnea=float(np.abs(parts.rigid - rnea).max()),
-        vs_mujoco=float(np.abs(parts.total - mujoco_tau).max()),
-    )
-
-
-def _closed_form_checks(closed: ClosedForm, tol: Tolerance, n: int) -> list[Check]:
-    if closed.arm is None:
-        return []
-    return [
-        make_check(
-            check_id,
-            value,
-            tol,
-            meaning="the two-link dynamics with link inertias (analytic_inertia) give the "
-            f"same torques as {name}",
-            detail=f"over {n} states; {how}",
-        )
-        for check_id, name, value, how in (
-            (
-                CheckId.CROSSCHECK_CLOSED_FORM_RNEA,
-                "RNEA",
-                closed.vs_rnea,
-                "rigid body only: RNEA's armature zeroed, MuJoCo's gravity",
-            ),
-            (
-                CheckId.CROSSCHECK_CLOSED_FORM_MJ_INVERSE,
-                "mj_inverse",
-                closed.vs_mujoco,
-                "contacts and constraints off in MuJoCo; the closed form adds armature, "
-                "damping and springs",
-            ),
-        )
-    ]

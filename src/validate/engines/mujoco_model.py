@@ -40,7 +40,15 @@ DISABLE_FLAGS = {
     "springs": _D.mjDSBL_SPRING,
     "gravity": _D.mjDSBL_GRAVITY,
 }
-EFFECTS = (*DISABLE_FLAGS, "armature")
+# Effects switched off by editing a copy of the model rather than by a flag: rotor
+# inertia, gravity compensation (body_gravcomp), fluid forces (density, viscosity, wind)
+# and the springs and dampers of tendons alone (SPRING and DAMPER take joints' too).
+EDITS = ("armature", "gravcomp", "fluid", "tendons")
+EFFECTS = (*DISABLE_FLAGS, *EDITS)
+_DAMPING_ARRAYS = (
+    "dof_damping", "dof_dampingpoly", "tendon_damping", "tendon_dampingpoly",
+    "flex_damping", "flex_edgedamping",
+)  # fmt: skip
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
 # Constraint rows of this type and later are contacts (mjtConstraint's order).
 _FIRST_CONTACT_ROW = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
@@ -193,10 +201,13 @@ def inverse(
     off = tuple(off)
     switched = copy.copy(model) if off else model
     for effect in off:
-        if effect == "armature":
-            switched.dof_armature[:] = 0.0
-        else:
-            switched.opt.disableflags |= DISABLE_FLAGS[effect]
+        _switch_off(switched, effect)
+    if {"damping", "springs"} <= set(off) and not {"gravcomp", "fluid"} <= set(off):
+        # With DAMPER and SPRING both set MuJoCo drops every passive force, gravity
+        # compensation and fluid included: take damping out by its coefficients instead.
+        switched.opt.disableflags &= ~int(DISABLE_FLAGS["damping"])
+        for name in _DAMPING_ARRAYS:
+            getattr(switched, name)[:] = 0.0
     data = mujoco.MjData(switched)
     tau = np.empty((n, model.nv))
     contact_states = constraint_states = 0
@@ -216,6 +227,23 @@ def inverse(
         constraint_states=int(constraint_states),
         warnings=warnings(data, texts),
     )
+
+
+def _switch_off(model: mujoco.MjModel, effect: str) -> None:
+    """Switches one effect of EFFECTS off in `model` (a copy the caller owns)."""
+    if effect == "armature":
+        model.dof_armature[:] = 0.0
+    elif effect == "gravcomp":
+        model.body_gravcomp[:] = 0.0
+    elif effect == "fluid":
+        model.opt.density = 0.0
+        model.opt.viscosity = 0.0
+        model.opt.wind[:] = 0.0
+    elif effect == "tendons":
+        model.tendon_stiffness[:] = 0.0
+        model.tendon_damping[:] = 0.0
+    else:
+        model.opt.disableflags |= DISABLE_FLAGS[effect]
 
 
 @contextlib.contextmanager

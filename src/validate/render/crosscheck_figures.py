@@ -12,7 +12,7 @@ from validate.render.figures import SvgFigure, new_figure, style, svg_figure
 
 def gap_figure(r: Crosscheck) -> SvgFigure:
     """The largest gap as loaded and after each attribution step, on a log axis."""
-    labels = ["as loaded", *(s.effect for s in r.steps)]
+    labels = ["as loaded", *(s.done for s in r.steps)]
     values = [r.plain.max, *(s.after.max for s in r.steps)]
     floor = min(v for v in [*values, r.bound] if v > 0) / 10 if any(values) else 1e-17
     with style("fig-gap"):
@@ -28,8 +28,9 @@ def gap_figure(r: Crosscheck) -> SvgFigure:
         return svg_figure(
             "fig-gap",
             fig,
-            title="The gap as each effect is switched off in turn",
+            title="The gap as each effect is removed in turn",
             caption="Each bar is the largest gap over the states with that effect and all "
-            "to its left switched off; an effect explains the part of the gap its step "
-            "removes. The last bar must fall below the dashed bound.",
+            "to its left removed. An effect is part of the gap when removing it moves the "
+            "gap by more than the bound on some state, alone or in turn, whether or not "
+            "the largest gap falls. The last bar must fall below the dashed bound.",
         )

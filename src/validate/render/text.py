@@ -124,11 +124,19 @@ def _gap_row(label: str, gap: Gap, width: int) -> str:
 
 
 def crosscheck(r: Crosscheck) -> str:
-    """The settings, the gap as loaded, each attribution step, the closed form, the checks."""
+    """The settings, the gap as loaded, each attribution step, where a rigid-body gap
+    is, the closed form, the checks."""
     env = r.environment
     lines = [
         f"crosscheck of {r.model_path} ({r.model_format.upper()}, sha256 "
         f"{env.model_sha256[:12]}): joints {', '.join(r.joints)}",
+    ]
+    if r.against is not None:
+        lines.append(
+            f"  MuJoCo loads it; Pinocchio loads {r.against} ({r.against_format.upper()}, "
+            f"sha256 {(r.against_sha256 or '')[:12]}); joints matched by name"
+        )
+    lines += [
         f"{r.n_states} random states, seed {r.seed}: q uniform over each joint's range (or "
         f"[-pi, pi]), |qd| <= {r.qd_max:g} rad/s, |qdd| <= {r.qdd_max:g} rad/s^2",
         f"gravity: MuJoCo {r.gravity_mujoco}, Pinocchio {r.gravity_pinocchio}",
@@ -140,15 +148,29 @@ def crosscheck(r: Crosscheck) -> str:
         f"{'p99':>10}  worst"
     )
     lines.append(_gap_row("as loaded", r.plain, width))
-    lines.append("  then switched off in turn (each row: the gap with it and all above it off):")
+    lines.append(
+        "  then removed in turn (each row: the gap with it and all above it removed; "
+        "'moves the gap' per state and joint):"
+    )
     for s in r.steps:
-        lines.append(_gap_row(f"- {s.effect}", s.after, width))
-        mark = "EXPLAINS part of the gap" if s.explains else "no part of the gap"
+        lines.append(_gap_row(f"- {s.done}", s.after, width))
+        mark = "PART of the gap" if s.explains else "no part of the gap"
         lines.append(
             f"      {s.what}: {s.model_has}; {s.how}; moves the torques by up to "
-            f"{s.torque:.3g} N*m; {mark}"
+            f"{s.torque:.3g} N*m, the gap by {s.moves_alone:.3g} N*m alone and "
+            f"{s.moves_in_turn:.3g} N*m in turn; {mark}"
         )
     lines.append(_gap_row("remaining", r.remaining, width))
+    if r.explained_by:
+        lines.append(
+            f"  with exactly {', '.join(r.explained_by)} removed (what --allow of them "
+            f"judges): {r.explained_gap.max:.3g} N*m"
+        )
+    if r.differences:
+        lines += ["", "where the libraries read the file differently (world frame, q = 0):"]
+        lines += [f"  {d.line()}" for d in r.differences[:10]]
+        if len(r.differences) > 10:
+            lines.append(f"  ... and {len(r.differences) - 10} more (in the JSON)")
     lines.append("")
     cf = r.closed_form
     if cf.arm is None:
@@ -163,6 +185,8 @@ def crosscheck(r: Crosscheck) -> str:
             f"  vs RNEA {cf.vs_rnea:.3g} N*m; vs mj_inverse with constraints off (joint terms "
             f"added) {cf.vs_mujoco:.3g} N*m",
         ]
+        if cf.declined:
+            lines.append(f"  {cf.declined}")
     lines.append("")
     lines += checks_table(r.checks)
     for note in r.notes:

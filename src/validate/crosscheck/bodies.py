@@ -1,0 +1,134 @@
+"""Localization: which body, which quantity, both values, when a rigid-body gap remains.
+
+Both libraries' per-joint bodies (:mod:`validate.engines.inertial`: welded bodies
+merged, world frame at q = 0) are compared quantity by quantity: mass, centre of mass,
+rotational inertia about it, the joint's anchor and axis. A difference is listed when it
+exceeds the run's relative tolerance of that quantity's own scale (the body's mass and
+inertia, the robot's size for positions, 1 for a unit axis), largest first, with the
+likely cause where one is known.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from validate.engines.inertial import JointBody
+
+
+@dataclass(frozen=True)
+class Difference:
+    """One quantity of one body that the two libraries read differently.
+
+    Attributes:
+        joint: The joint that moves the body.
+        body: The body's name(s) as MuJoCo has them (Pinocchio's after a slash if
+            they differ).
+        quantity: "mass", "centre of mass", "rotational inertia", "joint anchor" or
+            "joint axis".
+        unit: Of the two values.
+        mujoco: MuJoCo's value (a number or a list), world frame at q = 0.
+        pinocchio: Pinocchio's value.
+        relative: |difference| over the quantity's scale (see the module).
+        cause: The likely cause, or "".
+    """
+
+    joint: str
+    body: str
+    quantity: str
+    unit: str
+    mujoco: float | list[float] | list[list[float]]
+    pinocchio: float | list[float] | list[list[float]]
+    relative: float
+    cause: str
+
+    def line(self) -> str:
+        """One line: the body, the quantity, both values, how far apart, the cause."""
+        text = (
+            f"body {self.body!r} (joint {self.joint}): {self.quantity} MuJoCo "
+            f"{_fmt(self.mujoco)}, Pinocchio {_fmt(self.pinocchio)} {self.unit} "
+            f"({self.relative:.2g} apart, relative)"
+        )
+        return f"{text}; likely {self.cause}" if self.cause else text
+
+
+def _fmt(x: float | list[float] | list[list[float]]) -> str:
+    return str(np.array2string(np.asarray(x), precision=6, separator=", ")).replace("\n", "")
+
+
+def compare(
+    mujoco: dict[str, JointBody], pinocchio: dict[str, JointBody], *, rtol: float, mjcf: bool
+) -> tuple[Difference, ...]:
+    """Every quantity the libraries read differently by more than `rtol`, largest first.
+
+    Args:
+        mujoco, pinocchio: Joint name -> body, from each library (the same names).
+        rtol: Relative tolerance per quantity (the run's rtol, at least 1e-12: round-off).
+        mjcf: Whether Pinocchio read an MJCF file (its parser's known gaps apply).
+    """
+    rtol = max(rtol, 1e-12)
+    everything = [*mujoco.values(), *pinocchio.values()]
+    length = max([1e-300, *(float(np.abs(np.r_[b.com, b.anchor]).max()) for b in everything)])
+    found = []
+    for name, a in mujoco.items():
+        b = pinocchio[name]
+        body = ", ".join(a.bodies) or "?"
+        pin_body = ", ".join(b.bodies)
+        if pin_body and pin_body != body:
+            body = f"{body} / {pin_body}"
+        # (quantity, unit, MuJoCo's, Pinocchio's, scale, likely cause)
+        rows: list[tuple[str, str, Any, Any, float, str]] = [
+            ("mass", "kg", a.mass, b.mass, max(a.mass, b.mass), _mass_cause(a, b, mjcf))
+        ]
+        if a.mass > 0 and b.mass > 0:
+            scale = max(float(np.abs(a.inertia).max()), float(np.abs(b.inertia).max()))
+            rows += [
+                ("centre of mass", "m", a.com, b.com, length, "a different inertial origin"),
+                ("rotational inertia", "kg*m^2", a.inertia, b.inertia, scale,
+                 _inertia_cause(a, b, scale * rtol)),
+            ]  # fmt: skip
+        rows += [
+            ("joint anchor", "m", a.anchor, b.anchor, length, "a different joint origin"),
+            ("joint axis", "", a.axis, b.axis, 1.0, "a different joint axis"),
+        ]
+        for quantity, unit, x, y, scale, cause in rows:
+            rel = float(np.abs(np.subtract(x, y)).max()) / scale if scale > 0 else 0.0
+            if rel > rtol:
+                found.append(Difference(name, body, quantity, unit, np.asarray(x).tolist(),
+                                        np.asarray(y).tolist(), rel, cause))  # fmt: skip
+    return tuple(sorted(found, key=lambda d: -d.relative))
+
+
+def _mass_cause(a: JointBody, b: JointBody, mjcf: bool) -> str:
+    if mjcf and a.visual_geoms and b.mass < a.mass:
+        return (
+            f"Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity "
+            f"= 0, and these bodies have {a.visual_geoms}"
+        )
+    if a.mass == 0.0 or b.mass == 0.0:
+        keeps = "Pinocchio" if a.mass == 0.0 else "MuJoCo"
+        return f"a massless body: only {keeps} gives it mass"
+    return ""
+
+
+def _inertia_cause(a: JointBody, b: JointBody, atol: float) -> str:
+    moments_a, moments_b = np.linalg.eigvalsh(a.inertia), np.linalg.eigvalsh(b.inertia)
+    if np.abs(moments_a - moments_b).max() <= atol:
+        return (
+            "an inertial rotation dropped or changed (the principal moments agree, "
+            "their axes do not)"
+        )
+    return ""
+
+
+def tree_mismatch(mujoco: dict[str, JointBody], pinocchio: dict[str, JointBody]) -> str:
+    """Why the two kinematic trees cannot be matched joint by joint, or "" when they can."""
+    wrong = [
+        f"{name} rides on {a.parent or 'the base'} in MuJoCo, on "
+        f"{pinocchio[name].parent or 'the base'} in Pinocchio"
+        for name, a in mujoco.items()
+        if pinocchio[name].parent != a.parent
+    ]
+    return "; ".join(wrong)
