@@ -131,7 +131,7 @@ def test_libraries_reading_different_masses_fail_unexplained(tmp_path, capsys) -
     verdict = next(line for line in printed if line.startswith(("PASS", "FAIL")))
     assert verdict.startswith(f"FAIL: {CheckId.CROSSCHECK_RIGID_BODY}")
     assert "unexplained" in verdict and "explained by: no removed effect" in verdict
-    assert "body 'C' (joint m_joint): mass MuJoCo 0.6, Pinocchio 0.3 kg" in verdict
+    assert "body 'C' (joint m_joint): mass 0.5 apart" in verdict
 
 
 def test_mjcf_gravity_that_pinocchio_does_not_read_is_named(model_path) -> None:

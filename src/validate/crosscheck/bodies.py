@@ -24,8 +24,9 @@ class Difference:
 
     Attributes:
         joint: The joint that moves the body.
-        body: The body's name(s) as MuJoCo has them (Pinocchio's after a slash if
-            they differ).
+        body: The body's name(s) as MuJoCo has them.
+        pinocchio_body: Pinocchio's names of the bodies on that joint (its fixed links
+            included), when they differ from MuJoCo's; else "".
         quantity: "mass", "centre of mass", "rotational inertia", "joint anchor" or
             "joint axis".
         unit: Of the two values.
@@ -37,6 +38,7 @@ class Difference:
 
     joint: str
     body: str
+    pinocchio_body: str
     quantity: str
     unit: str
     mujoco: float | list[float] | list[list[float]]
@@ -46,12 +48,21 @@ class Difference:
 
     def line(self) -> str:
         """One line: the body, the quantity, both values, how far apart, the cause."""
+        unit = f" {self.unit}" if self.unit else ""
         text = (
-            f"body {self.body!r} (joint {self.joint}): {self.quantity} MuJoCo "
-            f"{_fmt(self.mujoco)}, Pinocchio {_fmt(self.pinocchio)} {self.unit} "
-            f"({self.relative:.2g} apart, relative)"
+            f"{self._where()}: {self.quantity} MuJoCo {_fmt(self.mujoco)}, Pinocchio "
+            f"{_fmt(self.pinocchio)}{unit} ({self.relative:.2g} apart, relative)"
         )
         return f"{text}; likely {self.cause}" if self.cause else text
+
+    def short(self) -> str:
+        """The line without the values: for the verdict."""
+        text = f"{self._where()}: {self.quantity} {self.relative:.2g} apart (relative)"
+        return f"{text}, likely {self.cause}" if self.cause else text
+
+    def _where(self) -> str:
+        also = f"; Pinocchio's bodies {self.pinocchio_body}" if self.pinocchio_body else ""
+        return f"body {self.body!r} (joint {self.joint}{also})"
 
 
 def _fmt(x: float | list[float] | list[list[float]]) -> str:
@@ -76,8 +87,7 @@ def compare(
         b = pinocchio[name]
         body = ", ".join(a.bodies) or "?"
         pin_body = ", ".join(b.bodies)
-        if pin_body and pin_body != body:
-            body = f"{body} / {pin_body}"
+        pin_body = "" if pin_body == body else pin_body
         # (quantity, unit, MuJoCo's, Pinocchio's, scale, likely cause)
         rows: list[tuple[str, str, Any, Any, float, str]] = [
             ("mass", "kg", a.mass, b.mass, max(a.mass, b.mass), _mass_cause(a, b, mjcf))
@@ -96,8 +106,8 @@ def compare(
         for quantity, unit, x, y, scale, cause in rows:
             rel = float(np.abs(np.subtract(x, y)).max()) / scale if scale > 0 else 0.0
             if rel > rtol:
-                found.append(Difference(name, body, quantity, unit, np.asarray(x).tolist(),
-                                        np.asarray(y).tolist(), rel, cause))  # fmt: skip
+                values = np.asarray(x).tolist(), np.asarray(y).tolist()
+                found.append(Difference(name, body, pin_body, quantity, unit, *values, rel, cause))
     return tuple(sorted(found, key=lambda d: -d.relative))
 
 

@@ -138,7 +138,7 @@ class Crosscheck:
         head += f"; {self.remaining.max:.3g} N*m remains (bound {self.bound:.3g} N*m)"
         if self.remaining.max > self.bound:
             head += ", unexplained: " + (
-                self.differences[0].line()
+                self.differences[0].short()
                 if self.differences
                 else "the libraries read different rigid-body dynamics, though every body's "
                 "mass, centre of mass, inertia and joint placement agree"

@@ -1,0 +1,59 @@
+"""Localization on one file: when a rigid-body gap remains, the body, the quantity, both
+values and the likely cause are named."""
+
+from __future__ import annotations
+
+from validate import crosscheck
+
+# Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity = 0:
+# the cart's 1 kg comes from such a geom.
+VISUAL_MASS = """<mujoco><worldbody><body name="cart">
+  <joint name="slide" type="slide" axis="1 0 0"/>
+  <geom type="box" size="0.1 0.1 0.1" mass="1" contype="0" conaffinity="0"/>
+  <body name="pole">
+    <joint name="hinge" type="hinge" axis="0 1 0"/>
+    <inertial pos="0 0 0.5" mass="0.5" diaginertia="0.01 0.01 0.001"/>
+  </body>
+</body></worldbody></mujoco>
+"""
+# The same with the cart's geom colliding: both parsers read its mass.
+COLLIDING = VISUAL_MASS.replace(' contype="0" conaffinity="0"', "")
+# A URDF link without <inertial> but with a collision box: MuJoCo gives it mass from
+# the geom (density 1000), Pinocchio none.
+MASSLESS = """<robot name="m"><link name="base"/>
+  <link name="arm"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="foot"><collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision></link>
+  <joint name="hip" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="knee" type="revolute"><parent link="arm"/><child link="foot"/><origin xyz="0.2 0 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""  # noqa: E501
+
+
+def test_a_visual_geoms_mass_is_named_with_its_cause(tmp_path) -> None:
+    path = tmp_path / "visual.xml"
+    path.write_text(VISUAL_MASS)
+    r = crosscheck.run(path, n=200)
+    assert not r.passed and r.remaining.max > 1.0
+    first = r.differences[0]
+    assert (first.body, first.joint, first.quantity) == ("cart", "slide", "mass")
+    assert (first.mujoco, first.pinocchio) == (1.0, 0.0)
+    assert "ignores the mass of geoms with contype = conaffinity = 0" in first.cause
+    assert "body 'cart' (joint slide): mass" in r.verdict()
+    assert [d.body for d in r.differences] == ["cart"]  # the pole agrees
+
+
+def test_the_same_model_with_a_colliding_geom_passes(tmp_path) -> None:
+    path = tmp_path / "colliding.xml"
+    path.write_text(COLLIDING)
+    r = crosscheck.run(path, n=200)
+    assert r.passed and r.differences == ()
+
+
+def test_a_massless_body_one_library_fills_is_named(tmp_path) -> None:
+    path = tmp_path / "massless.urdf"
+    path.write_text(MASSLESS)
+    r = crosscheck.run(path, n=200)
+    assert not r.passed
+    first = r.differences[0]
+    assert (first.body, first.quantity, first.pinocchio) == ("foot", "mass", 0.0)
+    assert first.mujoco > 0 and "massless body: only MuJoCo gives it mass" in first.cause
