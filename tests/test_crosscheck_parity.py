@@ -159,3 +159,14 @@ def test_trees_that_differ_are_refused(tmp_path) -> None:
     )
     with pytest.raises(ValidateError, match="b rides on the base in MuJoCo, on a in Pinocchio"):
         crosscheck.run(mjcf, against=urdf, n=10)
+
+
+def test_users_assertion_takes_a_second_file(files, tmp_path) -> None:
+    from validate.testing import assert_inverse_dynamics_agree
+
+    urdf, mjcf = files
+    assert assert_inverse_dynamics_agree(mjcf, against=urdf, states=100).passed
+    wrong = tmp_path / "heavy.xml"
+    wrong.write_text(_faulty(mjcf.read_text(), "mass"))
+    with pytest.raises(AssertionError, match="body 'fore' \\(joint elbow\\): mass"):
+        assert_inverse_dynamics_agree(wrong, against=urdf, states=100)

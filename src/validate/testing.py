@@ -29,10 +29,11 @@ def assert_inverse_dynamics_agree(
     states: int = crosscheck.STATES,
     seed: int = 0,
     atol: float = crosscheck.ATOL,
-    rtol: float = crosscheck.RTOL,
+    rtol: float | None = None,
     allow: tuple[str, ...] = (),
     qd_max: float = crosscheck.QD_MAX,
     qdd_max: float = crosscheck.QDD_MAX,
+    against: str | Path | None = None,
 ) -> Crosscheck:
     """Asserts that MuJoCo's `mj_inverse` and Pinocchio's RNEA agree on an MJCF or URDF model.
 
@@ -46,11 +47,16 @@ def assert_inverse_dynamics_agree(
         states: Number of random states.
         seed: Seed of the random states.
         atol: Absolute bound [N*m].
-        rtol: Relative bound, times the largest RNEA torque.
-        allow: Effects the model is meant to have: any of "contacts", "constraints",
-            "damping", "springs", "armature", "gravity".
+        rtol: Relative bound, times the largest RNEA torque; None: crosscheck.RTOL
+            (1e-9) for one file, crosscheck.RTOL_WRITTEN (2e-5, six written digits)
+            with `against`.
+        allow: Effects the model is meant to have: any of crosscheck.EFFECTS
+            ("contacts", "constraints", "gravcomp", "fluid", "damping", "springs",
+            "armature", "gravity").
         qd_max: Joint speeds uniform in [-qd_max, qd_max] [rad/s].
         qdd_max: Joint accelerations uniform in [-qdd_max, qdd_max] [rad/s^2].
+        against: A second file for Pinocchio (e.g. the URDF `model` was converted
+            from): asserts the two files are the same robot.
 
     Returns:
         The cross-check, for further assertions.
@@ -60,7 +66,7 @@ def assert_inverse_dynamics_agree(
     """
     result = crosscheck.run(
         Path(model), n=states, seed=seed, atol=atol, rtol=rtol, allow=tuple(allow),
-        qd_max=qd_max, qdd_max=qdd_max,
+        qd_max=qd_max, qdd_max=qdd_max, against=None if against is None else Path(against),
     )  # fmt: skip
     if not result.passed:
         raise AssertionError(_message(result))
@@ -70,7 +76,12 @@ def assert_inverse_dynamics_agree(
 def _message(r: Crosscheck) -> str:
     gap = r.allowed_gap if r.allowed_gap is not None else r.plain
     allowed = f" with {', '.join(r.allow)} off" if r.allow else " as loaded"
-    steps = "; ".join(f"{s.effect} off leaves {s.after.max:.3g} N*m" for s in r.steps if s.explains)
+    steps = "; ".join(
+        f"{s.effect} off leaves {s.after.max:.3g} N*m (it moves the gap by "
+        f"{max(s.moves_alone, s.moves_in_turn):.3g} N*m)"
+        for s in r.steps
+        if s.explains
+    )
     lines = [
         f"mj_inverse and RNEA disagree on {r.model_path}{allowed}: largest gap "
         f"{gap.max:.3g} N*m at {gap.worst_joint}, state {gap.worst_state} of {r.n_states} "
@@ -86,6 +97,7 @@ def _message(r: Crosscheck) -> str:
         c for c in r.checks if not c.passed and not c.name.startswith(CROSSCHECK_ALLOWED_PREFIX)
     ]
     lines += [f"{c.name}: {c.value:.3g} > {c.tolerance:.3g} {c.unit}; {c.detail}" for c in failed]
+    lines += [f"differs: {d.line()}" for d in r.differences[1:5]]
     return "\n".join(lines)
 
 
