@@ -142,7 +142,7 @@ def crosscheck(r: Crosscheck) -> str:
         f"gravity: MuJoCo {r.gravity_mujoco}, Pinocchio {r.gravity_pinocchio}",
         "",
     ]
-    width = 24
+    width = 26
     lines.append(
         f"  {'|tau_MuJoCo - tau_RNEA| [N*m]':<{width}}  {'max':>10}  {'p50':>10}  {'p90':>10}  "
         f"{'p99':>10}  worst"
