@@ -179,8 +179,9 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
     source = cmd.add_mutually_exclusive_group(required=True)
     source.add_argument("model", nargs="?", type=Path, metavar="MODEL", help="MJCF or URDF file")
     source.add_argument(
-        "--erd", metavar="NAME", help="a URDF of example-robot-data, e.g. double_pendulum_simple"
-    )
+        "--erd", metavar="NAME",
+        help="a URDF of example-robot-data, e.g. double_pendulum_simple; 'list' prints the names",
+    )  # fmt: skip
     cmd.add_argument(
         "--against", type=Path, metavar="OTHER",
         help="the file Pinocchio loads instead of MODEL (e.g. the URDF MODEL was converted "

@@ -171,6 +171,9 @@ def crosscheck(
     from validate.render import html, text
 
     xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
+    if model is None and erd_name == "list":
+        print("\n".join(sorted(erd.models())))
+        return EXIT_PASS
     if model is None:
         assert erd_name is not None, "give a model file or an example-robot-data name"
         model = erd.find(erd_name)

@@ -47,10 +47,23 @@ def package_dirs() -> tuple[Path, ...]:
 
 
 def models() -> dict[str, Path]:
-    """URDF name (file stem) -> file, for every URDF the package ships."""
+    """URDF name -> file, for every URDF the package ships, each reachable by a name.
+
+    A name is the file's stem ("double_pendulum_simple"). Where two packages ship the
+    same stem (anymal_b_simple's and anymal_c_simple's anymal.urdf) each is also named
+    by its package, "anymal_c_simple/anymal"; the bare stem stays the first in order.
+    """
+    paths = sorted(robots_dir().rglob("*.urdf"))
+    stems: dict[str, list[Path]] = {}
+    for path in paths:
+        stems.setdefault(path.stem, []).append(path)
     found: dict[str, Path] = {}
-    for path in sorted(robots_dir().rglob("*.urdf")):
-        found.setdefault(path.stem, path)
+    for stem, same in stems.items():
+        found[stem] = same[0]
+        if len(same) > 1:
+            for path in same:
+                package = path.relative_to(robots_dir()).parts[0].removesuffix("_description")
+                found[f"{package}/{stem}"] = path
     return found
 
 

@@ -26,6 +26,16 @@ def model_format(path: Path) -> str:
     """
     if not path.is_file():
         raise ValidateError(f"model file {path} does not exist; give an MJCF or URDF file")
+    if path.suffix.lower() == ".xacro" or path.name.lower().endswith(".urdf.xacro"):
+        raise ValidateError(
+            f"model file {path} is a xacro macro file, not a URDF; expand it first "
+            "(xacro FILE > robot.urdf) and give the URDF"
+        )
+    if path.suffix.lower() == ".srdf":
+        raise ValidateError(
+            f"model file {path} is an SRDF (semantic groups and collision pairs, no "
+            "dynamics); give the robot's URDF"
+        )
     try:
         root = next(ET.iterparse(path, events=("start",)))[1].tag
     except (ET.ParseError, StopIteration, OSError) as exc:
