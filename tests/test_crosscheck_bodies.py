@@ -57,3 +57,29 @@ def test_a_massless_body_one_library_fills_is_named(tmp_path) -> None:
     first = r.differences[0]
     assert (first.body, first.quantity, first.pinocchio) == ("foot", "mass", 0.0)
     assert first.mujoco > 0 and "massless body: only MuJoCo gives it mass" in first.cause
+
+
+# A massless URDF link with a rotational inertia, welded to a moving one: MuJoCo drops
+# it (its inertia with it), Pinocchio merges its inertia into the knee's body
+# (example-robot-data's bolt has such feet).
+MASSLESS_FOOT = """<robot name="f"><link name="base"/>
+  <link name="leg"><inertial><origin xyz="0 0 -0.1"/><mass value="0.2"/><inertia ixx="0.001" iyy="0.001" izz="0.0001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="foot"><inertial><origin xyz="0 0 0"/><mass value="0"/><inertia ixx="0.0002" iyy="0.0003" izz="0.0001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="knee" type="revolute"><parent link="base"/><child link="leg"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="ankle" type="fixed"><parent link="leg"/><child link="foot"/><origin xyz="0 0 -0.2"/></joint>
+</robot>
+"""  # noqa: E501
+
+
+def test_a_massless_welded_link_pinocchio_keeps_is_named(tmp_path) -> None:
+    path = tmp_path / "foot.urdf"
+    path.write_text(MASSLESS_FOOT)
+    r = crosscheck.run(path, n=100)
+    assert not r.passed
+    first = r.differences[0]
+    assert (first.body, first.pinocchio_body, first.quantity) == (
+        "leg",
+        "leg, foot",
+        "rotational inertia",
+    )
+    assert "Pinocchio merges foot into this body" in first.cause

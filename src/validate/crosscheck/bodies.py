@@ -94,10 +94,12 @@ def compare(
         ]
         if a.mass > 0 and b.mass > 0:
             scale = max(float(np.abs(a.inertia).max()), float(np.abs(b.inertia).max()))
+            merged = _merged_cause(a, b)
             rows += [
-                ("centre of mass", "m", a.com, b.com, length, "a different inertial origin"),
+                ("centre of mass", "m", a.com, b.com, length,
+                 merged or "a different inertial origin"),
                 ("rotational inertia", "kg*m^2", a.inertia, b.inertia, scale,
-                 _inertia_cause(a, b, scale * rtol)),
+                 _inertia_cause(a, b, scale * rtol) or merged),
             ]  # fmt: skip
         rows += [
             ("joint anchor", "m", a.anchor, b.anchor, length, "a different joint origin"),
@@ -121,6 +123,18 @@ def _mass_cause(a: JointBody, b: JointBody, mjcf: bool) -> str:
         keeps = "Pinocchio" if a.mass == 0.0 else "MuJoCo"
         return f"a massless body: only {keeps} gives it mass"
     return ""
+
+
+def _merged_cause(a: JointBody, b: JointBody) -> str:
+    """A welded link Pinocchio merged into this joint's body and MuJoCo does not have."""
+    extra = [name for name in b.bodies if name not in a.bodies]
+    if not extra:
+        return ""
+    return (
+        f"a welded link merged differently: Pinocchio merges {', '.join(extra)} into this "
+        "body, MuJoCo has no body of that name (it fuses welded links, and drops the "
+        "inertia of a massless one, which Pinocchio keeps)"
+    )
 
 
 def _inertia_cause(a: JointBody, b: JointBody, atol: float) -> str:
