@@ -150,3 +150,25 @@ def test_rows_say_what_was_done(results) -> None:
         "contacts off", "constraints off", "gravity compensation off", "fluid forces off",
         "damping off", "springs off", "armature zeroed", "gravity aligned",
     ]  # fmt: skip
+
+
+def test_removing_an_absent_effect_changes_nothing_so_its_pass_is_skipped(tmp_path) -> None:
+    """The skip is exact: on a model without them, removing gravcomp, fluid, springs and
+    armature leaves mj_inverse bit for bit as it was, which is why Pair leaves them out."""
+    from validate.engines import inertial, mujoco_model
+
+    path = tmp_path / "sd.xml"
+    path.write_text(SPRING_DAMPER.replace('stiffness="200"', ""))
+    model, _ = mujoco_model.load(path)
+    q, qd, qdd = crosscheck.sample_states([(-1.0, 1.0)] * 2, n=50, seed=2, qd_max=5, qdd_max=20)
+    full = mujoco_model.inverse(model, q, qd, qdd)
+    absent = inertial.absent_effects(
+        model, contact_states=full.contact_states, constraint_states=full.constraint_states
+    )
+    assert absent == {"contacts", "constraints", "gravcomp", "fluid", "springs", "armature"}
+    removed = mujoco_model.inverse(
+        model, q, qd, qdd, off=("gravcomp", "fluid", "springs", "armature")
+    )
+    assert (removed.tau == full.tau).all()
+    # Damping is present: removing it does change the torques.
+    assert not (mujoco_model.inverse(model, q, qd, qdd, off=("damping",)).tau == full.tau).all()

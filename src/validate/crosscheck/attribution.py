@@ -113,7 +113,9 @@ class Pair:
 
     "armature" is zeroed in both, "gravity" means Pinocchio takes MuJoCo's gravity
     vector; every other effect is switched off in MuJoCo alone (RNEA has none of them).
-    Each combination is evaluated once.
+    Each combination is evaluated once, and an effect the model does not have (no
+    contact on any state, every damping coefficient zero, the same gravity, ...) is
+    left out of the combination: removing it cannot change the result.
     """
 
     def __init__(
@@ -125,9 +127,18 @@ class Pair:
         self.full = mujoco_model.inverse(mj_model, self.q, self.qd, self.qdd)
         self._mj: dict[tuple[str, ...], FloatArray] = {(): self.full.tau}
         self._pin: dict[tuple[bool, bool], FloatArray] = {}
+        self._absent = inertial.absent_effects(
+            mj_model,
+            contact_states=self.full.contact_states,
+            constraint_states=self.full.constraint_states,
+        )
+        self._pin_armature = bool(np.any(pinocchio_model.armature(pin_model, names)))
+        self._same_gravity = pinocchio_model.gravity(pin_model) == self.gravity_mujoco
 
     def mujoco(self, off: tuple[str, ...]) -> FloatArray:
-        key = tuple(e for e in mujoco_model.EFFECTS if e in off and e != "gravity")
+        key = tuple(
+            e for e in mujoco_model.EFFECTS if e in off and e != "gravity" and e not in self._absent
+        )
         if key not in self._mj:
             self._mj[key] = mujoco_model.inverse(
                 self.mj_model, self.q, self.qd, self.qdd, off=key
@@ -135,7 +146,10 @@ class Pair:
         return self._mj[key]
 
     def rnea(self, off: tuple[str, ...]) -> FloatArray:
-        key = ("armature" in off, "gravity" in off)
+        key = (
+            "armature" in off and self._pin_armature,
+            "gravity" in off and not self._same_gravity,
+        )
         if key not in self._pin:
             self._pin[key] = pinocchio_model.rnea_by_name(
                 self.pin_model, self.names, self.q, self.qd, self.qdd,

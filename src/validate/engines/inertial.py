@@ -188,3 +188,37 @@ def passive_facts(model: mujoco.MjModel) -> PassiveFacts:
         viscosity=float(model.opt.viscosity),
         wind=(float(w[0]), float(w[1]), float(w[2])),
     )
+
+
+# Model arrays whose being all zero means an effect is absent: removing it cannot
+# change mj_inverse's result, so its pass need not be made.
+_ABSENT_IF_ZERO = {
+    "gravcomp": ("body_gravcomp",),
+    "fluid": (),  # density and viscosity, below
+    "damping": ("dof_damping", "dof_dampingpoly", "tendon_damping", "tendon_dampingpoly",
+                "flex_damping", "flex_edgedamping", "actuator_damping", "actuator_dampingpoly"),
+    "springs": ("jnt_stiffness", "jnt_stiffnesspoly", "tendon_stiffness",
+                "tendon_stiffnesspoly", "flex_stiffness", "flex_edgestiffness"),
+    "armature": ("dof_armature",),
+}  # fmt: skip
+
+
+def absent_effects(
+    model: mujoco.MjModel, *, contact_states: int, constraint_states: int
+) -> set[str]:
+    """The effects a MuJoCo model does not have, given its as-loaded pass's row counts.
+
+    Contacts and constraints are absent when no state had such rows; the passive forces
+    and armature when every coefficient is zero; fluid when density and viscosity are.
+    """
+    absent = set()
+    if contact_states == 0:
+        absent.add("contacts")
+    if constraint_states == 0:
+        absent.add("constraints")
+    for effect, arrays in _ABSENT_IF_ZERO.items():
+        if all(not np.any(getattr(model, name, np.zeros(0))) for name in arrays):
+            absent.add(effect)
+    if model.opt.density != 0.0 or model.opt.viscosity != 0.0:
+        absent.discard("fluid")
+    return absent
