@@ -180,7 +180,8 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
     source.add_argument("model", nargs="?", type=Path, metavar="MODEL", help="MJCF or URDF file")
     source.add_argument(
         "--erd", metavar="NAME",
-        help="a URDF of example-robot-data, e.g. double_pendulum_simple; 'list' prints the names",
+        help="a URDF of example-robot-data, e.g. double_pendulum_simple; 'list' prints the "
+        "names, 'all' cross-checks every robot into one summary",
     )  # fmt: skip
     cmd.add_argument(
         "--against", type=Path, metavar="OTHER",

@@ -174,6 +174,20 @@ def crosscheck(
     if model is None and erd_name == "list":
         print("\n".join(sorted(erd.models())))
         return EXIT_PASS
+    if model is None and erd_name == "all":
+        from validate.crosscheck import sweep
+
+        json_path = json_path if json_path is not None else out / "crosscheck-erd-all.json"
+        outputs.refuse_foreign_results(json_path, inputs=[])
+        outputs.ensure_writable_dir(json_path.parent)
+        found = sweep.sweep(
+            n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+            package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+        )  # fmt: skip
+        outputs.write_atomic(json_path, found.to_json())
+        print(sweep.text(found))
+        _print_written(json_path, None)
+        return EXIT_PASS if found.passed else EXIT_FAIL
     if model is None:
         assert erd_name is not None, "give a model file or an example-robot-data name"
         model = erd.find(erd_name)

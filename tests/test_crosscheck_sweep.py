@@ -1,0 +1,42 @@
+"""`crosscheck --erd all` on a few small robots (the whole sweep is a benchmark, not a
+test): one row each, a verdict or a one-line reason, one JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from validate.__main__ import main
+from validate.crosscheck import erd, sweep
+
+SMALL = ["double_pendulum_simple", "double_pendulum", "TwoDofs"]
+
+
+def test_a_few_small_robots_get_a_row_each() -> None:
+    s = sweep.sweep(SMALL, n=50)
+    assert [r.robot for r in s.rows] == SMALL
+    pendulum = s.rows[0]
+    assert pendulum.verdict == "PASS" and pendulum.dof == 2
+    assert pendulum.explained_by == ("contacts", "damping") and pendulum.seconds > 0
+    for r in s.rows:
+        assert (r.verdict == "REFUSED") == bool(r.reason)
+        assert r.verdict != "REFUSED" or math.isnan(r.remaining)
+    assert "PASS:" in sweep.text(s)
+
+
+def test_every_file_once_by_its_shortest_name() -> None:
+    names = sweep.robots()
+    assert sorted(names.values()) == sorted(set(erd.models().values()))
+    assert "anymal" in names and "anymal_c_simple/anymal" in names
+    assert "anymal_b_simple/anymal" not in names  # the same file as "anymal"
+
+
+def test_cli_writes_one_summary_json(tmp_path, monkeypatch, capsys) -> None:
+    every = sweep.robots()
+    monkeypatch.setattr(sweep, "robots", lambda: {n: every[n] for n in SMALL[:2]})
+    assert main(["crosscheck", "--erd", "all", "--states", "30", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "crosscheck-erd-all.json").read_text())
+    assert [r["robot"] for r in doc["rows"]] == SMALL[:2] and doc["passed"] is True
+    assert "example-robot-data: 2 robots" in capsys.readouterr().out
+    # A second sweep may replace the first.
+    assert main(["crosscheck", "--erd", "all", "--states", "30", "--out", str(tmp_path)]) == 0
