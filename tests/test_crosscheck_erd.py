@@ -35,3 +35,27 @@ def test_xacro_and_srdf_are_refused_as_such(tmp_path, name, message) -> None:
     path.write_text('<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"/>')
     with pytest.raises(ValidateError, match=message):
         crosscheck.run(path, n=1)
+
+
+def test_meshes_mujoco_cannot_decode_are_dropped_and_said(tmp_path) -> None:
+    """A Collada mesh stopped MuJoCo compiling the URDF; links with <inertial> do not need it."""
+    path = tmp_path / "dae.urdf"
+    path.write_text(
+        '<robot name="d"><link name="base"/><link name="arm"><inertial><origin xyz="0.1 0 0"/>'
+        '<mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>'
+        '</inertial><visual><geometry><mesh filename="meshes/arm.dae"/></geometry></visual>'
+        '<collision><geometry><mesh filename="package://nowhere/arm.DAE"/></geometry>'
+        '</collision></link><joint name="j" type="revolute"><parent link="base"/><child '
+        'link="arm"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+        "</joint></robot>"
+    )
+    r = crosscheck.run(path, n=50)
+    assert r.passed
+    note = next(n for n in r.notes if "cannot decode were dropped" in n)
+    assert note.startswith("2 visual or collision meshes") and "arm: arm.dae" in note
+
+
+def test_package_paths_with_three_slashes_resolve() -> None:
+    """talos_full_v2 writes package:///example-robot-data/..."""
+    r = crosscheck.run(erd.find("talos_full_v2"), n=20)
+    assert r.remaining.max <= r.bound

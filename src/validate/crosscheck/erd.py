@@ -39,9 +39,11 @@ def robots_dir() -> Path:
 
 
 def package_dirs() -> tuple[Path, ...]:
-    """Folders holding ROS packages for `package://example-robot-data/...` paths."""
+    """Folders holding the ROS packages example-robot-data's URDFs name."""
+    # share/ holds example-robot-data/...; robots/ holds packages some URDFs name by
+    # their own name (package://b1_description/...).
     try:
-        return (robots_dir().parent.parent,)
+        return (robots_dir().parent.parent, robots_dir())
     except ValidateError:
         return ()
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import bodies, closed, erd
+from validate.crosscheck import bodies, closed, erd, meshes
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
 from validate.crosscheck.closed import ClosedForm
@@ -199,7 +199,10 @@ def run(
     pin_path = against if against is not None else path
     pin_fmt = model_format(pin_path)
     dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
-    mj_model, load_warnings = mujoco_model.load(path, package_dirs=dirs)
+    stripped = meshes.without_unreadable_meshes(path) if fmt == "urdf" else None
+    mj_model, load_warnings = mujoco_model.load(
+        path, package_dirs=dirs, text=None if stripped is None else stripped[0]
+    )
     joints = mujoco_model.joints(mj_model)
     if not joints:
         raise ValidateError(f"model file {path} has no joints: there is no dynamics to compare")
@@ -235,6 +238,12 @@ def run(
     check_list += closed.checks(closed_form, tol, n)
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)
+    if stripped is not None:
+        notes.append(
+            f"{len(stripped[1])} visual or collision meshes MuJoCo cannot decode were dropped "
+            f"for the dynamics comparison (contacts with them are not compared): "
+            f"{', '.join(stripped[1][:5])}{', ...' if len(stripped[1]) > 5 else ''}"
+        )
     if pin_fmt == "mjcf" and g_mj != g_pin:
         notes.append(
             "Pinocchio's MJCF parser does not read <option gravity>: its model keeps "

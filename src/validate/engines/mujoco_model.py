@@ -52,7 +52,8 @@ _DAMPING_ARRAYS = (
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
 # Constraint rows of this type and later are contacts (mjtConstraint's order).
 _FIRST_CONTACT_ROW = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
-_PACKAGE = re.compile(r"package://([^/\"']+)/")
+# package://NAME/... (and the package:///NAME/... some URDFs write).
+_PACKAGE = re.compile(r"package:///?([^/\"']+)/")
 
 
 @dataclass(frozen=True)
@@ -81,12 +82,13 @@ class Joint:
 
 
 def load(
-    path: Path, *, package_dirs: Iterable[Path] = ()
+    path: Path, *, package_dirs: Iterable[Path] = (), text: str | None = None
 ) -> tuple[mujoco.MjModel, tuple[str, ...]]:
     """Compiles an MJCF or URDF file.
 
     A URDF's `package://NAME/...` mesh paths are resolved against the folders in
-    `package_dirs` that hold a NAME folder (MuJoCo knows no ROS packages).
+    `package_dirs` that hold a NAME folder (MuJoCo knows no ROS packages). With `text`,
+    that text is compiled in place of the file's (its file paths must be absolute).
 
     Returns:
         (model, warnings): the compiled model; the texts of MuJoCo's compile warnings.
@@ -96,8 +98,9 @@ def load(
     """
     with warning_texts() as texts:
         try:
-            text = path.read_text("utf-8")
-            if _PACKAGE.search(text):
+            given = text is not None
+            text = path.read_text("utf-8") if text is None else text
+            if _PACKAGE.search(text) or given:
                 model = mujoco.MjModel.from_xml_string(_resolve_packages(text, package_dirs))
             else:
                 model = mujoco.MjModel.from_xml_path(str(path))
