@@ -59,3 +59,24 @@ def test_package_paths_with_three_slashes_resolve() -> None:
     """talos_full_v2 writes package:///example-robot-data/..."""
     r = crosscheck.run(erd.find("talos_full_v2"), n=20)
     assert r.remaining.max <= r.bound
+
+
+@pytest.mark.parametrize(
+    ("inertia", "message"),
+    [
+        ('ixx="0.001" iyy="0.001" izz="0.01"', "violate A + B >= C by 0.008 kg*m^2"),
+        ('ixx="0.001" iyy="0.001" izz="-0.001"', "the smallest not positive"),
+    ],
+    ids=["triangle", "negative"],
+)
+def test_an_impossible_inertia_names_the_link_and_condition(tmp_path, inertia, message) -> None:
+    path = tmp_path / "bad.urdf"
+    path.write_text(
+        f'<robot name="b"><link name="base"/><link name="plate"><inertial><mass value="1"/>'
+        f'<inertia {inertia} ixy="0" ixz="0" iyz="0"/></inertial></link><joint name="j" '
+        'type="continuous"><parent link="base"/><child link="plate"/><axis xyz="0 0 1"/>'
+        "</joint></robot>"
+    )
+    with pytest.raises(ValidateError, match=r"link 'plate': principal moments") as caught:
+        crosscheck.run(path, n=5)
+    assert message in str(caught.value) and "\n" not in str(caught.value)

@@ -200,9 +200,20 @@ def run(
     pin_fmt = model_format(pin_path)
     dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
     stripped = meshes.without_unreadable_meshes(path) if fmt == "urdf" else None
-    mj_model, load_warnings = mujoco_model.load(
-        path, package_dirs=dirs, text=None if stripped is None else stripped[0]
-    )
+    try:
+        mj_model, load_warnings = mujoco_model.load(
+            path, package_dirs=dirs, text=None if stripped is None else stripped[0]
+        )
+    except ValidateError as exc:
+        defects = meshes.inertia_defects(path) if fmt == "urdf" else ()
+        if not defects:
+            raise
+        more = f" (and {len(defects) - 1} more links)" if len(defects) > 1 else ""
+        raise ValidateError(
+            f"model file {path} has an inertia no rigid body can have, which MuJoCo refuses: "
+            f"{defects[0]}{more}; fix the URDF's <inertia>"
+        ) from exc
+
     joints = mujoco_model.joints(mj_model)
     if not joints:
         raise ValidateError(f"model file {path} has no joints: there is no dynamics to compare")

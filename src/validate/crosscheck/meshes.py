@@ -12,6 +12,8 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
+
 READABLE = (".stl", ".obj", ".msh")
 
 
@@ -37,3 +39,39 @@ def without_unreadable_meshes(path: Path) -> tuple[str, tuple[str, ...]] | None:
         if name and "://" not in name and not Path(name).is_absolute():
             mesh.set("filename", str((path.parent / name).resolve()))
     return ET.tostring(root, encoding="unicode"), tuple(dropped)
+
+
+def inertia_defects(path: Path) -> tuple[str, ...]:
+    """Each URDF link whose <inertia> no rigid body can have: which link, which
+    condition, by how much. Used to explain MuJoCo's refusal to compile it.
+
+    A rotational inertia about the centre of mass has positive principal moments
+    A, B, C, and each at most the sum of the other two (A + B >= C: the triangle
+    inequality of the second moments of a mass distribution).
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return ()
+    found = []
+    for link in root.iter("link"):
+        inertia = link.find("inertial/inertia")
+        mass = link.find("inertial/mass")
+        if inertia is None or mass is None or float(mass.get("value", "0")) <= 0:
+            continue
+        v = {
+            key: float(inertia.get(key, "0")) for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        }
+        tensor = np.array([[v["ixx"], v["ixy"], v["ixz"]],
+                           [v["ixy"], v["iyy"], v["iyz"]],
+                           [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
+        moments = np.linalg.eigvalsh(tensor)
+        shown = ", ".join(f"{m:.6g}" for m in moments)
+        if moments[0] <= 0:
+            found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2, "
+                         f"the smallest not positive")  # fmt: skip
+        elif moments[0] + moments[1] < moments[2]:
+            short = moments[2] - moments[0] - moments[1]
+            found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2 "
+                         f"violate A + B >= C by {short:.3g} kg*m^2")  # fmt: skip
+    return tuple(found)
