@@ -38,5 +38,10 @@ def test_cli_writes_one_summary_json(tmp_path, monkeypatch, capsys) -> None:
     doc = json.loads((tmp_path / "crosscheck-erd-all.json").read_text())
     assert [r["robot"] for r in doc["rows"]] == SMALL[:2] and doc["passed"] is True
     assert "example-robot-data: 2 robots" in capsys.readouterr().out
+    assert len(doc["environment"]["model_sha256"]) == 64
+    assert all(len(r["sha256"]) == 64 for r in doc["rows"])
+    page = (tmp_path / "crosscheck-erd-all.html").read_text("utf-8")
+    assert 'content="validate report"' in page and 'data-robot="double_pendulum"' in page
+    assert "2 robots: 2 pass, 0 fail, 0 refused" in " ".join(page.split())
     # A second sweep may replace the first.
     assert main(["crosscheck", "--erd", "all", "--states", "30", "--out", str(tmp_path)]) == 0

@@ -179,14 +179,26 @@ def crosscheck(
 
         json_path = json_path if json_path is not None else out / "crosscheck-erd-all.json"
         outputs.refuse_foreign_results(json_path, inputs=[])
+        page = outputs.page_path(json_path) if report else None
+        if page is not None:
+            outputs.refuse_foreign_page(page)
         outputs.ensure_writable_dir(json_path.parent)
+        started = datetime.now(UTC)
         found = sweep.sweep(
             n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
             package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
         )  # fmt: skip
-        outputs.write_atomic(json_path, found.to_json())
+        json_text = found.to_json()
+        page_text = None
+        if page is not None:
+            page_text = html.crosscheck_sweep_page(
+                found, page, json_path=json_path, command=command, date=started
+            )
+        outputs.write_atomic(json_path, json_text)
+        if page is not None and page_text is not None:
+            outputs.write_atomic(page, page_text)
         print(sweep.text(found))
-        _print_written(json_path, None)
+        _print_written(json_path, page)
         return EXIT_PASS if found.passed else EXIT_FAIL
     if model is None:
         assert erd_name is not None, "give a model file or an example-robot-data name"

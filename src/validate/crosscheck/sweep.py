@@ -9,14 +9,16 @@ gap is, and the time. A robot the cross-check cannot take gets its one-line reas
 
 from __future__ import annotations
 
+import hashlib
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from validate.crosscheck import erd
 from validate.crosscheck.inverse import run
 from validate.errors import ValidateError
+from validate.provenance import Environment, environment
 from validate.results import to_json
 
 
@@ -35,6 +37,7 @@ class Row:
         where: The first body difference, or "".
         reason: Why the cross-check refused the robot, or "".
         seconds: Wall time of its cross-check [s].
+        sha256: The URDF's hash.
     """
 
     robot: str
@@ -47,15 +50,21 @@ class Row:
     where: str
     reason: str
     seconds: float
+    sha256: str
 
 
 @dataclass(frozen=True)
 class Sweep:
-    """The sweep's rows and its settings; `passed` when no robot's check failed."""
+    """The sweep's rows and its settings; `passed` when no robot's check failed.
+
+    `environment` names the robots folder as its model, with the sha256 of the rows'
+    sha256 values, one a line in the rows' order.
+    """
 
     n_states: int
     seed: int
     rows: tuple[Row, ...]
+    environment: Environment
 
     @property
     def passed(self) -> bool:
@@ -65,7 +74,7 @@ class Sweep:
         # "checks" marks the file as validate results (outputs.refuse_foreign_results);
         # each robot's checks are its own cross-check's.
         return {"n_states": self.n_states, "seed": self.seed, "passed": self.passed,
-                "rows": self.rows, "checks": []}  # fmt: skip
+                "rows": self.rows, "checks": [], "environment": self.environment}  # fmt: skip
 
     def to_json(self) -> str:
         return to_json(self)
@@ -90,7 +99,7 @@ def sweep(names: list[str] | None = None, **options: Any) -> Sweep:
             r = run(path, **options)
         except ValidateError as exc:
             rows.append(Row(name, str(path), "REFUSED", 0, float("nan"), (), float("nan"), "",
-                            str(exc), time.perf_counter() - started))  # fmt: skip
+                            str(exc), time.perf_counter() - started, _sha256(path)))  # fmt: skip
             continue
         rows.append(
             Row(
@@ -98,10 +107,21 @@ def sweep(names: list[str] | None = None, **options: Any) -> Sweep:
                 dof=len(r.joints), largest_gap=r.plain.max, explained_by=r.explained_by,
                 remaining=r.remaining.max,
                 where=r.differences[0].short() if r.differences else "", reason="",
-                seconds=time.perf_counter() - started,
+                seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
             )
         )  # fmt: skip
-    return Sweep(n_states=options.get("n", 1000), seed=options.get("seed", 0), rows=tuple(rows))
+    first = next(iter(chosen.values()))
+    digest = hashlib.sha256("\n".join(r.sha256 for r in rows).encode()).hexdigest()
+    env = replace(environment(first), model_path=str(erd.robots_dir()), model_sha256=digest)
+    return Sweep(n_states=options.get("n", 1000), seed=options.get("seed", 0), rows=tuple(rows),
+                 environment=env)  # fmt: skip
+
+
+def _sha256(path: Path) -> str:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return ""
 
 
 def text(s: Sweep) -> str:

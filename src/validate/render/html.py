@@ -14,6 +14,7 @@ from datetime import UTC, datetime
 from functools import cache
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 from urllib.parse import quote
 
 import jinja2
@@ -154,4 +155,31 @@ def crosscheck_page(
         provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
         gap_figure=crosscheck_figures.gap_figure(result),
         json_href=json_link(page, json_path) if json_path is not None else None,
+    )
+
+
+def crosscheck_sweep_page(
+    sweep: Any, page: Path, *, json_path: Path | None, command: str, date: datetime
+) -> str:
+    """The page of `crosscheck --erd all`: one row per robot (a verdict or its reason).
+
+    Args:
+        sweep: A :class:`validate.crosscheck.sweep.Sweep`.
+        page: Where the HTML will be written (the JSON link is relative to it).
+        json_path: The JSON summary to link to, or None.
+        command: The command line, for provenance.
+        date: When the sweep was made (aware datetime).
+    """
+    counts = {v: sum(r.verdict == v for r in sweep.rows) for v in ("PASS", "FAIL", "REFUSED")}
+    return (
+        _environment()
+        .get_template("crosscheck_sweep.html.j2")
+        .render(
+            s=sweep,
+            counts=counts,
+            dated=True,
+            environment=sweep.environment,
+            provenance=provenance.collect(command=command, date=date),
+            json_href=json_link(page, json_path) if json_path is not None else None,
+        )
     )
