@@ -1,4 +1,4 @@
-"""Performance of the harness against the engines it checks (issue 7); not a timed test.
+"""Performance of the harness against the engines it checks; not a timed test.
 
     python benchmarks/bench.py            full sizes, about 90 s on 2 cores
     python benchmarks/bench.py --quick    every item at reduced size, about 10 s

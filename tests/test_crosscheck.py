@@ -17,7 +17,7 @@ import pytest
 from validate import crosscheck
 from validate.__main__ import main
 from validate.arm import closed_form
-from validate.arm import link_inertia as analytic_inertia
+from validate.arm import link_inertia
 from validate.arm.link_inertia import PlanarTwoLink
 from validate.checks.check import CheckId, crosscheck_allowed_id
 from validate.crosscheck import erd
@@ -148,8 +148,8 @@ def test_wrong_mass_in_the_closed_form_fails(pendulum) -> None:
     assert arm is not None
     q, qd, qdd = crosscheck.sample_states([(-math.pi, math.pi)] * 2, n=200, seed=0,
                                           qd_max=5, qdd_max=20)  # fmt: skip
-    good = analytic_inertia.torques(q, qd, qdd, arm).rigid
-    wrong = analytic_inertia.torques(
+    good = link_inertia.torques(q, qd, qdd, arm).rigid
+    wrong = link_inertia.torques(
         q, qd, qdd, PlanarTwoLink(**{**arm.__dict__, "m2": arm.m2 * (1 + 1e-6)})
     )
     assert np.abs(good - wrong.rigid).max() > 10 * pendulum.bound
@@ -162,10 +162,10 @@ def test_closed_form_is_the_books_for_point_masses(book_arm, assert_close) -> No
                           a2=(book.l2, 0.0), I1=0.0, I2=0.0, gravity=(0.0, -book.g))  # fmt: skip
     rng = np.random.default_rng(3)
     theta, omega, alpha = (rng.uniform(-3, 3, (500, 2)) for _ in range(3))
-    ours = analytic_inertia.torques(theta, omega, alpha, point)
+    ours = link_inertia.torques(theta, omega, alpha, point)
     books = closed_form.torques(theta, omega, alpha, book)
     # The same terms regrouped: round-off of torques up to ~300 N*m.
-    for part in analytic_inertia.RIGID_PARTS:
+    for part in link_inertia.RIGID_PARTS:
         assert_close(getattr(ours, part), getattr(books, part), atol=1e-12, rtol=0, msg=part)
 
 

@@ -83,7 +83,7 @@ def checks(closed: ClosedForm, tol: Tolerance, n: int) -> list[Check]:
             check_id,
             value,
             tol,
-            meaning="the two-link dynamics with link inertias (analytic_inertia) give the "
+            meaning="the two-link dynamics with link inertias (arm/link_inertia) give the "
             f"same torques as {name}",
             detail=f"over {n} states; {how}",
         )

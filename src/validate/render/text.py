@@ -184,7 +184,7 @@ def crosscheck(r: Crosscheck) -> str:
     else:
         a = cf.arm
         lines += [
-            "closed form with link inertias (analytic_inertia), parameters read from the model:",
+            "closed form with link inertias (arm/link_inertia), parameters read from the model:",
             f"  l1 = {a.l1:.6g} m; m1 = {a.m1:.6g} kg, COM {_pair(a.a1)} m, I1 = {a.I1:.6g} "
             f"kg*m^2; m2 = {a.m2:.6g} kg, COM {_pair(a.a2)} m, I2 = {a.I2:.6g} kg*m^2; gravity "
             f"in the plane {_pair(a.gravity)} m/s^2",
