@@ -16,8 +16,7 @@ import pytest
 
 from validate import crosscheck
 from validate.__main__ import main
-from validate.arm import closed_form
-from validate.arm import link_inertia
+from validate.arm import closed_form, link_inertia
 from validate.arm.link_inertia import PlanarTwoLink
 from validate.checks.check import CheckId, crosscheck_allowed_id
 from validate.crosscheck import erd
