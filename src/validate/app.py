@@ -153,7 +153,7 @@ def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: 
     model_path = model if model is not None else default_model_path()
     json_path = json_path if json_path is not None else out / "convergence.json"
     outputs.refuse_foreign_results(json_path, inputs=[model_path])
-    study.require_fit(sc.path, study.DTS)  # a step set too small to fit: before any output
+    study.require_full_study(sc.path, sc.dt)  # a step set too small to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
     results = pipeline.convergence_study(sc, model_path=model_path)

@@ -271,17 +271,17 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
 
 
 def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
-    """The full convergence study (every variant at every timestep of convergence.DTS).
+    """The full convergence study (every variant at STEP_FRACTIONS of the duration).
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
             times leave too few of the study's steps to fit the orders.
     """
-    convergence.require_fit(scenario.path, convergence.DTS)
+    dts = convergence.require_full_study(scenario.path, scenario.dt)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow)
+    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts)
     return StudyResults(
         scenario=scenario.name,
         title=scenario.title,

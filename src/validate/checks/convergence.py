@@ -1,8 +1,10 @@
 """Convergence study: the observed order of accuracy of each way of simulating the path.
 
 The commanded path is a manufactured solution: the exact motion is known, so the error
-of a run is measured, not guessed. Each variant runs at every timestep of DTS (each
-divides the switch time 0.5 s, so no step straddles the jump of the acceleration); its
+of a run is measured, not guessed. Each variant runs at timesteps that are fixed shares
+of the move's duration T (STEP_FRACTIONS; each divides the duration and every switch
+time, so no step straddles a jump of the acceleration), so a move of any duration, length
+or speed is judged at the same dt/T, against a round-off floor of its own coordinates; its
 error is the largest distance of the simulated end effector from the commanded point
 over the step times, and its observed order is the least-squares slope of log(error)
 against log(dt).
@@ -28,13 +30,13 @@ from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.study import (
-    ACCURACY_DT,
-    COARSE_DTS,
+    ACCURACY_FRACTION,
+    COARSE_FRACTIONS,
     CONTINUOUS_TIME,
-    DTS,
-    FOURTH_ORDER_FINEST_DT,
+    FOURTH_ORDER_FINEST_FRACTION,
     MIN_FIT_POINTS,
-    QUICK_DTS,
+    QUICK_FRACTIONS,
+    STEP_FRACTIONS,
     VARIANTS,
     ConvergenceStudy,
     VariantResult,
@@ -52,8 +54,8 @@ def run(
     arm: Arm,
     *,
     elbow: str,
-    dts: tuple[float, ...] = DTS,
-    coarse: int = len(COARSE_DTS),
+    dts: tuple[float, ...],
+    coarse: int = len(COARSE_FRACTIONS),
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
 
@@ -62,8 +64,8 @@ def run(
         path: The commanded motion.
         arm: Parameters of the torques (the model's, so only the integration is tested).
         elbow: Inverse-kinematics branch.
-        dts: Timesteps [s], largest first; those that do not divide the duration and every
-            switch time are left out.
+        dts: Timesteps [s], largest first (:func:`study_dts`); those that do not divide the
+            duration and every switch time are left out.
         coarse: How many of the first `dts` enter the fourth-order fits only.
 
     Raises:
@@ -71,6 +73,7 @@ def run(
             (:func:`require_fit`).
     """
     dts, coarse_steps = require_fit(path, dts, coarse=coarse)
+    floor = study_floor(path, dts)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
     held = [v for v in VARIANTS if v.controls != "stages"]
@@ -103,30 +106,60 @@ def run(
     results = []
     for v in VARIANTS:
         use = tuple(v.expected_order >= 4 or not c for c in coarse_steps)
-        order, fitted, residual = observed_order(dts, tuple(errors[v.key]), use=use)
+        order, fitted, residual = observed_order(dts, tuple(errors[v.key]), floor=floor, use=use)
         runs_of_v = (tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
         results.append(VariantResult(v, *runs_of_v, divergences=tuple(diverged[v.key])))
-    return ConvergenceStudy(dts=tuple(dts), results=tuple(results))
+    return ConvergenceStudy(
+        dts=tuple(dts), results=tuple(results), roundoff_floor_m=floor, duration_s=path.duration
+    )
 
 
 def study_dts(
-    path: StraightLinePath, dt: float, targets: tuple[float, ...] = QUICK_DTS
+    path: StraightLinePath, dt: float, fractions: tuple[float, ...] = QUICK_FRACTIONS
 ) -> tuple[float, ...]:
-    """Distinct timesteps [s] near `targets` that divide every time of the task, one per
-    target (:func:`validate.task.plan.study_steps`): exactly QUICK_DTS for Example 3A."""
-    return plan.study_steps(path, dt, targets)
+    """Distinct timesteps [s] near `fractions` of the duration T that divide every time of
+    the task, one per fraction (:func:`validate.task.plan.study_steps`).
+
+    Args:
+        path: The task. dt: Its timestep [s], which divides its times.
+        fractions: Shares of T, largest first: QUICK_FRACTIONS (a run's depth stage) or
+            STEP_FRACTIONS (`python -m validate convergence`).
+
+    Returns:
+        Example 3A (T = 1 s) gets the fractions themselves in seconds, 25 to 1 ms; a 10 s
+        move 250 to 10 ms.
+    """
+    return plan.study_steps(path, dt, _of_duration(path, fractions))
+
+
+def _of_duration(path: StraightLinePath, fractions: tuple[float, ...]) -> tuple[float, ...]:
+    # T * f: exactly f [s] for a 1 s move, so Example 3A's steps are the literals above.
+    return tuple(path.duration * f for f in fractions)
+
+
+def position_scale(path: StraightLinePath) -> float:
+    """The path's largest coordinate [m]: a straight line's is at one of its ends."""
+    return float(np.abs(np.stack([path.start, path.end])).max())
+
+
+def study_floor(path: StraightLinePath, dts: tuple[float, ...]) -> float:
+    """The round-off floor [m] of a study at `dts` [s]: 10 N eps X, X the path's largest
+    coordinate [m] and N the steps of the finest run, the most any run of it takes (see
+    study.py beside MIN_FIT_POINTS); 3.3e-12 m for Example 3A's quick study."""
+    return tolerances.roundoff_floor(position_scale(path), round(path.duration / min(dts)))
 
 
 def require_fit(
-    path: StraightLinePath, dts: tuple[float, ...], *, coarse: int = len(COARSE_DTS)
+    path: StraightLinePath, dts: tuple[float, ...], *, coarse: int = len(COARSE_FRACTIONS)
 ) -> tuple[tuple[float, ...], tuple[bool, ...]]:
     """The usable steps of `dts` [s] and which of them are coarse (fitted for fourth order
     only), refused before anything runs when too few to fit.
 
     Each order is a fit over at least MIN_FIT_POINTS errors above the round-off floor. The
-    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_DT, so their fits need
-    MIN_FIT_POINTS usable steps at least that coarse; the lower orders are fitted on the
-    steps after the first `coarse`, and need MIN_FIT_POINTS of those. A study without them
+    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_FRACTION of the
+    duration (2.5 ms for Example 3A), so their fits need MIN_FIT_POINTS usable steps at
+    least that coarse; the lower orders are fitted on the steps after the first `coarse`,
+    and need MIN_FIT_POINTS of those. A study without them
     could only fail its order checks as NaN: that is bad input (the task's times allow too
     few steps), not a failed check.
 
@@ -135,22 +168,32 @@ def require_fit(
     """
     return plan.require_steps(
         path, dts, coarse=coarse, points=MIN_FIT_POINTS,
-        finest=FOURTH_ORDER_FINEST_DT, grid=QUICK_DTS,
+        finest=path.duration * FOURTH_ORDER_FINEST_FRACTION,
+        grid=_of_duration(path, QUICK_FRACTIONS),
     )  # fmt: skip
 
 
 def require_quick_study(path: StraightLinePath, dt: float) -> None:
     """Refuses, before anything runs, a task whose quick study (a run's depth stage, at
     :func:`study_dts`) has too few steps to fit; see :func:`require_fit`."""
-    require_fit(path, study_dts(path, dt), coarse=len(COARSE_DTS))
+    require_fit(path, study_dts(path, dt), coarse=len(COARSE_FRACTIONS))
+
+
+def require_full_study(path: StraightLinePath, dt: float) -> tuple[float, ...]:
+    """The full study's steps [s] (STEP_FRACTIONS of the duration), refused before anything
+    runs when too few to fit; see :func:`require_fit`."""
+    dts = study_dts(path, dt, STEP_FRACTIONS)
+    require_fit(path, dts)
+    return dts
 
 
 def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, ...]:
-    """One order check per variant, and the continuous-time runs' accuracy at 1 ms.
+    """One order check per variant, and the continuous-time runs' accuracy at dt = T/1000.
 
     Args:
         study: From :func:`run`.
-        path: The task it ran (its length and coordinates scale the 1 ms bound).
+        path: The task it ran (its duration sets the accuracy step, its length and
+            coordinates the bound there).
     """
     found = []
     span = f"{study.dts[0] * 1e3:g} to {study.dts[-1] * 1e3:g} ms" if study.dts else "none usable"
@@ -179,14 +222,18 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
                 r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
             )
         )
-    # The study's step nearest 1 ms (exactly 1 ms unless the task's switch times forbid
-    # it; the fourth-order error at a step within a few per cent of 1 ms differs by less
-    # than the round-off floor).
-    near = min(study.dts, key=lambda h: abs(h - ACCURACY_DT))
+    # The study's step nearest T/1000 (exactly that unless the task's switch times forbid
+    # it; the fourth-order error at a step within a few per cent of it differs by less
+    # than the round-off floor). A 1 s move's is 1 ms, the check's name.
+    accuracy_dt = path.duration * ACCURACY_FRACTION
+    near = study.accuracy_dt
     at_1ms = {key: study.error_at(key, near) for key in CONTINUOUS_TIME}
-    where = "" if near == ACCURACY_DT else f" (at dt = {near * 1e3:.4g} ms, the study's nearest)"
-    scale = float(np.abs(np.stack([path.start, path.end])).max())
-    tol = tolerances.continuous_time_tolerance(path.length, scale, round(path.duration / near))
+    if abs(near - accuracy_dt) > plan.GRID_RTOL * accuracy_dt:
+        where = f" (at dt = {near * 1e3:.4g} ms, the study's nearest to T/1000)"
+    else:  # the check's name says 1 ms; any other T/1000 is named
+        where = "" if near == 0.001 else f" (at dt = T/1000 = {near * 1e3:.4g} ms)"
+    n_near = round(path.duration / near)
+    tol = tolerances.continuous_time_tolerance(path.length, position_scale(path), n_near)
     found.append(
         continuous_time_accuracy(
             float(np.max(list(at_1ms.values()))),  # NaN (a diverged run) must not be skipped
@@ -212,22 +259,23 @@ def convergence_order(label: str, observed: float, expected: int, *, detail: str
 
 
 def continuous_time_accuracy(value: float, tol: Tolerance, *, detail: str) -> Check:
-    """Both continuous-time runs at dt = 1 ms: their larger error [m] against `tol`."""
+    """Both continuous-time runs at dt = T/1000: their larger error [m] against `tol`."""
     return make_check(
         CheckId.CONTINUOUS_TIME,
         value,
         tol,
         meaning="with the torque at each RK4 stage's own time, MuJoCo's RK4 and the "
         f"harness's reference RK4 stay on the path to {tolerances.CONTINUOUS_TIME_PER_METRE:g} "
-        "m per metre of path at dt = 1 ms",
+        "m per metre of path at dt = T/1000 (1 ms for a 1 s move)",
         detail=detail,
     )
 
 
 class ConvergenceStage(Stage):
-    """The observed orders at timesteps near QUICK_DTS that divide the task's times.
+    """The observed orders at timesteps near QUICK_FRACTIONS of the duration that divide
+    the task's times.
 
-    Exactly QUICK_DTS for Example 3A; `python -m validate convergence` runs all of DTS.
+    25 to 1 ms for Example 3A; `python -m validate convergence` runs all of STEP_FRACTIONS.
     The torques are the model's, like RNEA's and the simulation's.
     """
 

@@ -12,34 +12,46 @@ import numpy as np
 
 from validate.engines.runs import Divergence
 
-# 25 and 20 ms are there for the fourth-order runs, whose errors reach the round-off floor
-# by 1 ms (their fits had 3 points, 10 to 2.5 ms). On Example 3A the local order between
-# neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out); 40 ms does
-# not divide 0.5 s. The lower orders are not fitted there: past their asymptotic range
-# (0.6 m on the long diagonal at 25 ms), those steps bent its Euler fit by 0.09.
-COARSE_DTS = (0.025, 0.02)
-DTS = (*COARSE_DTS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
-# The subset `python -m validate example3a` runs: the six largest steps cost 1790 of the
-# 7790 steps per variant; the fourth-order errors stand above the round-off floor only at
-# the five coarsest, and 1 ms is the continuous-time accuracy check's.
-QUICK_DTS = DTS[:6]
-# Errors at or below this are round-off, not truncation, and are left out of the fit.
-# float64 round-off in positions of 1.5 m is eps * 1.5 m = 3e-16 m a step and grows to
-# about N eps * 1.5 m = 1.3e-12 m over the N = 4000 steps of 0.25 ms; the measured
-# fourth-order errors stop falling there (8.9e-13 m at 1 ms, 1.1e-13 m at 0.5 ms,
-# 1.4e-13 m at 0.25 ms). A point within 10x of the bound has up to 10 % round-off in it,
-# which bends a fourth-order slope by more than the 0.15 the check allows.
-ROUNDOFF_FLOOR_M = 1e-11
+# The study's timesteps are fractions of the move's duration T [s per s of move]: the
+# commanded motion is a function of t/T, and an integrator of order p leaves about
+# L (dt/T)^p on a path of length L, so steps at the same dt/T put the errors of a move of
+# any duration, length or speed at the same share of the path (a 10 s move of 100 m at
+# 10 to 1 ms had one fourth-order error above the floor; at 250 to 10 ms it has Example
+# 3A's five). Example 3A lasts T = 1 s, so these are its steps in seconds, as before.
+# 1/40 and 1/50 of T are there for the fourth-order runs, whose errors reach the round-off
+# floor by T/1000 (their fits had 3 points, T/100 to T/400). On Example 3A the local order
+# between neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out);
+# 40 ms does not divide 0.5 s. The lower orders are not fitted there: past their asymptotic
+# range (0.6 m on the long diagonal at T/40), those steps bent its Euler fit by 0.09.
+COARSE_FRACTIONS = (0.025, 0.02)
+STEP_FRACTIONS = (*COARSE_FRACTIONS, 0.01, 0.005, 0.0025, 0.001, 0.0005, 0.00025)
+# The subset `python -m validate example3a` and `run` take: the six largest fractions cost
+# 1790 of the 7790 steps per variant; the fourth-order errors stand above the round-off
+# floor only at the five coarsest, and T/1000 is the continuous-time accuracy check's.
+QUICK_FRACTIONS = STEP_FRACTIONS[:6]
+# Errors at or below the round-off floor are round-off, not truncation, and are left out
+# of the fit. float64 round-off in positions of size X is eps X a step and grows to about
+# N eps X over N steps; the study's floor is roundoff_floor(X, N) = 10 N eps X with X the
+# path's largest coordinate and N the steps of its finest run (study_floor), which bounds
+# every run of the study. On Example 3A (X = 1.5 m) that is 3.3e-12 m for the quick study
+# (N = 1000) and 1.3e-11 m for the full one (N = 4000); the measured fourth-order errors
+# stop falling there (8.9e-13 m at 1 ms, 1.1e-13 m at 0.5 ms, 1.4e-13 m at 0.25 ms), and
+# 2.5 ms, 3.99e-11 m, stands above both. The factor 10: a point within 10x of N eps X may
+# carry up to 10 % round-off, which bends a fourth-order slope by more than the 0.15 the
+# check allows. The steps per run are the same at every T (T / dt is fixed), so the floor
+# scales with the coordinates alone, as the errors do.
 # Two points always lie on a line, a third tests that the errors follow a power law; a
 # fourth keeps one point with more round-off or higher-order share from setting the slope.
 MIN_FIT_POINTS = 4
-# A task must allow MIN_FIT_POINTS steps at least this coarse [s] for the fourth-order fits,
-# or the study is refused before it runs: finer ones fall within a few times of the
-# round-off floor at the problem's own scale (on Example 3A, C dt^4 with C = 1.0 m/s^4 is
-# 3.9e-11 m at 2.5 ms and 7.7e-12 m, below the floor, at 1.67 ms).
-FOURTH_ORDER_FINEST_DT = 0.0025
-# The timestep at which the continuous-time runs must stay within 1e-9 m per metre [s].
-ACCURACY_DT = 0.001
+# A task must allow MIN_FIT_POINTS steps at least this coarse [share of T] for the
+# fourth-order fits, or the study is refused before it runs: finer ones fall within a few
+# times of the round-off floor (on Example 3A, C (dt/T)^4 with C = 1.0 m is 3.9e-11 m at
+# T/400 and 7.7e-12 m at T/600, about twice the quick study's floor); at another T the
+# errors at the same dt/T are the same share of the path.
+FOURTH_ORDER_FINEST_FRACTION = 0.0025
+# The timestep [share of T] at which the continuous-time runs must stay within 1e-9 m per
+# metre of path: 1 ms on Example 3A (tolerances.continuous_time_tolerance).
+ACCURACY_FRACTION = 0.001
 EXPLANATION = (
     "Held at the step's start, the torque is off from its average over the step by "
     "τ′·Δt/2, an O(Δt) error in every step's impulse that always has the same sign, so the "
@@ -116,14 +128,24 @@ class ConvergenceStudy:
     Attributes:
         dts: Timesteps [s], largest first.
         results: One per variant, in VARIANTS order.
-        roundoff_floor_m: Errors at or below it were left out of the fits [m].
+        roundoff_floor_m: Errors at or below it were left out of the fits [m]
+            (:func:`validate.checks.convergence.study_floor`).
+        duration_s: The move's duration T [s], of which the steps are shares.
         explanation: Why holding the torque at the step's start costs RK4 its order.
     """
 
     dts: tuple[float, ...]
     results: tuple[VariantResult, ...]
-    roundoff_floor_m: float = ROUNDOFF_FLOOR_M
+    roundoff_floor_m: float
+    duration_s: float
     explanation: str = EXPLANATION
+
+    @property
+    def accuracy_dt(self) -> float:
+        """The study's step [s] nearest ACCURACY_FRACTION of the duration, T/1000: exactly
+        it unless the task's switch times forbid it (the continuous-time check's)."""
+        target = self.duration_s * ACCURACY_FRACTION
+        return min(self.dts, key=lambda h: abs(h - target))
 
     def result(self, key: str) -> VariantResult:
         return next(r for r in self.results if r.variant.key == key)
@@ -161,7 +183,7 @@ def observed_order(
     dts: tuple[float, ...],
     errors: tuple[float, ...],
     *,
-    floor: float = ROUNDOFF_FLOOR_M,
+    floor: float,
     use: tuple[bool, ...] | None = None,
 ) -> tuple[float, tuple[bool, ...], float]:
     """Least-squares slope of log(error) against log(dt), over errors above `floor`.

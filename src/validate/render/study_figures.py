@@ -18,7 +18,6 @@ from validate.render.figures import (
     log_axis,
     mark_switches,
     new_figure,
-    power_of_ten,
     sci,
     style,
     svg_figure,
@@ -77,10 +76,11 @@ def convergence_figure(results: Results) -> SvgFigure:
                         textcoords="offset points", fontsize=8.5, color="#777777",
                         va="top")  # fmt: skip
         floor = study.roundoff_floor_m
-        ax.axhline(floor, **_FLOOR, label=f"round-off floor {power_of_ten(floor)} m")
+        ax.axhline(floor, **_FLOOR, label=f"round-off floor {sci(floor)} m")
         accuracy = find(results.checks, CheckId.CONTINUOUS_TIME)
-        ax.plot([1.0], [accuracy.tolerance], "_", ms=22, mew=2, color=TOLERANCE["color"],
-                label=f"1 ms bound, continuous time: {sci(accuracy.tolerance)} m")  # fmt: skip
+        ax.plot([study.accuracy_dt * _MS], [accuracy.tolerance], "_", ms=22, mew=2,
+                color=TOLERANCE["color"],
+                label=f"T/1000 bound, continuous time: {sci(accuracy.tolerance)} m")  # fmt: skip
         ax.set_xscale("log")
         ax.set_xticks(dts, [f"{x:g}" for x in dts])
         ax.minorticks_off()
@@ -96,7 +96,7 @@ def convergence_figure(results: Results) -> SvgFigure:
             "below the round-off floor, or a coarse step that only the fourth-order fits "
             "use). Dashed: reference slopes 1, 2 and 4. "
             + _coincide_note(study)
-            + f"{study.explanation} The full study, down to 0.25 ms, is the command "
+            + f"{study.explanation} The full study of Example 3A, down to 0.25 ms, is the command "
             "python -m validate convergence."
         )
         return svg_figure(fig_id, fig, title="Convergence study", caption=caption)

@@ -112,8 +112,8 @@ def study(results: StudyResults) -> str:
             f"{r.variant.expected_order:>8d}"
         )
     lines += [
-        f"  (in parentheses: not fitted, at or below the round-off floor {s.roundoff_floor_m:g} m,"
-        " or a coarse step of the fourth-order fits only)",
+        "  (in parentheses: not fitted, at or below the round-off floor "
+        f"{s.roundoff_floor_m:.3g} m, or a coarse step of the fourth-order fits only)",
         "",
         textwrap.fill(s.explanation, width=96, initial_indent="  ", subsequent_indent="  "),
         "",

@@ -168,7 +168,8 @@ def require_steps(
         coarse: How many of the first `dts` are fitted for the highest order only.
         points: Least number of points of a fit.
         finest: Steps [s] finer than it do not count for the highest order.
-        grid: The steps a suggested time grid must admit [s].
+        grid: The steps a suggested time grid must admit [s], each the duration over a
+            whole number.
 
     Returns:
         (usable, coarse_steps): the dividing steps, and per step whether it is one of the
@@ -186,8 +187,9 @@ def require_steps(
     times = ", ".join(f"{t:g} s" for t in path.switch_times)
     where = f"the duration {path.duration:g} s" + (f" and switch times {times}" if times else "")
     allowed = ", ".join(f"{h * 1e3:.4g}" for h in usable) or "none"
-    # Multiples of the least common multiple of `grid` (in whole microseconds) admit it all.
-    suggested = math.lcm(*(round(h * 1e6) for h in grid)) / 1e6
+    # `grid` is shares 1/n_i of the duration (T/40 ... T/1000): multiples of T / gcd(n_i)
+    # admit it all (0.1 s for a 1 s move).
+    suggested = path.duration / math.gcd(*(round(path.duration / h) for h in grid))
     raise ValidateError(
         f"the convergence study needs {points} timesteps of at least {finest * 1e3:g} ms "
         f"(and {points} finer than its {coarse} coarsest) that divide {where}, but the steps "
