@@ -96,7 +96,7 @@ def run_scenario(
             others["report"] = page
         outputs.refuse_foreign_series(series_path, others=others)
     feasibility.check(sc)  # refuses an infeasible task before anything is written
-    convergence.require_quick_study(sc.path, sc.dt)  # and one its study could not fit
+    convergence.require_quick_study(sc.path, sc.arm, sc.dt)  # and one its study could not fit
     pipeline.refuse_too_fine(sc)  # ... and one too fine for its reruns at dt/2, dt/4
     pipeline.refuse_beyond_memory(sc)  # ... or for this machine's memory
     outputs.ensure_writable_dir(json_path.parent)
@@ -153,7 +153,7 @@ def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: 
     model_path = model if model is not None else default_model_path()
     json_path = json_path if json_path is not None else out / "convergence.json"
     outputs.refuse_foreign_results(json_path, inputs=[model_path])
-    study.require_full_study(sc.path, sc.dt)  # a step set too small to fit: before any output
+    study.require_full_study(sc.path, sc.arm, sc.dt)  # too few steps to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
     results = pipeline.convergence_study(sc, model_path=model_path)

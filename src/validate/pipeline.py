@@ -65,7 +65,7 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             times leave the convergence study too few steps to fit its orders.
     """
     feasible = feasibility.check(scenario)
-    convergence.require_quick_study(scenario.path, scenario.dt)
+    convergence.require_quick_study(scenario.path, scenario.arm, scenario.dt)
     evidence = gather(scenario, model_path=model_path)
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
@@ -277,11 +277,12 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
             times leave too few of the study's steps to fit the orders.
     """
-    dts = convergence.require_full_study(scenario.path, scenario.dt)
+    dts = convergence.require_full_study(scenario.path, scenario.arm, scenario.dt)
+    unit = convergence.time_unit(scenario.path, scenario.arm)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts)
+    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit)
     return StudyResults(
         scenario=scenario.name,
         title=scenario.title,

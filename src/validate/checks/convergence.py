@@ -2,9 +2,10 @@
 
 The commanded path is a manufactured solution: the exact motion is known, so the error
 of a run is measured, not guessed. Each variant runs at timesteps that are fixed shares
-of the move's duration T (STEP_FRACTIONS; each divides the duration and every switch
-time, so no step straddles a jump of the acceleration), so a move of any duration, length
-or speed is judged at the same dt/T, against a round-off floor of its own coordinates; its
+of the task's time unit, its duration T unless gravity makes it slow (STEP_FRACTIONS,
+:func:`time_unit`; each divides the duration and every switch time, so no step straddles a
+jump of the acceleration), so a move of any duration, length or speed is judged at the same
+dt/T, against a round-off floor of its own coordinates; its
 error is the largest distance of the simulated end effector from the commanded point
 over the step times, and its observed order is the least-squares slope of log(error)
 against log(dt).
@@ -23,6 +24,8 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from validate.arm.params import Arm
@@ -31,6 +34,7 @@ from validate.checks.check import Check, CheckId, Tolerance, convergence_order_i
 from validate.checks.stage import Evidence, Stage
 from validate.checks.study import (
     ACCURACY_FRACTION,
+    BOOK_GRAVITY_TIMES,
     COARSE_FRACTIONS,
     CONTINUOUS_TIME,
     FOURTH_ORDER_FINEST_FRACTION,
@@ -55,6 +59,7 @@ def run(
     *,
     elbow: str,
     dts: tuple[float, ...],
+    unit: float,
     coarse: int = len(COARSE_FRACTIONS),
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
@@ -66,13 +71,14 @@ def run(
         elbow: Inverse-kinematics branch.
         dts: Timesteps [s], largest first (:func:`study_dts`); those that do not divide the
             duration and every switch time are left out.
+        unit: The task's time unit [s] (:func:`time_unit`, of the scenario's arm).
         coarse: How many of the first `dts` enter the fourth-order fits only.
 
     Raises:
         ValidateError: a path the arm cannot follow, or too few usable steps to fit
             (:func:`require_fit`).
     """
-    dts, coarse_steps = require_fit(path, dts, coarse=coarse)
+    dts, coarse_steps = require_fit(path, dts, unit=unit, coarse=coarse)
     floor = study_floor(path, dts)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
@@ -110,31 +116,55 @@ def run(
         runs_of_v = (tuple(errors[v.key]), order, fitted, residual, tuple(found[v.key]))
         results.append(VariantResult(v, *runs_of_v, divergences=tuple(diverged[v.key])))
     return ConvergenceStudy(
-        dts=tuple(dts), results=tuple(results), roundoff_floor_m=floor, duration_s=path.duration
+        dts=tuple(dts), results=tuple(results), roundoff_floor_m=floor, unit_s=unit
     )
 
 
+def time_unit(path: StraightLinePath, arm: Arm) -> float:
+    """The time [s] of which the study's steps are shares: the duration T, or, for a task
+    slower under gravity than the book's, the duration of the book-like move of its arm.
+
+    sqrt(g / l) T with l = l1 + l2 measures how far an error may grow open loop under
+    gravity over the move; the study's fractions were set where it is the book's
+    BOOK_GRAVITY_TIMES (see study.py beside it). A task at or below it gets T; a slower
+    one the time in which its arm reaches the book's value, BOOK_GRAVITY_TIMES
+    sqrt(l / g), 1 s for the shipped 1 m arms and 10 s for 100 m links.
+
+    Args:
+        path: The task (its duration T [s]).
+        arm: The scenario's arm (l1, l2 [m], g [m/s^2]).
+    """
+    book_like = BOOK_GRAVITY_TIMES * math.sqrt((arm.l1 + arm.l2) / arm.g)
+    # Within the grid's tolerance of T (Example 3A, the 100 m arm in 10 s) it is T, so
+    # their steps are T times the fractions exactly.
+    return path.duration if path.duration <= book_like * (1 + plan.GRID_RTOL) else book_like
+
+
 def study_dts(
-    path: StraightLinePath, dt: float, fractions: tuple[float, ...] = QUICK_FRACTIONS
+    path: StraightLinePath,
+    dt: float,
+    unit: float,
+    fractions: tuple[float, ...] = QUICK_FRACTIONS,
 ) -> tuple[float, ...]:
-    """Distinct timesteps [s] near `fractions` of the duration T that divide every time of
-    the task, one per fraction (:func:`validate.task.plan.study_steps`).
+    """Distinct timesteps [s] near `fractions` of `unit` that divide every time of the task,
+    one per fraction (:func:`validate.task.plan.study_steps`).
 
     Args:
         path: The task. dt: Its timestep [s], which divides its times.
-        fractions: Shares of T, largest first: QUICK_FRACTIONS (a run's depth stage) or
-            STEP_FRACTIONS (`python -m validate convergence`).
+        unit: Its time unit [s] (:func:`time_unit`).
+        fractions: Shares of the unit, largest first: QUICK_FRACTIONS (a run's depth
+            stage) or STEP_FRACTIONS (`python -m validate convergence`).
 
     Returns:
-        Example 3A (T = 1 s) gets the fractions themselves in seconds, 25 to 1 ms; a 10 s
-        move 250 to 10 ms.
+        Example 3A (unit T = 1 s) gets the fractions themselves in seconds, 25 to 1 ms; a
+        100 m arm in 10 s 250 to 10 ms.
     """
-    return plan.study_steps(path, dt, _of_duration(path, fractions))
+    return plan.study_steps(path, dt, _of(unit, fractions))
 
 
-def _of_duration(path: StraightLinePath, fractions: tuple[float, ...]) -> tuple[float, ...]:
-    # T * f: exactly f [s] for a 1 s move, so Example 3A's steps are the literals above.
-    return tuple(path.duration * f for f in fractions)
+def _of(unit: float, fractions: tuple[float, ...]) -> tuple[float, ...]:
+    # unit * f: exactly f [s] for a 1 s unit, so Example 3A's steps are the literals.
+    return tuple(unit * f for f in fractions)
 
 
 def position_scale(path: StraightLinePath) -> float:
@@ -150,50 +180,59 @@ def study_floor(path: StraightLinePath, dts: tuple[float, ...]) -> float:
 
 
 def require_fit(
-    path: StraightLinePath, dts: tuple[float, ...], *, coarse: int = len(COARSE_FRACTIONS)
+    path: StraightLinePath,
+    dts: tuple[float, ...],
+    *,
+    unit: float,
+    coarse: int = len(COARSE_FRACTIONS),
 ) -> tuple[tuple[float, ...], tuple[bool, ...]]:
     """The usable steps of `dts` [s] and which of them are coarse (fitted for fourth order
     only), refused before anything runs when too few to fit.
 
     Each order is a fit over at least MIN_FIT_POINTS errors above the round-off floor. The
-    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_FRACTION of the
-    duration (2.5 ms for Example 3A), so their fits need MIN_FIT_POINTS usable steps at
+    fourth-order runs approach the floor below FOURTH_ORDER_FINEST_FRACTION of the time
+    `unit` [s] (2.5 ms for Example 3A), so their fits need MIN_FIT_POINTS usable steps at
     least that coarse; the lower orders are fitted on the steps after the first `coarse`,
-    and need MIN_FIT_POINTS of those. A study without them
-    could only fail its order checks as NaN: that is bad input (the task's times allow too
-    few steps), not a failed check.
+    and need MIN_FIT_POINTS of those. A study without them could only fail its order checks
+    as NaN: that is bad input (the task's times allow too few steps), not a failed check.
 
     Raises:
         ValidateError: naming the steps the task allows and what to change.
     """
     return plan.require_steps(
         path, dts, coarse=coarse, points=MIN_FIT_POINTS,
-        finest=path.duration * FOURTH_ORDER_FINEST_FRACTION,
-        grid=_of_duration(path, QUICK_FRACTIONS),
+        finest=unit * FOURTH_ORDER_FINEST_FRACTION, grid=_of(unit, QUICK_FRACTIONS),
+        unit=unit,
     )  # fmt: skip
 
 
-def require_quick_study(path: StraightLinePath, dt: float) -> None:
+def require_quick_study(path: StraightLinePath, arm: Arm, dt: float) -> None:
     """Refuses, before anything runs, a task whose quick study (a run's depth stage, at
-    :func:`study_dts`) has too few steps to fit; see :func:`require_fit`."""
-    require_fit(path, study_dts(path, dt), coarse=len(COARSE_FRACTIONS))
+    :func:`study_dts`) has too few steps to fit; see :func:`require_fit`.
+
+    Args:
+        path: The task. arm: The scenario's arm (:func:`time_unit`). dt: Its step [s].
+    """
+    unit = time_unit(path, arm)
+    require_fit(path, study_dts(path, dt, unit), unit=unit)
 
 
-def require_full_study(path: StraightLinePath, dt: float) -> tuple[float, ...]:
-    """The full study's steps [s] (STEP_FRACTIONS of the duration), refused before anything
-    runs when too few to fit; see :func:`require_fit`."""
-    dts = study_dts(path, dt, STEP_FRACTIONS)
-    require_fit(path, dts)
+def require_full_study(path: StraightLinePath, arm: Arm, dt: float) -> tuple[float, ...]:
+    """The full study's steps [s] (STEP_FRACTIONS of the time unit), refused before anything
+    runs when too few to fit; see :func:`require_quick_study`."""
+    unit = time_unit(path, arm)
+    dts = study_dts(path, dt, unit, STEP_FRACTIONS)
+    require_fit(path, dts, unit=unit)
     return dts
 
 
 def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, ...]:
-    """One order check per variant, and the continuous-time runs' accuracy at dt = T/1000.
+    """One order check per variant, and the continuous-time runs' accuracy at 1/1000 of
+    the study's time unit (T/1000 unless gravity makes the task slow: :func:`time_unit`).
 
     Args:
         study: From :func:`run`.
-        path: The task it ran (its duration sets the accuracy step, its length and
-            coordinates the bound there).
+        path: The task it ran (its length and coordinates set the bound).
     """
     found = []
     span = f"{study.dts[0] * 1e3:g} to {study.dts[-1] * 1e3:g} ms" if study.dts else "none usable"
@@ -222,16 +261,16 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
                 r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
             )
         )
-    # The study's step nearest T/1000 (exactly that unless the task's switch times forbid
-    # it; the fourth-order error at a step within a few per cent of it differs by less
-    # than the round-off floor). A 1 s move's is 1 ms, the check's name.
-    accuracy_dt = path.duration * ACCURACY_FRACTION
+    # The study's step nearest 1/1000 of the time unit (exactly that unless the task's
+    # switch times forbid it; the fourth-order error at a step within a few per cent of it
+    # differs by less than the round-off floor). A 1 s unit's is 1 ms, the check's name.
+    accuracy_dt = study.unit_s * ACCURACY_FRACTION
     near = study.accuracy_dt
     at_1ms = {key: study.error_at(key, near) for key in CONTINUOUS_TIME}
     if abs(near - accuracy_dt) > plan.GRID_RTOL * accuracy_dt:
-        where = f" (at dt = {near * 1e3:.4g} ms, the study's nearest to T/1000)"
-    else:  # the check's name says 1 ms; any other T/1000 is named
-        where = "" if near == 0.001 else f" (at dt = T/1000 = {near * 1e3:.4g} ms)"
+        where = f" (at dt = {near * 1e3:.4g} ms, the study's nearest to unit/1000)"
+    else:  # the check's name says 1 ms; any other unit/1000 is named
+        where = "" if near == 0.001 else f" (at dt = unit/1000 = {near * 1e3:.4g} ms)"
     n_near = round(path.duration / near)
     tol = tolerances.continuous_time_tolerance(path.length, position_scale(path), n_near)
     found.append(
@@ -259,14 +298,14 @@ def convergence_order(label: str, observed: float, expected: int, *, detail: str
 
 
 def continuous_time_accuracy(value: float, tol: Tolerance, *, detail: str) -> Check:
-    """Both continuous-time runs at dt = T/1000: their larger error [m] against `tol`."""
+    """Both continuous-time runs at dt = unit/1000: their larger error [m] against `tol`."""
     return make_check(
         CheckId.CONTINUOUS_TIME,
         value,
         tol,
         meaning="with the torque at each RK4 stage's own time, MuJoCo's RK4 and the "
         f"harness's reference RK4 stay on the path to {tolerances.CONTINUOUS_TIME_PER_METRE:g} "
-        "m per metre of path at dt = T/1000 (1 ms for a 1 s move)",
+        "m per metre of path at 1/1000 of the task's time unit (1 ms for Example 3A)",
         detail=detail,
     )
 
@@ -283,7 +322,10 @@ class ConvergenceStage(Stage):
 
     def run(self, evidence: Evidence) -> ConvergenceStudy:
         p = evidence.plan
-        return run(evidence.model, p.path, p.arm, elbow=p.elbow, dts=study_dts(p.path, p.dt))
+        # The unit of the scenario's arm, as require_quick_study refused or accepted it.
+        unit = time_unit(p.path, evidence.scenario.arm)
+        dts = study_dts(p.path, p.dt, unit)
+        return run(evidence.model, p.path, p.arm, elbow=p.elbow, dts=dts, unit=unit)
 
     def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:
         return checks_of(result, evidence.plan.path)

@@ -5,6 +5,7 @@ them; the report and the JSON read these).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -12,12 +13,13 @@ import numpy as np
 
 from validate.engines.runs import Divergence
 
-# The study's timesteps are fractions of the move's duration T [s per s of move]: the
-# commanded motion is a function of t/T, and an integrator of order p leaves about
-# L (dt/T)^p on a path of length L, so steps at the same dt/T put the errors of a move of
-# any duration, length or speed at the same share of the path (a 10 s move of 100 m at
-# 10 to 1 ms had one fourth-order error above the floor; at 250 to 10 ms it has Example
-# 3A's five). Example 3A lasts T = 1 s, so these are its steps in seconds, as before.
+# The study's timesteps are fractions of the task's time unit, its duration T unless
+# gravity makes it slow (time_unit below) [s per s]: the commanded motion is a function of
+# t/T, and an integrator of order p leaves about L (dt/T)^p on a path of length L, so steps
+# at the same dt/T put the errors of a move of any duration, length or speed at the same
+# share of the path (a 10 s move of 100 m at 10 to 1 ms had one fourth-order error above
+# the floor; at 250 to 10 ms it has Example 3A's five). Example 3A lasts T = 1 s, so these
+# are its steps in seconds, as before.
 # 1/40 and 1/50 of T are there for the fourth-order runs, whose errors reach the round-off
 # floor by T/1000 (their fits had 3 points, T/100 to T/400). On Example 3A the local order
 # between neighbouring steps is 3.94 to 3.99 from 25 ms down, 3.90 from 50 ms (left out);
@@ -40,16 +42,26 @@ QUICK_FRACTIONS = STEP_FRACTIONS[:6]
 # carry up to 10 % round-off, which bends a fourth-order slope by more than the 0.15 the
 # check allows. The steps per run are the same at every T (T / dt is fixed), so the floor
 # scales with the coordinates alone, as the errors do.
+# The same dt/T gives the same errors only at the same sqrt(g / l) T, l = l1 + l2 the
+# reach: driven open loop, an error grows under gravity at a rate of order sqrt(g / l), by
+# up to exp(sqrt(g / l) T) over the move (the long diagonal at T = 2 s gives, at every
+# dt/T, the errors it gives at T = 1 s with g = 39.2 m/s^2; with g = 0.01 m/s^2 its Euler
+# errors are a quarter as large and its fit 1.025). The fractions and the asymptotic ranges
+# above were set on the book's move, sqrt(9.8 / 2) x 1 s = 2.21; a slower task (the long
+# diagonal: 4.43, Euler errors of 14 % of its path at T/100 = 20 ms, fit 0.84) is judged
+# at the same shares of the time in which it would have the book's 2.21, the duration of
+# the book-like move of its arm (1 s for the shipped 1 m arms, 10 s for 100 m links).
+BOOK_GRAVITY_TIMES = math.sqrt(9.8 / 2.0)
 # Two points always lie on a line, a third tests that the errors follow a power law; a
 # fourth keeps one point with more round-off or higher-order share from setting the slope.
 MIN_FIT_POINTS = 4
-# A task must allow MIN_FIT_POINTS steps at least this coarse [share of T] for the
+# A task must allow MIN_FIT_POINTS steps at least this coarse [share of the unit] for the
 # fourth-order fits, or the study is refused before it runs: finer ones fall within a few
 # times of the round-off floor (on Example 3A, C (dt/T)^4 with C = 1.0 m is 3.9e-11 m at
 # T/400 and 7.7e-12 m at T/600, about twice the quick study's floor); at another T the
 # errors at the same dt/T are the same share of the path.
 FOURTH_ORDER_FINEST_FRACTION = 0.0025
-# The timestep [share of T] at which the continuous-time runs must stay within 1e-9 m per
+# The timestep [share of the unit] at which the continuous-time runs must stay within 1e-9 m per
 # metre of path: 1 ms on Example 3A (tolerances.continuous_time_tolerance).
 ACCURACY_FRACTION = 0.001
 EXPLANATION = (
@@ -130,21 +142,22 @@ class ConvergenceStudy:
         results: One per variant, in VARIANTS order.
         roundoff_floor_m: Errors at or below it were left out of the fits [m]
             (:func:`validate.checks.convergence.study_floor`).
-        duration_s: The move's duration T [s], of which the steps are shares.
+        unit_s: The task's time unit [s], of which the steps are shares (its duration,
+            unless gravity makes it slow: :func:`validate.checks.convergence.time_unit`).
         explanation: Why holding the torque at the step's start costs RK4 its order.
     """
 
     dts: tuple[float, ...]
     results: tuple[VariantResult, ...]
     roundoff_floor_m: float
-    duration_s: float
+    unit_s: float
     explanation: str = EXPLANATION
 
     @property
     def accuracy_dt(self) -> float:
-        """The study's step [s] nearest ACCURACY_FRACTION of the duration, T/1000: exactly
+        """The study's step [s] nearest ACCURACY_FRACTION of the unit, 1/1000 of it: exactly
         it unless the task's switch times forbid it (the continuous-time check's)."""
-        target = self.duration_s * ACCURACY_FRACTION
+        target = self.unit_s * ACCURACY_FRACTION
         return min(self.dts, key=lambda h: abs(h - target))
 
     def result(self, key: str) -> VariantResult:

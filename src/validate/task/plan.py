@@ -156,6 +156,7 @@ def require_steps(
     points: int,
     finest: float,
     grid: Sequence[float],
+    unit: float,
 ) -> tuple[tuple[float, ...], tuple[bool, ...]]:
     """The steps of `dts` [s] that divide the task's times, if enough remain for a study.
 
@@ -168,8 +169,9 @@ def require_steps(
         coarse: How many of the first `dts` are fitted for the highest order only.
         points: Least number of points of a fit.
         finest: Steps [s] finer than it do not count for the highest order.
-        grid: The steps a suggested time grid must admit [s], each the duration over a
-            whole number.
+        grid: The steps a suggested time grid must admit [s], each `unit` over a whole
+            number.
+        unit: The time [s] of which the steps are shares.
 
     Returns:
         (usable, coarse_steps): the dividing steps, and per step whether it is one of the
@@ -187,14 +189,14 @@ def require_steps(
     times = ", ".join(f"{t:g} s" for t in path.switch_times)
     where = f"the duration {path.duration:g} s" + (f" and switch times {times}" if times else "")
     allowed = ", ".join(f"{h * 1e3:.4g}" for h in usable) or "none"
-    # `grid` is shares 1/n_i of the duration (T/40 ... T/1000): multiples of T / gcd(n_i)
-    # admit it all (0.1 s for a 1 s move).
-    suggested = path.duration / math.gcd(*(round(path.duration / h) for h in grid))
+    # `grid` is shares 1/n_i of the unit (1/40 ... 1/1000 of it): multiples of
+    # unit / gcd(n_i) admit it all (0.1 s for Example 3A's 1 s).
+    suggested = unit / math.gcd(*(round(unit / h) for h in grid))
     raise ValidateError(
         f"the convergence study needs {points} timesteps of at least {finest * 1e3:g} ms "
         f"(and {points} finer than its {coarse} coarsest) that divide {where}, but the steps "
         f"it can take are {allowed} ms; make those times multiples of a coarser step, such "
-        f"as {suggested:g} s"
+        f"as {suggested:.4g} s"
     )
 
 
