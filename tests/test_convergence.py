@@ -17,6 +17,9 @@ from validate.engines import mujoco_arm, mujoco_sim
 from validate.task import plan, trajectory
 
 ORDER_CHECKS = [convergence_order_id(v.label) for v in convergence.VARIANTS]
+# The full study's round-off floor on Example 3A: 10 N eps X, N = 4000 steps of 0.25 ms on
+# coordinates up to X = 1.5 m (1.3e-11 m); the quick study's, N = 1000, is a quarter of it.
+FLOOR = tolerances.roundoff_floor(1.5, 4000)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +39,9 @@ def full_study(example3a, model_path):
 
 def test_observed_order_is_the_log_log_slope(assert_close) -> None:
     dts = (0.01, 0.005, 0.0025, 0.001)
-    order, fitted, residual = convergence.observed_order(dts, tuple(3.0 * np.array(dts) ** 2))
+    order, fitted, residual = convergence.observed_order(
+        dts, tuple(3.0 * np.array(dts) ** 2), floor=FLOOR
+    )
     assert_close(order, 2.0, atol=1e-12, rtol=0, msg="slope of an exact power law")
     assert fitted == (True,) * 4 and residual < 1e-12
 
@@ -44,11 +49,13 @@ def test_observed_order_is_the_log_log_slope(assert_close) -> None:
 def test_fit_leaves_out_the_round_off_floor() -> None:
     dts = (0.02, 0.01, 0.005, 0.0025, 0.001, 0.0005)
     errors = (1.6e-7, 1e-8, 6.25e-10, 3.9e-11, 9e-13, 1.1e-13)
-    order, fitted, _ = convergence.observed_order(dts, errors)
+    order, fitted, _ = convergence.observed_order(dts, errors, floor=FLOOR)
     assert fitted == (True, True, True, True, False, False)
     assert abs(order - 4.0) < 0.02
     # Three points above the floor are fewer than MIN_FIT_POINTS = 4.
-    too_few, _, _ = convergence.observed_order(dts, (1.6e-7, 1e-8, 6e-10, 1e-12, 1e-13, 1e-13))
+    too_few, _, _ = convergence.observed_order(
+        dts, (1.6e-7, 1e-8, 6e-10, 1e-12, 1e-13, 1e-13), floor=FLOOR
+    )
     assert np.isnan(too_few)
 
 
@@ -102,7 +109,7 @@ def test_the_wrong_side_at_the_switch_costs_three_orders(setup) -> None:
         wrong_end = np.concatenate([start[1:], end[-1:]])
         run = mujoco_sim.simulate_stage_torques(model, q0, qd0, start, mid, wrong_end, dt=dt)
         errors.append(float(np.linalg.norm(run.site - path.sample(t_grid).p, axis=1).max()))
-    order, _, _ = convergence.observed_order(dts, tuple(errors))
+    order, _, _ = convergence.observed_order(dts, tuple(errors), floor=FLOOR)
     assert abs(order - 1.0) < 0.15, order
 
 
@@ -120,7 +127,8 @@ def test_example3a_convergence_checks_pass(example3a_results, name) -> None:
 def test_full_study_orders(full_study) -> None:
     """All eight timesteps: each variant's observed order within 0.15 of theory's."""
     s = full_study.study
-    assert s.dts == convergence.DTS
+    assert s.dts == convergence.STEP_FRACTIONS  # shares of Example 3A's 1 s
+    assert s.roundoff_floor_m == FLOOR
     expected = {"euler": 1, "implicitfast": 1, "rk4_start": 1, "rk4_midpoint": 2,
                 "rk4_mjcb_control": 4, "reference_rk4": 4}  # fmt: skip
     for key, order in expected.items():
@@ -160,8 +168,8 @@ def test_convergence_command(tmp_path, capsys) -> None:
     assert doc["passed"] is True
     runs = {r["key"]: r for r in doc["convergence"]["runs"]}
     assert set(runs) == {v.key for v in convergence.VARIANTS}
-    assert all(len(r["max_error_m"]) == len(convergence.DTS) == 8 for r in runs.values())
-    assert doc["convergence"]["dts"] == list(convergence.DTS)
+    assert all(len(r["max_error_m"]) == len(convergence.STEP_FRACTIONS) == 8 for r in runs.values())
+    assert doc["convergence"]["dts"] == list(convergence.STEP_FRACTIONS)
     explanation = doc["convergence"]["explanation"]
     assert explanation.endswith(".") and explanation.count(". ") == 1, "two sentences"
     # A second run may replace its own results file, never a foreign one.
@@ -174,14 +182,17 @@ def test_convergence_command(tmp_path, capsys) -> None:
 
 def test_study_steps_divide_an_oddly_timed_task(example3a) -> None:
     """A 0.125 s move switches at 62.5 ms, which 25, 20, 10, 5 and 1 ms do not divide; the
-    study takes the nearest steps that do, and keeps Example 3A's exactly."""
+    study takes shares of its own duration, which do (3.125 to 0.125 ms), and keeps
+    Example 3A's exactly."""
     example = example3a
     path = example.path
-    assert convergence.study_dts(path, example.dt) == (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
+    unit = convergence.time_unit(path, example.arm)
+    expected = (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
+    assert convergence.study_dts(path, example.dt, unit) == expected
     short = example.with_options(end=(1.5, 0.0625), duration=0.125, dt=0.0005)
     path = short.path
-    dts = convergence.study_dts(path, short.dt)
-    assert len(set(dts)) == len(convergence.QUICK_DTS)
+    dts = convergence.study_dts(path, short.dt, convergence.time_unit(path, short.arm))
+    assert len(set(dts)) == len(convergence.QUICK_FRACTIONS)
     for h in dts:
         for t in (path.duration, *path.switch_times):
             assert abs(t / h - round(t / h)) < 1e-9, f"{h} s does not divide {t} s"

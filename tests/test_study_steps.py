@@ -47,20 +47,22 @@ def trapezoid_333(example3a):
     return example3a.with_options(profile="trapezoid", accel_time=0.333)
 
 
-def test_min_fit_points_is_four_and_exactly_four_fit(assert_close) -> None:
+def test_min_fit_points_is_four_and_exactly_four_fit(example3a, assert_close) -> None:
     assert convergence.MIN_FIT_POINTS == 4
     dts = (0.02, 0.01, 0.005, 0.0025, 0.001)
     exact = tuple(1.0 * h**4 for h in dts)  # 1.6e-7 ... 1e-12 m: the last below the floor
-    order, fitted, _ = convergence.observed_order(dts, exact)
+    # Example 3A's quick-study floor: 10 N eps X for N = 1000 steps on X = 1.5 m, 3.3e-12 m.
+    floor = convergence.study_floor(example3a.path, convergence.QUICK_FRACTIONS)
+    order, fitted, _ = convergence.observed_order(dts, exact, floor=floor)
     assert fitted == (True, True, True, True, False)
     assert_close(order, 4.0, atol=1e-9, rtol=0, msg="slope of an exact quartic")
-    three, _, _ = convergence.observed_order(dts[1:], exact[1:])
+    three, _, _ = convergence.observed_order(dts[1:], exact[1:], floor=floor)
     assert three != three, "three points above the floor must not make a fit"
 
 
 def test_lower_orders_are_not_fitted_on_the_coarse_steps(example3a_results) -> None:
     study = example3a_results.convergence
-    assert study.dts == convergence.QUICK_DTS == (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
+    assert study.dts == convergence.QUICK_FRACTIONS == (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
     for r in study.results:
         if r.variant.expected_order == 4:
             assert r.fitted == (True,) * 5 + (False,), r.variant.key
@@ -83,10 +85,10 @@ def test_the_study_dts_are_distinct_where_targets_round_alike(example3a) -> None
     """Ramps of 0.33 s at dt = 10 ms leave a 10 ms common step: the targets 25 and 20 ms
     both round to it."""
     sc = example3a.with_options(profile="trapezoid", accel_time=0.33, dt=0.01)
-    dts = convergence.study_dts(sc.path, sc.dt)
+    dts = convergence.study_dts(sc.path, sc.dt, 1.0)
     assert [round(h * 1e3, 4) for h in dts] == [10.0, 5.0, 3.3333, 2.5, 2.0, 1.0]
     assert plan.dividing(sc.path, dts) == dts
-    usable, coarse = convergence.require_fit(sc.path, dts)
+    usable, coarse = convergence.require_fit(sc.path, dts, unit=1.0)
     assert usable == dts and coarse == (True, True, False, False, False, False)
 
 
@@ -94,12 +96,12 @@ def test_a_step_set_just_big_enough_is_accepted_and_one_less_refused(example3a) 
     """Four steps of at least 2.5 ms (25, 20, 10, 5 -> 10, 5, 3.33, 2.5 ms) pass; with
     the common step 5 ms (5, 2.5, 1.67, 1.25 ms) only two are that coarse."""
     ten = example3a.with_options(profile="trapezoid", accel_time=0.33, dt=0.01)
-    convergence.require_quick_study(ten.path, ten.dt)
+    convergence.require_quick_study(ten.path, ten.arm, ten.dt)
     five = example3a.with_options(profile="trapezoid", accel_time=0.335, dt=0.005)
-    assert [round(h * 1e3, 4) for h in convergence.study_dts(five.path, five.dt)][:4] == [
+    assert [round(h * 1e3, 4) for h in convergence.study_dts(five.path, five.dt, 1.0)][:4] == [
         5.0, 2.5, 1.6667, 1.25]  # fmt: skip
     with pytest.raises(ValidateError, match=r"needs 4 timesteps of at least 2\.5 ms"):
-        convergence.require_quick_study(five.path, five.dt)
+        convergence.require_quick_study(five.path, five.arm, five.dt)
 
 
 def test_pipeline_refuses_before_anything_runs(trapezoid_333, tmp_path) -> None:
@@ -123,8 +125,22 @@ def test_cli_refuses_switch_times_that_admit_one_step(tmp_path, capsys) -> None:
     assert not out.exists(), "a refused run writes nothing (nor the model it generates)"
 
 
-@pytest.mark.parametrize("name", ["example3a", "horizontal", "long-diagonal", "quintic-light"])
+# The quick study's steps [ms] of each shipped scenario. Example 3A's unit is its 1 s; the
+# 1.6 s and 2 s moves of the 1 m arms are slower under gravity than the book's
+# (sqrt(g / (l1 + l2)) T = 3.5 and 4.4 against 2.21), so their unit is the book-like 1 s
+# of their arm and they keep Example 3A's steps; quintic-light's 1.4 m reach in 1.2 s
+# (3.2) gets 2.21 sqrt(1.4 / 9.8) = 0.837 s, whose shares T_c / k of its 1.2 s follow.
+SHIPPED_STEPS_MS = {
+    "example3a": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
+    "horizontal": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
+    "long-diagonal": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
+    "quintic-light": (1200 / 57, 1200 / 72, 1200 / 143, 1200 / 287, 1200 / 574, 1200 / 1434),
+}
+
+
+@pytest.mark.parametrize("name", list(SHIPPED_STEPS_MS))
 def test_shipped_scenarios_are_accepted(name) -> None:
     sc = load_named(name)
-    convergence.require_quick_study(sc.path, sc.dt)
-    assert convergence.study_dts(sc.path, sc.dt) == pytest.approx(convergence.QUICK_DTS, rel=1e-12)
+    convergence.require_quick_study(sc.path, sc.arm, sc.dt)
+    dts = convergence.study_dts(sc.path, sc.dt, convergence.time_unit(sc.path, sc.arm))
+    assert tuple(h * 1e3 for h in dts) == pytest.approx(SHIPPED_STEPS_MS[name], rel=1e-12)

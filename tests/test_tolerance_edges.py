@@ -290,14 +290,18 @@ def test_energy_balance_at_a_millionth_of_the_work(work) -> None:
 # --- continuous time ---------------------------------------------------------------------
 
 
-def _study(error_at_1ms: float) -> convergence.ConvergenceStudy:
+def _study(error_at_1ms: float, unit: float) -> convergence.ConvergenceStudy:
     dts = (0.01, 0.005, 0.0025, 0.001)
     errors = (1e-6, 1e-7, 1e-8, error_at_1ms)
     results = tuple(
         convergence.VariantResult(v, errors, math.nan, (False,) * 4, math.nan, ())
         for v in convergence.VARIANTS
     )
-    return convergence.ConvergenceStudy(dts=dts, results=results)
+    # The floor only decides the fits, which these checks do not read.
+    floor = tolerances.roundoff_floor(1.5, 1000)
+    return convergence.ConvergenceStudy(
+        dts=dts, results=results, roundoff_floor_m=floor, unit_s=unit
+    )
 
 
 @pytest.mark.parametrize("name", ["example3a", "long-diagonal", "quintic-light"])
@@ -308,7 +312,9 @@ def test_continuous_time_at_1e9_per_metre(name) -> None:
     x = max(abs(v) for v in (*sc.start, *sc.end))
     bound = 1e-9 * math.dist(sc.start, sc.end) + 10 * round(sc.duration / 1e-3) * EPS * x
     for factor, passes in ((INSIDE, True), (OUTSIDE, False)):
-        c = find(convergence.checks_of(_study(factor * bound), sc.path), CheckId.CONTINUOUS_TIME)
+        # 1 ms is the study's step nearest 1/1000 of each scenario's unit (0.84 to 1 s).
+        study = _study(factor * bound, convergence.time_unit(sc.path, sc.arm))
+        c = find(convergence.checks_of(study, sc.path), CheckId.CONTINUOUS_TIME)
         assert c.passed is passes, (name, factor, c.value, c.tolerance)
 
 
