@@ -1,9 +1,11 @@
-"""The same verdicts at every mass and length scale.
+"""The same verdicts at every mass, length and time scale.
 
 The bounds between computations are atol + round-off of the problem's own scale
 (:mod:`validate.checks.tolerances`): 1e6 kg masses or 100 m links pass as the book's arm
 does, and a 1e-6 relative change of a mass fails the torque and term checks at each of
-those scales.
+those scales. The convergence study takes its steps as shares of the move's duration and
+its round-off floor from the path's coordinates, so the book's move at 10 times the
+duration and 100 times the lengths (the same accelerations) gets the same verdicts.
 """
 
 from __future__ import annotations
@@ -20,9 +22,8 @@ import pytest
 from validate.__main__ import main
 from validate.arm import closed_form
 from validate.arm.params import Arm
-from validate.checks import terms, tolerances, torques
-from validate.checks.check import CheckId, convergence_order_id
-from validate.checks.convergence import VARIANTS
+from validate.checks import convergence, terms, tolerances, torques
+from validate.checks.check import CheckId
 from validate.engines.mujoco_model import RoundTrip
 from validate.task import plan, scenario
 
@@ -58,12 +59,6 @@ SCALES = {
     # same ratio of inertial to gravity torques), dt x10 so dt / T is the book's.
     "long-slow": (100.0, 2.268, 4.535, 100.0, 10.0, 0.01),
 }
-# The fourth-order variants of the convergence study. Its steps are fixed at 10 to 1 ms
-# (QUICK_DTS), where on a 10 s move of 100 m they leave L (dt / T)^4 = 1e-10 m at 10 ms and
-# 6e-12 m at 5 ms: only one point stands above the study's fixed 1e-11 m round-off floor
-# (checks/convergence.py ROUNDOFF_FLOOR_M), and three are needed to fit an order. Steps
-# scaled with the duration (100 to 10 ms here) would fit it.
-FOURTH_ORDER = {convergence_order_id(v.label) for v in VARIANTS if v.expected_order == 4}
 # The checks whose bounds this file is about.
 SCALED = {
     CheckId.TORQUE_RNEA,
@@ -133,23 +128,60 @@ def test_heavy_arm_was_failing_on_absolute_bounds(runs) -> None:
 
 
 @pytest.mark.slow
-def test_long_slow_arm_passes_every_scaled_check(runs) -> None:
-    """100 m links in 10 s pass every check whose bound scales; the only failures are the
-    fourth-order convergence orders, whose timesteps and floor are fixed (see FOURTH_ORDER)."""
-    _, doc = runs("long-slow")
-    assert _failed(doc) & SCALED == set()
-    assert _failed(doc) <= FOURTH_ORDER
+def test_long_slow_arm_passes(runs) -> None:
+    """100 m links in 10 s: the study's steps were fixed at 10 to 1 ms, where a 10 s move of
+    100 m leaves L (dt/T)^4 = 1e-10 m at 10 ms and 6e-12 m at 5 ms, one fourth-order point
+    above a fixed 1e-11 m floor; at 250 to 10 ms (shares of its 10 s) above the floor
+    10 N eps X of its 150 m coordinates it fits five, as the book does."""
+    code, doc = runs("long-slow")
+    assert code == 0, _failed(doc)
+    assert doc["convergence"]["dts"] == pytest.approx([0.25, 0.2, 0.1, 0.05, 0.025, 0.01])
+
+
+def _verdicts(doc: dict) -> dict[str, bool]:
+    return {c["name"]: c["passed"] for c in doc["checks"]}
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the convergence study's steps (10 to 1 ms) and round-off floor (1e-11 m) are "
-    "fixed, not scaled with the move's duration and coordinates",
-)
-def test_long_slow_arm_passes(runs) -> None:
-    code, doc = runs("long-slow")
-    assert code == 0, _failed(doc)
+def test_ten_times_the_duration_gives_the_same_verdicts(runs) -> None:
+    """The book's move and the same move in 10 T with lengths x100 (a = 4 L / T^2, the same
+    accelerations, the same ratio of inertial to gravity torques, so the same angles at the
+    same t/T): every check has the same verdict, the study's steps are 10 times the book's,
+    its floor 100 times (coordinates x100, the same steps per run), and each variant fits
+    the same points to the same order."""
+    _, book = runs("book")
+    _, slow = runs("long-slow")
+    assert _verdicts(slow) == _verdicts(book)
+    b, s = book["convergence"], slow["convergence"]
+    assert s["dts"] == pytest.approx([10 * h for h in b["dts"]], rel=1e-12)
+    assert s["roundoff_floor_m"] == pytest.approx(100 * b["roundoff_floor_m"], rel=1e-12)
+    for rb, rs in zip(b["runs"], s["runs"], strict=True):
+        assert rs["fitted"] == rb["fitted"], rb["key"]
+        # The errors are the book's x100 but for round-off, which the fits leave out.
+        assert abs(rs["observed_order"] - rb["observed_order"]) < 1e-3, rb["key"]
+
+
+@pytest.mark.parametrize("factor", [0.1, 10.0, 1e3])
+def test_the_study_unit_and_steps_scale_with_the_move(example3a, factor) -> None:
+    """Duration x f, lengths and path x f^2 (the book's accelerations): the unit and every
+    step of the quick and full studies scale by f, the floor by f^2; a faster or slower
+    move of the same arm would not (its unit is its own duration only up to the book's
+    sqrt(g / (l1 + l2)) T)."""
+    sc = scenario.parse(
+        TEMPLATE.format(name="scaled", l=factor**2, m1=2.268, m2=4.535, x=1.5 * factor**2,
+                        length=factor**2, duration=factor, a=4.0, dt=0.001 * factor),
+        source="scaled.toml",
+    )  # fmt: skip
+    unit = convergence.time_unit(sc.path, sc.arm)
+    assert unit == pytest.approx(factor * convergence.time_unit(example3a.path, example3a.arm))
+    for fractions in (convergence.QUICK_FRACTIONS, convergence.STEP_FRACTIONS):
+        dts = convergence.study_dts(sc.path, sc.dt, unit, fractions)
+        assert dts == pytest.approx([factor * f for f in fractions], rel=1e-12)
+        floor = convergence.study_floor(sc.path, dts)
+        assert floor == pytest.approx(
+            factor**2 * convergence.study_floor(example3a.path, fractions)
+        )
+    convergence.require_quick_study(sc.path, sc.arm, sc.dt)
 
 
 def _states(arm: Arm, name: str):
