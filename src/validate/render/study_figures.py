@@ -80,7 +80,8 @@ def convergence_figure(results: Results) -> SvgFigure:
         accuracy = find(results.checks, CheckId.CONTINUOUS_TIME)
         ax.plot([study.accuracy_dt * _MS], [accuracy.tolerance], "_", ms=22, mew=2,
                 color=TOLERANCE["color"],
-                label=f"T/1000 bound, continuous time: {sci(accuracy.tolerance)} m")  # fmt: skip
+                label=f"{study.accuracy_dt * _MS:.4g} ms bound, continuous time: "
+                f"{sci(accuracy.tolerance)} m")  # fmt: skip
         ax.set_xscale("log")
         ax.set_xticks(dts, [f"{x:g}" for x in dts])
         ax.minorticks_off()
