@@ -131,11 +131,16 @@ def test_a_diverging_run_fails_every_check_that_reads_it(diverging) -> None:
 
 
 def test_a_tiny_arm_fails_through_a_subprocess_and_keeps_its_model(tmp_path) -> None:
-    """l1 = l2 = 0.01 m, the model generated: a failing run's rule, the model stays."""
+    """l1 = l2 = 0.01 m, the model generated: a failing run's rule, the model stays.
+
+    At dt = 25 ms, where the run itself diverges: the convergence study no longer does at
+    the default dt, as it takes its steps from the tiny arm's time unit (its 1 s move is
+    slow under gravity, sqrt(g / (l1 + l2)) T = 22: 0.1 s, so 2.5 to 0.1 ms), not from
+    Example 3A's 25 to 1 ms, where its runs diverged."""
     toml = _tiny_scenario(tmp_path)
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "validate", "run", str(toml), "--out", str(out)],
+        [sys.executable, "-m", "validate", "run", str(toml), "--out", str(out), "--dt", "0.025"],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 1, proc.stderr
