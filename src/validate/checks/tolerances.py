@@ -258,8 +258,9 @@ def energy_tolerance(scale: float, steps: int) -> Tolerance:
     )
 
 
-# What the continuous-time runs (torque at each RK4 stage's own time) may leave at
-# dt = T/1000, 1 ms for a 1 s move [m per m of path]. A move of duration T leaves about
+# What the continuous-time runs (torque at each RK4 stage's own time) may leave at 1/1000
+# of the study's time unit, T/1000 unless gravity makes the move slow (1 ms for Example
+# 3A) [m per m of path]. A move of duration T leaves about
 # L (dt/T)^p at order p: at dt/T = 1e-3, 1e-12 L at fourth order and 1e-6 L at second (a
 # torque held over the step), whatever T; the bound sits between them, three decades from
 # each, as the tracking default (TRACKING_PER_METRE) sits at second order.
@@ -267,13 +268,13 @@ CONTINUOUS_TIME_PER_METRE = 1e-9
 
 
 def continuous_time_tolerance(length: float, position_scale: float, steps: int) -> Tolerance:
-    """The continuous-time runs' bound [m] at dt = T/1000.
+    """The continuous-time runs' bound [m] at 1/1000 of the study's time unit (T/1000
+    unless the move is slow under gravity: :func:`validate.checks.convergence.time_unit`).
 
     Args:
         length: The path's length L [m].
         position_scale: The largest coordinate of the path [m] (of its round-off).
-        steps: How many steps the run at T/1000 takes (1000 unless the task's switch
-            times forbid T/1000 itself).
+        steps: How many steps that run takes (1000 for Example 3A).
     """
     floor = roundoff_floor(position_scale, steps)
     return Tolerance(
@@ -282,7 +283,7 @@ def continuous_time_tolerance(length: float, position_scale: float, steps: int) 
         f"{CONTINUOUS_TIME_PER_METRE:g} m per metre of path ({length:.4g} m here) plus the "
         f"round-off floor {floor:.3g} m of {steps} steps on coordinates up to "
         f"{position_scale:.4g} m = {CONTINUOUS_TIME_PER_METRE * length + floor:.3g} m: a "
-        "fourth-order run leaves about L (dt/T)^4 at dt = T/1000, 1e-12 L for a move of any "
+        "fourth-order run leaves about L (dt/T)^4 at dt/T = 1e-3, 1e-12 L for a move of any "
         "duration T, a second-order one (torques held at midpoints) L (dt/T)^2, 1e-6 L; the "
         "bound sits three decades from each",
     )
