@@ -58,9 +58,14 @@ def _imports(path: Path) -> set[str]:
             found.add(node.module)
             found |= {f"{node.module}.{alias.name}" for alias in node.names}
     modules = _modules()
-    return {
-        name for name in found if name in modules or name.split(".")[0] in ("mujoco", "pinocchio")
-    }
+    return {name for name in found if name in modules or name.split(".")[0] in ENGINE_PACKAGES}
+
+
+# The physics libraries: only validate.engines imports them, and of MuJoCo Warp's (the
+# optional extra) only validate.engines.mujoco_warp, so the rest runs without it.
+ENGINE_PACKAGES = ("mujoco", "pinocchio", "warp", "mujoco_warp")
+WARP_PACKAGES = ("warp", "mujoco_warp")
+WARP_MODULE = "validate.engines.mujoco_warp"
 
 
 MODULES = _modules()
@@ -70,8 +75,10 @@ MODULES = _modules()
 def test_imports_point_down_the_layers(module: str) -> None:
     here = _layer(module)
     for imported in _imports(MODULES[module]):
-        if imported.split(".")[0] in ("mujoco", "pinocchio"):
+        if imported.split(".")[0] in ENGINE_PACKAGES:
             assert module.startswith("validate.engines"), f"{module} imports {imported}"
+            if imported.split(".")[0] in WARP_PACKAGES:
+                assert module == WARP_MODULE, f"{module} imports {imported}"
             continue
         if imported == "validate":
             continue
@@ -112,7 +119,7 @@ def test_module_is_at_most_400_lines(module: str) -> None:
 def test_reading_results_loads_no_engine(module: str) -> None:
     """The report and the CLI's start read results without importing MuJoCo or Pinocchio
     (Pinocchio alone costs a few hundred ms a command that does not need it)."""
-    engines = "('mujoco', 'pinocchio')"
+    engines = "('mujoco', 'pinocchio', 'warp', 'mujoco_warp')"
     code = f"import sys, {module}; print(sorted(m for m in {engines} if m in sys.modules))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]", f"{module} imports {done.stdout.strip()}"

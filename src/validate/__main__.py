@@ -95,6 +95,11 @@ def _add_run_options(
     cmd.add_argument(
         "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
     )
+    cmd.add_argument(
+        "--engine", choices=("mujoco", "warp"), default="mujoco",
+        help="the simulator checked: mujoco (MuJoCo C, float64; default) or warp (MuJoCo "
+        "Warp, float32, needs pip install '.[warp]')",
+    )  # fmt: skip
     _add_output_options(cmd, default_json=f"{default_name}.json", report=True)
     cmd.add_argument(
         "--series", type=Path, metavar="PATH.npz",
@@ -282,7 +287,7 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
         "model": args.model, "elbow": args.elbow, "dt": args.dt,
         "integrator": args.integrator, "out": args.out, "json_path": args.json,
         "report": not args.no_report, "command": args.command_line,
-        "series_path": args.series,
+        "series_path": args.series, "engine": args.engine,
     }  # fmt: skip
 
 

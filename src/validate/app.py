@@ -55,6 +55,7 @@ def run_scenario(
     command: str,
     generate: bool = False,
     series_path: Path | None = None,
+    engine: str = "mujoco",
 ) -> int:
     """Runs one scenario end to end and writes its JSON (and page).
 
@@ -69,7 +70,13 @@ def run_scenario(
         generate: Generate the model when `model` is None.
         command: The command line, for the page's provenance.
         series_path: Where to write every row of the time series (.npz), or None.
+        engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
     """
+    if engine == "warp":
+        # Refused first, before anything is read or written, with the install command.
+        from validate.engines import mujoco_warp
+
+        mujoco_warp.require()
     from validate import pipeline
     from validate.checks import convergence
     from validate.render import html, text
@@ -110,7 +117,7 @@ def run_scenario(
         started = datetime.now(UTC)
         # A diverging run is a failing run like any other (its stability check fails), so
         # it gets its results, page and model too.
-        results = pipeline.run(sc, model_path=model_path)
+        results = pipeline.run(sc, model_path=model_path, engine=engine)
         # Both outputs are made before either is written, so a failure while drawing cannot
         # leave a new JSON beside an old page; a failing run gets its page too.
         json_text = results.to_json()

@@ -30,7 +30,7 @@ from validate.checks.stage import Evidence, Rerun, Stage
 from validate.checks.terms import TermsStage
 from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, pinocchio_model
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
 from validate.errors import ValidateError
 from validate.results import Results, Series, Settings, StudyResults, TableRow
 from validate.task import feasibility, plan, trajectory
@@ -53,12 +53,14 @@ DEPTH_STAGES: tuple[Stage, ...] = (
 )
 
 
-def run(scenario: Scenario, *, model_path: Path) -> Results:
+def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Results:
     """Runs every check of the scenario on the model.
 
     Args:
         scenario: What to check and how to simulate it.
         model_path: The MJCF file of the arm.
+        engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp simulates and computes the
+            inverse-dynamics torques; the depth stages still use MuJoCo C).
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
@@ -66,7 +68,8 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
     """
     feasible = feasibility.check(scenario)
     convergence.require_quick_study(scenario.path, scenario.dt)
-    evidence = gather(scenario, model_path=model_path)
+    evidence = gather(scenario, model_path=model_path, engine=engine)
+    info = mujoco_warp.info() if engine == "warp" else mujoco_warp.mujoco_c_info()
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
     results: dict[Stage, Any] = {}
@@ -104,6 +107,10 @@ def run(scenario: Scenario, *, model_path: Path) -> Results:
             controls="analytic torque at each step's midpoint, held over the step",
             profile=scenario.profile,
             switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
+            engine=info.engine,
+            engine_version=info.version,
+            precision=info.precision,
+            device=info.device,
         ),
         checks=tuple(checks),
         table=book_table(scenario.path, evidence.facts.arm, elbow=scenario.elbow),
@@ -193,7 +200,7 @@ def refuse_beyond_memory(scenario: Scenario) -> None:
     )
 
 
-def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
+def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Evidence:
     """The evidence every stage reads: the model in both engines, the plan, the three
     torque computations on the plan's states, and the open-loop simulation.
 
@@ -218,12 +225,19 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
             f"({audit.detail}): {exc}"
         ) from None
     s = run_plan.states
-    inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
     pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
+    if engine == "warp":
+        # All states in one launch, one per Warp world; Warp raises no MuJoCo warnings.
+        tau_engine = mujoco_warp.inverse(model, s.theta, s.omega, s.alpha)
+        inverse_warnings: tuple[str, ...] = ()
+    else:
+        inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
+        tau_engine, inverse_warnings = inverse.tau, inverse.warnings
+    simulator = mujoco_warp.simulate if engine == "warp" else mujoco_sim.simulate
 
     def simulate(ctrl: FloatArray, dt: float) -> mujoco_sim.Rollout:
         # ctrl is per joint (tau1, tau2); MuJoCo takes it per actuator.
-        return mujoco_sim.simulate(
+        return simulator(
             model, s.theta[0], s.omega[0], mujoco_arm.controls(model, ctrl), dt=dt,
             integrator=scenario.integrator,
         )  # fmt: skip
@@ -241,10 +255,11 @@ def gather(scenario: Scenario, *, model_path: Path) -> Evidence:
         pin_model=pin_model,
         parts=closed_form.torques(s.theta, s.omega, s.alpha, facts.arm),
         tau_rnea=pinocchio_model.rnea(pin_model, s.theta, s.omega, s.alpha),
-        tau_mujoco=inverse.tau,
-        inverse_warnings=inverse.warnings,
+        tau_mujoco=tau_engine,
+        inverse_warnings=inverse_warnings,
         rollout=simulate(run_plan.controls.ctrl, scenario.dt),
         reruns=(reruns[0], reruns[1]),
+        engine=engine,
     )
 
 

@@ -66,6 +66,12 @@ class Settings:
     controls: str
     profile: str = "bang-bang"
     switch_times: tuple[float, ...] = ()
+    # Which engine simulated and computed mj_inverse's torques: "mujoco" (MuJoCo C,
+    # float64) or "warp" (MuJoCo Warp, float32), its version, precision and device.
+    engine: str = "mujoco"
+    engine_version: str = ""
+    precision: str = "float64"
+    device: str = "cpu"
 
 
 @dataclass(frozen=True)

@@ -61,6 +61,8 @@ class Evidence:
         inverse_warnings: MuJoCo warnings of the `mj_inverse` pass.
         rollout: MuJoCo driven open loop by the plan's held controls.
         reruns: The same at dt/2 and dt/4.
+        engine: What simulated and computed `tau_mujoco`: "mujoco" (MuJoCo C, float64)
+            or "warp" (MuJoCo Warp, float32, whose checks take float32's bounds).
     """
 
     scenario: Scenario
@@ -74,6 +76,12 @@ class Evidence:
     inverse_warnings: tuple[str, ...]
     rollout: mujoco_sim.Rollout
     reruns: tuple[Rerun, Rerun]
+    engine: str = "mujoco"
+
+    @property
+    def float32(self) -> bool:
+        """Whether the engine computes in float32 (MuJoCo Warp)."""
+        return self.engine == "warp"
 
     @property
     def tau_analytic(self) -> FloatArray:

@@ -6,6 +6,8 @@ or from what the user declares they accept. Tests assert the checks at these sam
 
 from __future__ import annotations
 
+import math
+
 from validate.checks.check import Tolerance
 
 ARM_PARAMETERS = Tolerance(
@@ -285,3 +287,42 @@ def continuous_time_tolerance(length: float, position_scale: float, steps: int) 
         "second-order one (torques held at midpoints) L (dt/T)^2, 1e-6 L; the bound sits "
         "three decades from each",
     )
+
+
+# MuJoCo Warp computes in float32: unit round-off 2^-24 (about 6e-8), where MuJoCo C's
+# float64 has eps/2. The float32 bounds below are float64's with this unit in place of
+# EPS, the same operation counts and margins: derived from the precision and the
+# problem's scales alone, before any Warp run.
+FLOAT32_UNIT_ROUNDOFF = 2.0**-24
+
+
+def float32_torque_tolerance(scale: float) -> Tolerance:
+    """The bound [N*m] on MuJoCo Warp's `mjw.inverse` against a float64 torque.
+
+    Args:
+        scale: The largest torque or torque part [N*m].
+    """
+    u = FLOAT32_UNIT_ROUNDOFF
+    rel = ROUNDOFF_STEPS_FACTOR * DYNAMICS_OPERATIONS * u * scale
+    return Tolerance(
+        TORQUE_ATOL + rel,
+        "N*m",
+        f"{TORQUE_ATOL:g} N*m + {ROUNDOFF_STEPS_FACTOR:g} x {DYNAMICS_OPERATIONS} operations x "
+        f"float32's unit round-off 2^-24 x the largest torque or torque part {scale:.4g} N*m "
+        f"= {TORQUE_ATOL + rel:.3g} N*m: MuJoCo Warp holds the states, the model and its "
+        "sums in float32 (the float64 bound with float32's unit); an effect one computation "
+        "has and another lacks moves the torques by more",
+    )
+
+
+def float32_state_floor(scale: float, steps: int) -> float:
+    """What float32 round-off of the state leaves in a position of size `scale` after
+    `steps` steps, in the unit of `scale`.
+
+    Each step rounds the state to float32 (relative error up to 2^-24); independent
+    roundings add up like a random walk, so after N steps about sqrt(N) u X (the
+    probabilistic form of Higham's bound, which the worst case N u X overstates by
+    orders of magnitude for N in the thousands). Differences between runs below it are
+    float32 noise, not truncation.
+    """
+    return math.sqrt(steps) * FLOAT32_UNIT_ROUNDOFF * scale

@@ -60,8 +60,12 @@ class TorqueStage(Stage):
 
     def checks(self, result: None, evidence: Evidence) -> tuple[Check, ...]:
         t = evidence.plan.states.t
-        tol = tolerances.torque_tolerance(parts_scale(evidence.parts))
+        scale = parts_scale(evidence.parts)
+        tol = tolerances.torque_tolerance(scale)
+        # MuJoCo Warp's mjw.inverse is float32: its bound is float32's (RNEA stays float64).
+        engine_tol = tolerances.float32_torque_tolerance(scale) if evidence.float32 else tol
+        name = "mjw.inverse" if evidence.float32 else "mj_inverse"
         return (
             torque_agreement("RNEA", evidence.tau_analytic, evidence.tau_rnea, t, tol=tol),
-            torque_agreement("mj_inverse", evidence.tau_analytic, evidence.tau_mujoco, t, tol=tol),
+            torque_agreement(name, evidence.tau_analytic, evidence.tau_mujoco, t, tol=engine_tol),
         )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,7 +51,31 @@ class TrackingError:
     t_worst: float
 
 
-def tracking(result: TrackingError, scenario: Scenario, *, tol: Tolerance, vanishes: bool) -> Check:
+# A second-order error falls 16-fold from dt to dt/4; one that falls by less than half
+# over the two halvings is no longer the integrator's but the precision's.
+FLOOR_SHRINK = 0.5
+
+
+def float32_floor(r: Refinement) -> float | None:
+    """The error [m] a float32 engine stops at, when the reruns show it; else None.
+
+    The floor is found from the runs, not assumed: the error at dt/4 is more than
+    FLOOR_SHRINK of the error at dt, so halving dt no longer shrinks it.
+    """
+    e = r.errors
+    if all(math.isfinite(x) for x in e) and e[2] > FLOOR_SHRINK * e[0]:
+        return min(e)
+    return None
+
+
+def tracking(
+    result: TrackingError,
+    scenario: Scenario,
+    *,
+    tol: Tolerance,
+    vanishes: bool,
+    float32: bool = False,
+) -> Check:
     """Max distance of the simulated end effector from the commanded point.
 
     Args:
@@ -58,13 +83,30 @@ def tracking(result: TrackingError, scenario: Scenario, *, tol: Tolerance, vanis
         scenario: What was run (the detail names its integrator and dt).
         tol: What the user accepts.
         vanishes: Whether the error vanishes as dt -> 0 (else no dt can meet `tol`).
+        float32: Whether the engine is float32 (MuJoCo Warp): an error that stops
+            shrinking with dt is then its precision's floor, and the detail says so.
     """
     error = result.summary.max_error_m
     detail = (
         f"{scenario.integrator} at dt = {scenario.dt:g} s; largest at t = {result.t_worst:.3f} s"
     )
+    r = result.summary.refinement
+    floor = float32_floor(r) if float32 else None
     if not error <= tol.value:
-        if not vanishes:
+        if floor is not None:
+            # Where the second-order truncation error alone would be the floor: a smaller
+            # dt buys nothing. From the coarsest run, by the integrator's order.
+            useful = r.dts[0] * (floor / r.errors[0]) ** (1.0 / r.expected_order)
+            detail += (
+                f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
+                f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
+                f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt, "
+                f"the precision of the state and the controls sets it); use dt >= "
+                f"{min(useful, r.dts[0]):.2g} s (a smaller one buys nothing) or a looser "
+                f"tolerance (>= {floor:.2g} m), or --engine mujoco (float64); not a physics "
+                "mismatch"
+            )
+        elif not vanishes:
             detail += (
                 "; no smaller dt meets the tolerance: the error does not vanish as dt -> 0 "
                 "(see the solution verification)"
@@ -100,13 +142,20 @@ class TrackingStage(Stage):
         fine = [r.rollout.site[:: round(p.dt / r.dt)] - p.states.path.p[: p.n_grid]
                 for r in evidence.reruns]  # fmt: skip
         scale = float(np.abs(p.states.path.p).max())
+        steps = len(evidence.reruns[1].ctrl)
+        # Below this the runs differ by round-off: float64's, or float32's on MuJoCo Warp.
+        floor = (
+            tolerances.float32_state_floor(scale, steps)
+            if evidence.float32
+            else tolerances.roundoff_floor(scale, steps)
+        )
         refinement = verification.refine(
             (error, fine[0], fine[1]),
             quantity="end-effector error",
             unit="m",
             dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
             expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
-            floor=tolerances.roundoff_floor(scale, len(evidence.reruns[1].ctrl)),
+            floor=floor,
         )
         summary = Tracking(
             max_error_m=float(norm.max()),
@@ -122,7 +171,13 @@ class TrackingStage(Stage):
         sc = evidence.scenario
         vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, result.summary.refinement)
         return (
-            tracking(result, sc, tol=tracking_tolerance(sc), vanishes=vanishes.passed),
+            tracking(
+                result,
+                sc,
+                tol=tracking_tolerance(sc),
+                vanishes=vanishes.passed,
+                float32=evidence.float32,
+            ),
             verification.order_check(CheckId.TRACKING_ORDER, result.summary.refinement),
             vanishes,
         )

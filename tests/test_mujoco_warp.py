@@ -1,0 +1,102 @@
+"""MuJoCo Warp (the optional `warp` extra) against MuJoCo C on the same arm.
+
+Marked `warp` and skipped without the extra; short runs (a few hundred steps). The first
+use in a process compiles Warp's kernels (about 20 s), cached on disk afterwards. The
+bounds are float32's, derived before the runs (validate.checks.tolerances).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from validate.__main__ import main
+from validate.arm import closed_form
+from validate.checks import tolerances
+from validate.checks.torques import parts_scale
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.engines import mujoco_warp as warp_engine
+from validate.task import plan
+from validate.task.scenario import default_model_path, load_named
+
+needs_warp = pytest.mark.skipif(
+    not warp_engine.available(), reason=f"needs the warp extra: {warp_engine.INSTALL}"
+)
+STEPS = 300
+
+
+@pytest.fixture(scope="module", name="setup")
+def _setup():  # type: ignore[no-untyped-def]
+    sc = load_named("example3a")
+    model = mujoco_arm.load(default_model_path())
+    facts = mujoco_arm.facts(model)
+    run_plan = plan.build(sc.path, facts.arm, elbow=sc.elbow, dt=sc.dt)
+    return sc, model, facts, run_plan
+
+
+@pytest.mark.warp
+@needs_warp
+def test_held_control_rollout_follows_mujoco_c(setup) -> None:  # type: ignore[no-untyped-def]
+    sc, model, _, run_plan = setup
+    s = run_plan.states
+    ctrl = mujoco_arm.controls(model, run_plan.controls.ctrl[:STEPS])
+    args = (model, s.theta[0], s.omega[0], ctrl)
+    ours = warp_engine.simulate(*args, dt=sc.dt, integrator="rk4")
+    theirs = mujoco_sim.simulate(*args, dt=sc.dt, integrator="rk4")
+    assert ours.stable and ours.qpos.shape == theirs.qpos.shape == (STEPS + 1, 2)
+    # Worst case of float32 round-off of the state, one rounding a step, ten-fold margin.
+    scale = float(np.abs(theirs.qpos).max())
+    bound = tolerances.ROUNDOFF_STEPS_FACTOR * STEPS * tolerances.FLOAT32_UNIT_ROUNDOFF * scale
+    assert np.abs(ours.qpos - theirs.qpos).max() <= bound
+    assert np.allclose(ours.t, theirs.t, rtol=1e-12, atol=0)
+
+
+@pytest.mark.warp
+@needs_warp
+def test_batched_worlds_are_the_single_runs(setup) -> None:  # type: ignore[no-untyped-def]
+    sc, model, _, run_plan = setup
+    s = run_plan.states
+    ctrl = mujoco_arm.controls(model, run_plan.controls.ctrl[:50])
+    batch = np.stack([ctrl, 0.5 * ctrl])
+    runs = warp_engine.simulate_batch(
+        model, s.theta[0], s.omega[0], batch, dt=sc.dt, integrator="rk4"
+    )
+    single = warp_engine.simulate(
+        model, s.theta[0], s.omega[0], batch[1], dt=sc.dt, integrator="rk4"
+    )
+    assert len(runs) == 2
+    assert np.array_equal(runs[1].qpos, single.qpos)
+    assert not np.array_equal(runs[0].qpos, runs[1].qpos)
+
+
+@pytest.mark.warp
+@needs_warp
+def test_inverse_agrees_with_mj_inverse_in_float32(setup) -> None:  # type: ignore[no-untyped-def]
+    _, model, facts, run_plan = setup
+    s = run_plan.states
+    q, qd, qdd = s.theta[:STEPS], s.omega[:STEPS], s.alpha[:STEPS]
+    ours = warp_engine.inverse(model, q, qd, qdd)
+    theirs = mujoco_model.inverse(model, q, qd, qdd).tau
+
+    tol = tolerances.float32_torque_tolerance(
+        parts_scale(closed_form.torques(q, qd, qdd, facts.arm))
+    )
+    assert np.abs(ours - theirs).max() <= tol.value
+
+
+@pytest.mark.warp
+@needs_warp
+def test_info_names_float32_and_the_device() -> None:
+    found = warp_engine.info()
+    assert (found.engine, found.precision) == ("warp", "float32")
+    assert found.device == "cpu" or found.device.startswith("cuda")
+    assert "mujoco-warp 4.0.0" in found.version
+
+
+def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.setattr(warp_engine, "available", lambda: False)
+    code = main(["example3a", "--engine", "warp", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "pip install '.[warp]'" in err
+    assert list(tmp_path.iterdir()) == []
