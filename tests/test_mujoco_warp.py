@@ -100,3 +100,37 @@ def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) ->
     assert code == 2
     assert err.count("\n") == 1 and "pip install '.[warp]'" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def _tracking_result(errors: tuple[float, float, float]):  # type: ignore[no-untyped-def]
+    from validate.checks import tracking as tr
+    from validate.checks.verification import Refinement
+
+    r = Refinement("end-effector error", "m", (1e-3, 5e-4, 2.5e-4), errors, 2, 0.0, 0.0, 6e-6)
+    summary = tr.Tracking(errors[0], errors[0], errors[0], errors[0], errors[0], r)
+    z = np.zeros(3)
+    return tr.TrackingError(summary, z, z, z, 0.5)
+
+
+def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
+    from validate.checks import tracking as tr
+
+    sc = load_named("example3a")
+    tol = tr.tracking_tolerance(sc)
+    flat = _tracking_result((2.95e-6, 1.17e-6, 2.89e-6))
+    check = tr.tracking(flat, sc, tol=tol, vanishes=True, float32=True)
+    assert not check.passed
+    assert "below what float32 reaches on this task: about 2.9e-06 m" in check.detail
+    assert "looser tolerance" in check.detail and "not a physics mismatch" in check.detail
+    # float64, or a float32 error that still shrinks: the usual advice, no floor named.
+    assert "float32" not in tr.tracking(flat, sc, tol=tol, vanishes=True).detail
+    shrinking = _tracking_result((8e-6, 2e-6, 5e-7))
+    detail = tr.tracking(shrinking, sc, tol=tol, vanishes=True, float32=True).detail
+    assert "float32" not in detail and "use --dt" in detail
+
+
+def test_float32_tolerances_follow_from_the_unit_roundoff() -> None:
+    tol = tolerances.float32_torque_tolerance(100.0)
+    assert tol.value == pytest.approx(1e-9 + 10 * 1000 * 2.0**-24 * 100.0)
+    assert "2^-24" in tol.reason
+    assert tolerances.float32_state_floor(2.0, 400) == pytest.approx(20 * 2.0**-24 * 2.0)

@@ -202,6 +202,13 @@ class EnergyStage(Stage):
         (half, quarter) = evidence.reruns
         fine = ((of(half.rollout, half.ctrl), 2), (of(quarter.rollout, quarter.ctrl), 4))
         scale = float(np.abs(coarse.work).max())
+        steps = len(evidence.reruns[1].ctrl)
+        # MuJoCo Warp's states are float32: its runs differ by float32's noise, not float64's.
+        floor = (
+            tolerances.float32_state_floor(scale, steps)
+            if evidence.float32
+            else tolerances.roundoff_floor(scale, steps)
+        )
         refinements = tuple(
             verification.refine(
                 (getattr(coarse, name), *(getattr(f, name)[::k] for f, k in fine)),
@@ -209,7 +216,7 @@ class EnergyStage(Stage):
                 unit="J",
                 dts=(evidence.plan.dt, half.dt, quarter.dt),
                 expected_order=verification.ENERGY_ORDER[evidence.scenario.integrator],
-                floor=tolerances.roundoff_floor(scale, len(evidence.reruns[1].ctrl)),
+                floor=floor,
             )
             for name, source in (
                 ("residual_mujoco", "MuJoCo's energy"),

@@ -60,11 +60,14 @@ def float32_floor(r: Refinement) -> float | None:
     """The error [m] a float32 engine stops at, when the reruns show it; else None.
 
     The floor is found from the runs, not assumed: the error at dt/4 is more than
-    FLOOR_SHRINK of the error at dt, so halving dt no longer shrinks it.
+    FLOOR_SHRINK of the error at dt, so halving dt no longer shrinks it. A float64 run at
+    a coarse dt whose order is off would show the same; only float32 runs ask.
     """
     e = r.errors
     if all(math.isfinite(x) for x in e) and e[2] > FLOOR_SHRINK * e[0]:
-        return min(e)
+        # The noise's size: the larger of the two finer runs' errors (the smaller may be
+        # a lucky dip, which a tolerance set to it would not reliably meet again).
+        return max(e[1], e[2])
     return None
 
 
