@@ -64,9 +64,7 @@ def main() -> None:
     for nworld in BATCH:
         batch = np.repeat(ctrl[None], nworld, axis=0)
         t0 = time.perf_counter()
-        warp_engine.simulate_batch(
-            model, s.theta[0], s.omega[0], batch, dt=sc.dt, integrator="rk4"
-        )
+        warp_engine.simulate_batch(model, s.theta[0], s.omega[0], batch, dt=sc.dt, integrator="rk4")
         elapsed = time.perf_counter() - t0
         print(
             f"Warp, {nworld} worlds x {BATCH_STEPS} steps: {1e3 * elapsed / BATCH_STEPS:.3g} ms "
