@@ -71,6 +71,30 @@ def test_batched_worlds_are_the_single_runs(setup) -> None:  # type: ignore[no-u
 
 @pytest.mark.warp
 @needs_warp
+def test_timesteps_as_worlds_are_the_single_runs(setup) -> None:  # type: ignore[no-untyped-def]
+    sc, model, facts, _ = setup
+    dts = (sc.dt, sc.dt / 2)
+    ctrls = [
+        mujoco_arm.controls(
+            model, plan.midpoint_controls(sc.path, facts.arm, elbow=sc.elbow, dt=dt).ctrl[:n]
+        )
+        for dt, n in zip(dts, (40, 80), strict=True)
+    ]
+    s = plan.build(sc.path, facts.arm, elbow=sc.elbow, dt=sc.dt).states
+    runs = warp_engine.simulate_refined(
+        model, s.theta[0], s.omega[0], ctrls, dts=dts, integrator="rk4"
+    )
+    single = warp_engine.simulate(
+        model, s.theta[0], s.omega[0], ctrls[1], dt=dts[1], integrator="rk4"
+    )
+    assert [len(r.t) for r in runs] == [41, 81]
+    assert np.array_equal(runs[1].qpos, single.qpos)
+    # Both reach t = 40 ms at nearly the same state (second order: a few ppm of a rad).
+    assert np.abs(runs[0].qpos[-1] - runs[1].qpos[-1]).max() < 1e-5
+
+
+@pytest.mark.warp
+@needs_warp
 def test_inverse_agrees_with_mj_inverse_in_float32(setup) -> None:  # type: ignore[no-untyped-def]
     _, model, facts, run_plan = setup
     s = run_plan.states

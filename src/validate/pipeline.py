@@ -233,20 +233,29 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
     else:
         inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
         tau_engine, inverse_warnings = inverse.tau, inverse.warnings
-    simulator = mujoco_warp.simulate if engine == "warp" else mujoco_sim.simulate
 
     def simulate(ctrl: FloatArray, dt: float) -> mujoco_sim.Rollout:
         # ctrl is per joint (tau1, tau2); MuJoCo takes it per actuator.
-        return simulator(
+        return mujoco_sim.simulate(
             model, s.theta[0], s.omega[0], mujoco_arm.controls(model, ctrl), dt=dt,
             integrator=scenario.integrator,
         )  # fmt: skip
 
-    reruns = []
-    for k in (2, 4):  # solution verification: the same run at dt/2 and dt/4
-        dt = scenario.dt / k
-        ctrl = plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
-        reruns.append(Rerun(dt=dt, ctrl=ctrl, rollout=simulate(ctrl, dt)))
+    # Solution verification: the same run at dt/2 and dt/4.
+    dts = (scenario.dt, scenario.dt / 2, scenario.dt / 4)
+    ctrls = [run_plan.controls.ctrl] + [
+        plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
+        for dt in dts[1:]
+    ]
+    if engine == "warp":
+        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n.
+        runs = mujoco_warp.simulate_refined(
+            model, s.theta[0], s.omega[0], [mujoco_arm.controls(model, c) for c in ctrls],
+            dts=dts, integrator=scenario.integrator,
+        )  # fmt: skip
+    else:
+        runs = tuple(simulate(c, dt) for c, dt in zip(ctrls, dts, strict=True))
+    reruns = [Rerun(dt=dt, ctrl=c, rollout=r) for c, dt, r in zip(ctrls, dts, runs, strict=True)]
     return Evidence(
         scenario=scenario,
         facts=facts,
@@ -257,8 +266,8 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         tau_rnea=pinocchio_model.rnea(pin_model, s.theta, s.omega, s.alpha),
         tau_mujoco=tau_engine,
         inverse_warnings=inverse_warnings,
-        rollout=simulate(run_plan.controls.ctrl, scenario.dt),
-        reruns=(reruns[0], reruns[1]),
+        rollout=runs[0],
+        reruns=(reruns[1], reruns[2]),
         engine=engine,
     )
 

@@ -22,6 +22,7 @@ import contextlib
 import copy
 import importlib.metadata
 import io
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -174,21 +175,71 @@ def simulate_batch(
         raise ValueError(f"integrator must be one of {_INTEGRATORS}, got {integrator!r}")
     if ctrl.ndim != 3 or ctrl.shape[2] != model.nu:
         raise ValueError(f"ctrl must have shape (b, n, {model.nu}), got {ctrl.shape}")
+    return _run(model, qpos0, qvel0, list(ctrl), [dt] * len(ctrl), integrator)
+
+
+def simulate_refined(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrls: Sequence[FloatArray],
+    *,
+    dts: Sequence[float],
+    integrator: str,
+) -> tuple[Rollout, ...]:
+    """The same task at several timesteps (e.g. dt, dt/2, dt/4), one world each, in one run.
+
+    Warp's option `timestep` is per world, so the runs step together: one launch a step
+    for all of them, as many steps as the finest needs. A coarser world's rows past its
+    own end are dropped (it steps on with its last control held, which changes nothing
+    kept). On the CPU device a step of 3 worlds costs about what one world's does, so
+    dt, dt/2 and dt/4 cost 4 n steps instead of 7 n.
+
+    Args:
+        model: The compiled arm.
+        qpos0, qvel0: Initial state [rad], [rad/s], shape (2,).
+        ctrls: Each run's held controls [N*m], shape (n_i, nu).
+        dts: Each run's timestep [s], as many as `ctrls`.
+        integrator: One of "euler", "implicitfast", "rk4".
+    """
+    if len(ctrls) != len(dts):
+        raise ValueError(f"{len(ctrls)} control sequences for {len(dts)} timesteps")
+    return _run(model, qpos0, qvel0, list(ctrls), list(dts), integrator)
+
+
+def _run(
+    model: mujoco.MjModel,
+    qpos0: FloatArray,
+    qvel0: FloatArray,
+    ctrls: list[FloatArray],
+    dts: list[float],
+    integrator: str,
+) -> tuple[Rollout, ...]:
+    """World i runs ctrls[i] (shape (n_i, nu)) at dts[i]; all step together."""
+    if integrator not in _INTEGRATORS:
+        raise ValueError(f"integrator must be one of {_INTEGRATORS}, got {integrator!r}")
+    for c in ctrls:
+        if c.ndim != 2 or c.shape[1] != model.nu:
+            raise ValueError(f"ctrl must have shape (n, {model.nu}), got {c.shape}")
     wp, mjw = _import()
     run_model = copy.copy(model)
-    run_model.opt.timestep = dt
+    run_model.opt.timestep = dts[0]
     run_model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
-    nworld, n = ctrl.shape[0], ctrl.shape[1]
+    nworld, n = len(ctrls), max(len(c) for c in ctrls)
+    # Each world's controls padded to n rows by holding its last one (rows never kept).
+    padded = np.stack([np.concatenate([c, np.repeat(c[-1:], n - len(c), axis=0)]) for c in ctrls])
     data = mujoco.MjData(run_model)
     data.qpos[:], data.qvel[:] = qpos0, qvel0
     qpos = np.empty((nworld, n + 1, run_model.nq))
     qvel = np.empty((nworld, n + 1, run_model.nv))
     with wp.ScopedDevice(_device(wp)), contextlib.redirect_stdout(io.StringIO()):
         m = mjw.put_model(run_model)
+        if len(set(dts)) > 1:
+            m.opt.timestep = wp.array(np.asarray(dts), dtype=wp.float32)
         d = mjw.put_data(run_model, data, nworld=nworld)
         # The controls go to the device once, in float32 (what Warp holds them in); each
         # step copies its row into d.ctrl on the device, no host round trip.
-        ctrl_dev = wp.array(np.ascontiguousarray(ctrl.transpose(1, 0, 2)), dtype=wp.float32)
+        ctrl_dev = wp.array(np.ascontiguousarray(padded.transpose(1, 0, 2)), dtype=wp.float32)
         qpos[:, 0], qvel[:, 0] = d.qpos.numpy(), d.qvel.numpy()
         qpos_dev = wp.zeros((n, nworld, run_model.nq), dtype=wp.float32)
         qvel_dev = wp.zeros((n, nworld, run_model.nv), dtype=wp.float32)
@@ -199,17 +250,13 @@ def simulate_batch(
             wp.copy(qvel_dev[k], d.qvel)
         qpos[:, 1:] = qpos_dev.numpy().transpose(1, 0, 2)
         qvel[:, 1:] = qvel_dev.numpy().transpose(1, 0, 2)
-    t = dt * np.arange(n + 1, dtype=float)
-    return tuple(
-        Rollout(
-            t=t,
-            qpos=qpos[i],
-            qvel=qvel[i],
-            site=site_positions(run_model, qpos[i]),
-            warnings=(),
-        )
-        for i in range(nworld)
-    )
+    runs = []
+    for i, (c, dt) in enumerate(zip(ctrls, dts, strict=True)):
+        rows = len(c) + 1
+        q, qd = qpos[i, :rows], qvel[i, :rows]
+        t = dt * np.arange(rows, dtype=float)
+        runs.append(Rollout(t=t, qpos=q, qvel=qd, site=site_positions(run_model, q), warnings=()))
+    return tuple(runs)
 
 
 def inverse(
