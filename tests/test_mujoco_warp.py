@@ -126,11 +126,11 @@ def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) ->
     assert list(tmp_path.iterdir()) == []
 
 
-def _tracking_result(errors: tuple[float, float, float]):  # type: ignore[no-untyped-def]
+def _tracking_result(errors: tuple[float, float, float], dt: float = 1e-3):  # type: ignore[no-untyped-def]
     from validate.checks import tracking as tr
     from validate.checks.verification import Refinement
 
-    r = Refinement("end-effector error", "m", (1e-3, 5e-4, 2.5e-4), errors, 2, 0.0, 0.0, 6e-6)
+    r = Refinement("end-effector error", "m", (dt, dt / 2, dt / 4), errors, 2, 0.0, 0.0, 6e-6)
     summary = tr.Tracking(errors[0], errors[0], errors[0], errors[0], errors[0], r)
     z = np.zeros(3)
     return tr.TrackingError(summary, z, z, z, 0.5)
@@ -148,6 +148,10 @@ def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
     assert "looser tolerance" in check.detail and "not a physics mismatch" in check.detail
     # float64, or a float32 error that still shrinks: the usual advice, no floor named.
     assert "float32" not in tr.tracking(flat, sc, tol=tol, vanishes=True).detail
+    # The run at dt still above the floor, the finer two at it (Warp at dt = 4 ms).
+    partial = _tracking_result((9.09e-6, 2.87e-6, 2.93e-6), dt=4e-3)
+    detail = tr.tracking(partial, sc, tol=tol, vanishes=False, float32=True).detail
+    assert "about 2.9e-06 m" in detail and "use dt >= 0.0023 s" in detail
     shrinking = _tracking_result((8e-6, 2e-6, 5e-7))
     detail = tr.tracking(shrinking, sc, tol=tol, vanishes=True, float32=True).detail
     assert "float32" not in detail and "use --dt" in detail

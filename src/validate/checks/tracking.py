@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -51,8 +52,8 @@ class TrackingError:
     t_worst: float
 
 
-# A second-order error falls 16-fold from dt to dt/4; one that falls by less than half
-# over the two halvings is no longer the integrator's but the precision's.
+# A second-order error falls 4-fold a halving of dt; one that falls by less than half
+# from dt/2 to dt/4 is no longer the integrator's but the precision's.
 FLOOR_SHRINK = 0.5
 
 
@@ -60,11 +61,12 @@ def float32_floor(r: Refinement) -> float | None:
     """The error [m] a float32 engine stops at, when the reruns show it; else None.
 
     The floor is found from the runs, not assumed: the error at dt/4 is more than
-    FLOOR_SHRINK of the error at dt, so halving dt no longer shrinks it. A float64 run at
-    a coarse dt whose order is off would show the same; only float32 runs ask.
+    FLOOR_SHRINK of the error at dt/2, so halving dt no longer shrinks it (the run at dt
+    may still be above the floor). A float64 run whose order is off would show the same;
+    only float32 runs ask.
     """
     e = r.errors
-    if all(math.isfinite(x) for x in e) and e[2] > FLOOR_SHRINK * e[0]:
+    if all(math.isfinite(x) for x in e) and e[2] > FLOOR_SHRINK * e[1]:
         # The noise's size: the larger of the two finer runs' errors (the smaller may be
         # a lucky dip, which a tolerance set to it would not reliably meet again).
         return max(e[1], e[2])
@@ -172,7 +174,27 @@ class TrackingStage(Stage):
 
     def checks(self, result: TrackingError, evidence: Evidence) -> tuple[Check, ...]:
         sc = evidence.scenario
-        vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, result.summary.refinement)
+        r = result.summary.refinement
+        vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
+        order = verification.order_check(CheckId.TRACKING_ORDER, r)
+        floor = float32_floor(r) if evidence.float32 else None
+        if floor is not None:
+            # The finest reruns reached float32's floor: what looks like a wrong order or
+            # an error that does not vanish is the precision's, and the detail says so.
+            note = (
+                f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
+                "below it the error no longer shrinks with dt, whatever the physics; verify "
+                "at a coarser dt"
+            )
+            # Not the physics: verification's claim that it is is taken back.
+            claim = (
+                f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
+                "integrator's; the model's physics differs from the book's"
+            )
+            order = dataclasses.replace(order, detail=order.detail + note)
+            vanishes = dataclasses.replace(
+                vanishes, detail=vanishes.detail.replace(claim, "") + note
+            )
         return (
             tracking(
                 result,
@@ -181,7 +203,7 @@ class TrackingStage(Stage):
                 vanishes=vanishes.passed,
                 float32=evidence.float32,
             ),
-            verification.order_check(CheckId.TRACKING_ORDER, result.summary.refinement),
+            order,
             vanishes,
         )
 
