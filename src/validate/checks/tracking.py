@@ -105,8 +105,8 @@ def tracking(
             detail += (
                 f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
                 f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
-                f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt, "
-                f"the precision of the state and the controls sets it); use dt >= "
+                f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
+                f"Warp's float32 state and arithmetic set it); use dt >= "
                 f"{min(useful, r.dts[0]):.2g} s (a smaller one buys nothing) or a looser "
                 f"tolerance (>= {floor:.2g} m), or --engine mujoco (float64); not a physics "
                 "mismatch"
