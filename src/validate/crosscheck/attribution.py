@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.engines import inertial, mujoco_model, pinocchio_model
+from validate.engines import inertial, mujoco_model, mujoco_passes, pinocchio_model
 
 # (effect, what it is, what is done to remove it, how), in the order they are removed.
 # Gravity compensation and fluid go before damping and springs: with both DAMPER and
@@ -40,6 +40,8 @@ STEPS = (
     ("gravity", "gravity", "gravity aligned", "Pinocchio given MuJoCo's gravity vector"),
 )  # fmt: skip
 EFFECTS = tuple(effect for effect, _, _, _ in STEPS)
+# The combinations attribute() removes: each effect alone, and each after those above it.
+PLANNED = (*((e,) for e in EFFECTS), *(EFFECTS[: i + 1] for i in range(len(EFFECTS))))
 DONE = {effect: done for effect, _, done, _ in STEPS}
 
 
@@ -115,30 +117,56 @@ class Pair:
     vector; every other effect is switched off in MuJoCo alone (RNEA has none of them).
     Each combination is evaluated once, and an effect the model does not have (no
     contact on any state, every damping coefficient zero, the same gravity, ...) is
-    left out of the combination: removing it cannot change the result.
+    left out of the combination: removing it cannot change the result. The MuJoCo
+    passes of PLANNED and of `wanted` are made together, in one loop over the states
+    (:func:`validate.engines.mujoco_passes.inverses`); any other combination asked for
+    gets a pass of its own.
     """
 
     def __init__(
-        self, mj_model: Any, pin_model: Any, names: tuple[str, ...], states: tuple[FloatArray, ...]
+        self,
+        mj_model: Any,
+        pin_model: Any,
+        names: tuple[str, ...],
+        states: tuple[FloatArray, ...],
+        *,
+        wanted: tuple[tuple[str, ...], ...] = (),
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
         self.gravity_mujoco = mujoco_model.gravity(mj_model)
-        self.full = mujoco_model.inverse(mj_model, self.q, self.qd, self.qdd)
-        self._mj: dict[tuple[str, ...], FloatArray] = {(): self.full.tau}
-        self._pin: dict[tuple[bool, bool], FloatArray] = {}
+        # Every combination attribute() removes, and those in `wanted`, in one loop over
+        # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
+        # effects are absent by their coefficients is known before it; contacts and
+        # constraints are known absent only after it.
+        coefficients = inertial.absent_effects(mj_model, contact_states=1, constraint_states=1)
+        planned = [self._key(off, coefficients) for off in (*PLANNED, *wanted)]
+        passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned)
+        self.full = passes[()]
         self._absent = inertial.absent_effects(
             mj_model,
             contact_states=self.full.contact_states,
             constraint_states=self.full.constraint_states,
         )
+        self._mj: dict[tuple[str, ...], FloatArray] = {}
+        # Switching off an effect no state has changes no number (tests/
+        # test_crosscheck_passes.py): a pass is kept under its key without it, a pass
+        # computed for exactly that key first.
+        for off in sorted(passes, key=lambda off: self._key(off, self._absent) != off):
+            self._mj.setdefault(self._key(off, self._absent), passes[off].tau)
+        self._pin: dict[tuple[bool, bool], FloatArray] = {}
         self._pin_armature = bool(np.any(pinocchio_model.armature(pin_model, names)))
         self._same_gravity = pinocchio_model.gravity(pin_model) == self.gravity_mujoco
 
-    def mujoco(self, off: tuple[str, ...]) -> FloatArray:
-        key = tuple(
-            e for e in mujoco_model.EFFECTS if e in off and e != "gravity" and e not in self._absent
+    @staticmethod
+    def _key(off: tuple[str, ...], absent: set[str]) -> tuple[str, ...]:
+        """The MuJoCo pass that removing `off` takes: its effects the model has, in order."""
+        return tuple(
+            e for e in mujoco_model.EFFECTS if e in off and e != "gravity" and e not in absent
         )
+
+    def mujoco(self, off: tuple[str, ...]) -> FloatArray:
+        key = self._key(off, self._absent)
         if key not in self._mj:
             self._mj[key] = mujoco_model.inverse(
                 self.mj_model, self.q, self.qd, self.qdd, off=key

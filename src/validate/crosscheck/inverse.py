@@ -225,7 +225,7 @@ def run(
         raise ValidateError(f"the kinematic trees of {path} and {pin_path} differ: {why}")
     ranges = [sample_range(j) for j in joints]
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
-    pair = Pair(mj_model, pin_model, names, states)
+    pair = Pair(mj_model, pin_model, names, states, wanted=() if allow is None else (allow,))
     scale = float(np.abs(pair.rnea(())).max())
     tol = _tolerance(atol, rtol, scale, two_files=against is not None)
     found = attribute(pair, model_has(pair, joints), bound=tol.value)

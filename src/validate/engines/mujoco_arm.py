@@ -22,13 +22,22 @@ import numpy as np
 from validate.arm.link_inertia import PlanarTwoLink
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
-from validate.engines.mujoco_model import subtree, warning_texts
+from validate.engines.mujoco_model import warning_texts
 from validate.errors import ValidateError
 
 SITE_NAME = "end_effector"
 # Axes closer than this (1 - cos of the angle between them) count as parallel: round-off
 # of unit vectors built from decimal quaternions or rpy angles.
 _PARALLEL = 1e-9
+
+
+def subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    """Body `root` and every body below it (MuJoCo numbers bodies parents first)."""
+    bodies = {root}
+    for b in range(root + 1, model.nbody):
+        if model.body_parentid[b] in bodies:
+            bodies.add(b)
+    return bodies
 
 
 def load(path: str | Path) -> mujoco.MjModel:

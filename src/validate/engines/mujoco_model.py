@@ -50,8 +50,6 @@ _DAMPING_ARRAYS = (
     "flex_damping", "flex_edgedamping",
 )  # fmt: skip
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
-# Constraint rows of this type and later are contacts (mjtConstraint's order).
-_FIRST_CONTACT_ROW = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
 # package://NAME/... (and the package:///NAME/... some URDFs write).
 _PACKAGE = re.compile(r"package:///?([^/\"']+)/")
 
@@ -201,6 +199,35 @@ def inverse(
         off: Names from EFFECTS.
     """
     n = _same_shape(model, q=q, qd=qd, qdd=qdd)
+    switched = switched_off(model, off)
+    data = mujoco.MjData(switched)
+    tau = np.empty((n, model.nv))
+    contact_states = constraint_states = 0
+    # Each attribute access of an MjData builds a new array: take the views once.
+    qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
+    with warning_texts() as texts:
+        for k in range(n):
+            qpos[:] = q[k]
+            qvel[:] = qd[k]
+            qacc[:] = qdd[k]
+            mujoco.mj_inverse(switched, data)
+            tau[k] = qfrc
+            contact_states += data.ncon > 0
+            # Equality, friction-loss and limit rows: every row but the contacts'.
+            constraint_states += data.ne + data.nf + data.nl > 0
+    return Inverse(
+        tau=tau,
+        contact_states=int(contact_states),
+        constraint_states=int(constraint_states),
+        warnings=warnings(data, texts),
+    )
+
+
+def switched_off(model: mujoco.MjModel, off: Iterable[str]) -> mujoco.MjModel:
+    """A copy of `model` with the named effects (from EFFECTS) switched off; `model` if none.
+
+    The copy has the sizes of `model`, so an MjData made for one serves the other.
+    """
     off = tuple(off)
     switched = copy.copy(model) if off else model
     for effect in off:
@@ -211,25 +238,7 @@ def inverse(
         switched.opt.disableflags &= ~int(DISABLE_FLAGS["damping"])
         for name in _DAMPING_ARRAYS:
             getattr(switched, name)[:] = 0.0
-    data = mujoco.MjData(switched)
-    tau = np.empty((n, model.nv))
-    contact_states = constraint_states = 0
-    with warning_texts() as texts:
-        for k in range(n):
-            data.qpos[:] = q[k]
-            data.qvel[:] = qd[k]
-            data.qacc[:] = qdd[k]
-            mujoco.mj_inverse(switched, data)
-            tau[k] = data.qfrc_inverse
-            contact_rows = int(np.sum(data.efc_type >= _FIRST_CONTACT_ROW))
-            contact_states += data.ncon > 0
-            constraint_states += data.nefc - contact_rows > 0
-    return Inverse(
-        tau=tau,
-        contact_states=int(contact_states),
-        constraint_states=int(constraint_states),
-        warnings=warnings(data, texts),
-    )
+    return switched
 
 
 def _switch_off(model: mujoco.MjModel, effect: str) -> None:
@@ -275,14 +284,6 @@ def warnings(data: mujoco.MjData, texts: Sequence[str] = ()) -> tuple[str, ...]:
         if count:
             found.append(f"{w.name} ({count}x)")
     return tuple(found) + tuple(dict.fromkeys(t.strip() for t in texts))
-
-
-def subtree(model: mujoco.MjModel, root: int) -> set[int]:
-    bodies = {root}
-    for b in range(root + 1, model.nbody):
-        if model.body_parentid[b] in bodies:
-            bodies.add(b)
-    return bodies
 
 
 def _same_shape(model: mujoco.MjModel, **arrays: FloatArray) -> int:

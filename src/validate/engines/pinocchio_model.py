@@ -160,21 +160,23 @@ def rnea_by_name(
         work.armature[:] = 0.0
     if gravity is not None:
         work.gravity.linear = np.asarray(gravity, dtype=float)
-    data = work.createData()
+    n = len(q)
     v_index = np.array([where[name].idx_v for name in names])
-    tau = np.empty((len(q), len(names)))
-    pin_q, pin_v, pin_a = np.zeros(work.nq), np.zeros(work.nv), np.zeros(work.nv)
-    for k in range(len(q)):
-        for j, name in enumerate(names):
-            spot = where[name]
-            if spot.nq == 2:
-                pin_q[spot.idx_q : spot.idx_q + 2] = (np.cos(q[k, j]), np.sin(q[k, j]))
-            else:
-                pin_q[spot.idx_q] = q[k, j]
-        pin_v[v_index] = qd[k]
-        pin_a[v_index] = qdd[k]
-        tau[k] = pin.rnea(work, data, pin_q, pin_v, pin_a)[v_index]
-    return tau
+    # One state per column, as rneaInParallel takes them (Eigen's column-major order).
+    pin_q, pin_v, pin_a = np.zeros((work.nq, n)), np.zeros((work.nv, n)), np.zeros((work.nv, n))
+    for j, name in enumerate(names):
+        spot = where[name]
+        if spot.nq == 2:
+            pin_q[spot.idx_q], pin_q[spot.idx_q + 1] = np.cos(q[:, j]), np.sin(q[:, j])
+        else:
+            pin_q[spot.idx_q] = q[:, j]
+    pin_v[v_index] = qd.T
+    pin_a[v_index] = qdd.T
+    # The pool copies the model, so it is built after the edits above. One thread: the
+    # states are independent and the result is the same on any number, and RNEA is a few
+    # per cent of a cross-check, not worth OpenMP threads spinning beside MuJoCo's loop.
+    pool = pin.ModelPool(work, 1)
+    return np.asarray(pin.rneaInParallel(1, pool, pin_q, pin_v, pin_a))[v_index].T
 
 
 def dynamics_terms(model: pin.Model, q: FloatArray, qd: FloatArray) -> DynamicsTerms:
