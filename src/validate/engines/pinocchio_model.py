@@ -176,7 +176,9 @@ def rnea_by_name(
     # states are independent and the result is the same on any number, and RNEA is a few
     # per cent of a cross-check, not worth OpenMP threads spinning beside MuJoCo's loop.
     pool = pin.ModelPool(work, 1)
-    return np.asarray(pin.rneaInParallel(1, pool, pin_q, pin_v, pin_a))[v_index].T
+    tau = np.asarray(pin.rneaInParallel(1, pool, pin_q, pin_v, pin_a))
+    # eigenpy returns a matrix of one column as a 1-d array.
+    return tau.reshape(work.nv, n)[v_index].T
 
 
 def dynamics_terms(model: pin.Model, q: FloatArray, qd: FloatArray) -> DynamicsTerms:
