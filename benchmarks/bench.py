@@ -1,8 +1,10 @@
 """Performance of the harness against the engines it checks; not a timed test.
 
-    python benchmarks/bench.py            full sizes, about 90 s on 2 cores
+    python benchmarks/bench.py            full sizes, about 3 min on 2 cores
     python benchmarks/bench.py --quick    every item at reduced size, about 10 s
     python benchmarks/bench.py --table    docs/performance.md from benchmarks/results.json
+    python benchmarks/bench.py --only crosscheck_cost
+                                          measure one item again, into results.json
 
 Measures, side by side in one run, and prints each figure and ratio:
 
@@ -14,10 +16,16 @@ Measures, side by side in one run, and prints each figure and ratio:
    from Python vs its plain loop;
 4. end to end: `python -m validate example3a` vs the import floor (target ratio <= 2.5
    and under 3 s);
-5. convergence: the convergence study's wall time (target <= 2 s).
+5. convergence: the convergence study's wall time (target <= 2 s);
+6. cross-check cost: `crosscheck --erd talos_reduced --states 20000` vs one plain
+   `mj_inverse` + `pin.rnea` pass over the same states (target ratio <= 2), and the
+   whole `crosscheck --erd all` sweep (target <= 3 min).
 
 Each item also checks that the paths it compares computed the same numbers. Figures
-go to benchmarks/results.json (or --out); quick runs are marked "quick": true.
+go to benchmarks/results.json (or --out); quick runs are marked "quick": true. With
+--only, the named items are measured again and replace theirs in the results file,
+each stamped with its own "measured" machine record (the file's "machine" stays that
+of the run that measured the rest).
 """
 
 from __future__ import annotations
@@ -31,6 +39,7 @@ import time
 from pathlib import Path
 
 import bench_common
+import bench_crosscheck
 import bench_dynamics
 import bench_process
 import bench_simulation
@@ -41,10 +50,30 @@ DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
 # (rounds or runs, states) per item: full sizes, then --quick.
 SIZES = {
     "full": {"sim_rounds": 15, "torque_states": 10**6, "torque_rounds": 3,
-             "cross_states": 10**5, "cross_rounds": 5, "process_runs": 7},
+             "cross_states": 10**5, "cross_rounds": 5, "process_runs": 7,
+             "cost_states": 20_000, "cost_rounds": 3, "sweep_states": 1000},
     "quick": {"sim_rounds": 3, "torque_states": 10**4, "torque_rounds": 2,
-              "cross_states": 10**3, "cross_rounds": 2, "process_runs": 1},
+              "cross_states": 10**3, "cross_rounds": 2, "process_runs": 1,
+              "cost_states": 2000, "cost_rounds": 1, "sweep_states": 10},
 }  # fmt: skip
+ITEMS = ("simulation", "torques", "cross_check", "end_to_end", "convergence", "crosscheck_cost")
+
+
+def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
+    """One item at the given sizes."""
+    if name == "simulation":
+        return bench_simulation.run(quick=quick, rounds=size["sim_rounds"])
+    if name == "torques":
+        return bench_dynamics.torques(n=size["torque_states"], rounds=size["torque_rounds"])
+    if name == "cross_check":
+        return bench_dynamics.cross_check(n=size["cross_states"], rounds=size["cross_rounds"])
+    if name == "end_to_end":
+        return bench_process.end_to_end(runs=size["process_runs"])
+    if name == "convergence":
+        return bench_process.convergence(runs=size["process_runs"])
+    return bench_crosscheck.cost(
+        n=size["cost_states"], rounds=size["cost_rounds"], sweep_states=size["sweep_states"]
+    )
 
 
 def run_all(*, quick: bool) -> dict:
@@ -52,15 +81,7 @@ def run_all(*, quick: bool) -> dict:
     size = SIZES["quick" if quick else "full"]
     machine = bench_common.machine()
     started = time.perf_counter()
-    items = {
-        "simulation": bench_simulation.run(quick=quick, rounds=size["sim_rounds"]),
-        "torques": bench_dynamics.torques(n=size["torque_states"], rounds=size["torque_rounds"]),
-        "cross_check": bench_dynamics.cross_check(
-            n=size["cross_states"], rounds=size["cross_rounds"]
-        ),
-        "end_to_end": bench_process.end_to_end(runs=size["process_runs"]),
-        "convergence": bench_process.convergence(runs=size["process_runs"]),
-    }
+    items = {name: measure(name, size, quick=quick) for name in ITEMS}
     load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
     machine["loadavg_at_end"] = [round(x, 2) for x in load]
     return {
@@ -70,6 +91,20 @@ def run_all(*, quick: bool) -> dict:
         "wall_s": round(time.perf_counter() - started, 1),
         "items": items,
     }
+
+
+def run_only(names: list[str], results: dict) -> dict:
+    """The named items measured again at the results' sizes, each with its own stamp."""
+    size = SIZES["quick" if results["quick"] else "full"]
+    items = dict(results["items"])
+    for name in names:
+        machine = bench_common.machine()
+        item = measure(name, size, quick=results["quick"])
+        load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+        machine["loadavg_at_end"] = [round(x, 2) for x in load]
+        items[name] = {**item, "measured": machine}
+    # The items in ITEMS order, whatever order the file had them in.
+    return {**results, "items": {n: items[n] for n in ITEMS if n in items}}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,15 +118,25 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="measure nothing: print docs/performance.md, rendered from the results file",
     )
+    parser.add_argument(
+        "--only",
+        action="append",
+        choices=ITEMS,
+        help="measure only this item (repeatable) and replace it in the results file",
+    )
     args = parser.parse_args(argv)
     out = args.out if args.out is not None else DEFAULT_OUT
     if args.table:
         sys.stdout.write(bench_table.page(json.loads(out.read_text(encoding="utf-8"))))
         return 0
-    results = run_all(quick=args.quick)
+    if args.only:
+        results = run_only(args.only, json.loads(out.read_text(encoding="utf-8")))
+    else:
+        results = run_all(quick=args.quick)
     print(f"machine: {json.dumps(results['machine'])}")
     for name, item in results["items"].items():
-        bench_common.print_item(name, item)
+        if not args.only or name in args.only:
+            bench_common.print_item(name, item)
     out.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     failed = [
         f"{name}: {c['what']}"

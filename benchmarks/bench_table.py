@@ -65,6 +65,12 @@ max and count.
   `python -c "import mujoco, pinocchio, matplotlib"`, each in a fresh process, plus each
   phase of the run.
 - **convergence**: `python -m validate convergence` and the study alone.
+- **cross-check cost**: `python -m validate crosscheck --erd talos_reduced --states 20000`
+  (a fresh process) and `crosscheck.run` in the benchmark's process, against one plain
+  Python pass over the same states (one MjData, `mj_inverse` state by state, then
+  `pin.rnea` state by state), whose largest gap must be the cross-check's bit for bit;
+  and the whole `crosscheck --erd all` sweep at the default 1000 states, in a fresh
+  process.
 
 ## The figures
 
@@ -104,10 +110,16 @@ def markdown(results: Record) -> str:
         f"PYTHONDONTWRITEBYTECODE={m.get('PYTHONDONTWRITEBYTECODE')}; "
         f"load average {m['loadavg_at_start'][0]} at the start, "
         f"{m['loadavg_at_end'][0]} at the end. Medians of interleaved rounds.",
-        "",
-        "| item | figure | median | target |",
-        "|---|---|---|---|",
     ]
+    for name, item in results["items"].items():
+        if "measured" in item:
+            again = item["measured"]
+            lines.append(
+                f"Item {name} measured again, on its own, {again['date']} (`bench.py --only "
+                f"{name}`; load average {again['loadavg_at_start'][0]} at its start, "
+                f"{again['loadavg_at_end'][0]} at its end)."
+            )
+    lines += ["", "| item | figure | median | target |", "|---|---|---|---|"]
     for name, item in results["items"].items():
         targets = _targets_by_name(item)
         for key, f in item["figures"].items():

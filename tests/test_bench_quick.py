@@ -50,6 +50,12 @@ FIGURES = {
     },
     "end_to_end": {"import_floor", "example3a"},
     "convergence": {"convergence", "import_floor", "study_in_process"},
+    "crosscheck_cost": {
+        "plain_pass",
+        "crosscheck_in_process",
+        "crosscheck_command",
+        "sweep_command",
+    },
 }
 RATIOS = {
     "simulation": {
@@ -62,6 +68,7 @@ RATIOS = {
     "cross_check": {"pin_speedup", "pin_thread_scaling", "mujoco_speedup"},
     "end_to_end": {"example3a_over_floor"},
     "convergence": {"convergence_over_floor", "study_share"},
+    "crosscheck_cost": {"command_over_plain_pass", "in_process_over_plain_pass"},
 }
 
 
