@@ -27,7 +27,7 @@ import pytest
 from websockets.sync.client import ClientConnection, connect
 
 from validate import crosscheck, outputs
-from validate.crosscheck import erd
+from validate.crosscheck import erd, sweep
 from validate.render import html
 
 FLAGS = (
@@ -229,7 +229,7 @@ def test_page_renders_in_chromium_without_errors(
     print(f"screenshots: {tmp_path / 'shot.png'}, {tmp_path / 'full.png'}")
 
 
-# Computed styles that make the two pages one family.
+# Computed styles that make the pages one family; {table} is the page's main table.
 FAMILY = """(() => {
   const style = (selector, props) => {
     const s = getComputedStyle(document.querySelector(selector));
@@ -241,8 +241,8 @@ FAMILY = """(() => {
     h1: style('h1', ['font-size', 'font-weight']), h2: style('h2', ['font-size', 'border-bottom']),
     banner: style('#verdict', ['border-top-color', 'background-color', 'border-radius']),
     word: style('#verdict-word', ['font-size', 'color']),
-    head: style('table.checks thead th', ['font-size', 'color']),
-    badge: style('table.checks .badge', ['color', 'background-color', 'border-radius']),
+    head: style('{table} thead th', ['font-size', 'color']),
+    badge: style('{table} .badge', ['color', 'background-color', 'border-radius']),
     provenance: style('.provenance dt', ['color']),
   };
 })()"""
@@ -256,7 +256,7 @@ def test_crosscheck_page_renders_in_chromium_like_the_run_page(page: Path, tmp_p
     outputs.write_atomic(xc_page, html.crosscheck_page(result, xc_page, json_path=json_path))
     with browser(tmp_path / "profile", tmp_path / "chromium.log") as tab:
         open_page(tab, page)
-        run_family = tab.evaluate(FAMILY)
+        run_family = tab.evaluate(FAMILY.replace("{table}", "table.checks"))
         tab.events.clear()
         open_page(tab, xc_page)
         layout = tab.evaluate(
@@ -268,7 +268,7 @@ def test_crosscheck_page_renders_in_chromium_like_the_run_page(page: Path, tmp_p
               checkRows: document.querySelectorAll('table.checks tbody tr').length,
             })"""
         )
-        xc_family = tab.evaluate(FAMILY)
+        xc_family = tab.evaluate(FAMILY.replace("{table}", "table.checks"))
         tab.screenshot(tmp_path / "crosscheck-full.png", full_page=True)
         found = problems(tab.events)
 
@@ -281,6 +281,62 @@ def test_crosscheck_page_renders_in_chromium_like_the_run_page(page: Path, tmp_p
     assert result.passed
     assert xc_family == run_family
     print(f"screenshot: {tmp_path / 'crosscheck-full.png'}")
+
+
+# A passing, a failing (a body the libraries read differently) and a refused robot (a
+# long reason naming its file).
+SWEEP_ROBOTS = ["double_pendulum_simple", "bolt", "alex_psyonic_hands"]
+
+
+def test_sweep_page_renders_in_chromium_like_the_run_page(page: Path, tmp_path: Path) -> None:
+    found_sweep = sweep.sweep(SWEEP_ROBOTS, n=50)
+    assert [r.verdict for r in found_sweep.rows] == ["PASS", "FAIL", "REFUSED"]
+    json_path = tmp_path / "crosscheck-erd-all.json"
+    json_path.write_text(found_sweep.to_json(), "utf-8")
+    sweep_page = outputs.page_path(json_path)
+    text = html.crosscheck_sweep_page(found_sweep, sweep_page, json_path=json_path,
+                                      command="python -m validate crosscheck --erd all",
+                                      date=datetime.now(UTC))  # fmt: skip
+    outputs.write_atomic(sweep_page, text)
+    with browser(tmp_path / "profile", tmp_path / "chromium.log") as tab:
+        open_page(tab, page)
+        run_family = tab.evaluate(FAMILY.replace("{table}", "table.checks"))
+        tab.events.clear()
+        open_page(tab, sweep_page)
+        layout = tab.evaluate(
+            """({
+              scrollWidth: document.documentElement.scrollWidth,
+              innerWidth: window.innerWidth,
+              verdict: document.getElementById('verdict-word').textContent.trim(),
+              rows: [...document.querySelectorAll('table.robots tbody tr')].map(
+                tr => tr.dataset.verdict),
+              tableScroll: (s => s.scrollWidth - s.clientWidth)(
+                document.querySelector('table.robots').closest('.scroll')),
+              // every column on screen, the last (time) included
+              lastColumnRight: document.querySelector('table.robots thead th:last-child')
+                .getBoundingClientRect().right,
+              mainRight: document.querySelector('main').getBoundingClientRect().right,
+              failingLink: document.querySelector('#verdict a').getAttribute('href'),
+            })"""
+        )
+        sweep_family = tab.evaluate(FAMILY.replace("{table}", "table.robots"))
+        tab.screenshot(tmp_path / "sweep-full.png", full_page=True)
+        found = problems(tab.events)
+
+    assert found == [], f"page {sweep_page} in Chromium: {found}"
+    assert layout["verdict"] == "FAIL"
+    assert layout["rows"] == ["PASS", "FAIL", "REFUSED"]
+    assert layout["scrollWidth"] <= layout["innerWidth"], f"horizontal scrolling: {layout}"
+    assert layout["tableScroll"] <= 0, f"the robots table scrolls sideways: {layout}"
+    assert layout["lastColumnRight"] <= layout["mainRight"], layout
+    assert layout["failingLink"] == "#robot-2"
+    # The first badge of the robots table is a PASS, as the run page's first check's is.
+    # The banner is the FAIL one (bolt fails, Example 3A passes): same shape, fail colours.
+    banner, word = sweep_family.pop("banner"), sweep_family.pop("word")
+    assert banner[1:] == ["rgb(255, 235, 233)", run_family.pop("banner")[2]], banner
+    assert word == [run_family.pop("word")[0], "rgb(179, 38, 30)"], word
+    assert sweep_family == run_family
+    print(f"screenshot: {tmp_path / 'sweep-full.png'}")
 
 
 def test_the_browser_check_sees_errors_and_requests(tmp_path: Path) -> None:

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import json
 import math
+from datetime import UTC, datetime
 
+from validate import crosscheck
 from validate.__main__ import main
 from validate.crosscheck import erd, sweep
+from validate.render import html
 
 SMALL = ["double_pendulum_simple", "double_pendulum", "TwoDofs"]
 
@@ -45,3 +48,27 @@ def test_cli_writes_one_summary_json(tmp_path, monkeypatch, capsys) -> None:
     assert "2 robots: 2 pass, 0 fail, 0 refused" in " ".join(page.split())
     # A second sweep may replace the first.
     assert main(["crosscheck", "--erd", "all", "--states", "30", "--out", str(tmp_path)]) == 0
+
+
+def _style(page: str) -> str:
+    return page[page.index("<style>") : page.index("</style>")]
+
+
+def test_the_page_is_the_run_pages_family_and_names_files_from_the_robots_folder(
+    tmp_path,
+) -> None:
+    # Markup only (tests/test_browser.py renders it): the base template's stylesheet, as
+    # on a cross-check page; a refusal names its file from the robots folder.
+    s = sweep.sweep(["double_pendulum_simple", "alex_psyonic_hands"], n=30)
+    page = html.crosscheck_sweep_page(
+        s, tmp_path / "sweep.html", json_path=None, command="sweep", date=datetime.now(UTC)
+    )
+    single = html.crosscheck_page(
+        crosscheck.run(erd.find("double_pendulum_simple"), n=30), tmp_path / "x.html",
+        json_path=None,
+    )  # fmt: skip
+    assert _style(page) == _style(single) and 'content="validate report"' in page
+    refused = s.rows[1]
+    assert refused.verdict == "REFUSED" and refused.path in refused.reason  # the JSON's
+    assert refused.path not in page
+    assert "alex_description/urdf/alex_psyonic_hands.urdf has an inertia" in " ".join(page.split())

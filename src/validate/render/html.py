@@ -174,12 +174,22 @@ def crosscheck_sweep_page(
         date: When the sweep was made (aware datetime).
     """
     counts = {v: sum(r.verdict == v for r in sweep.rows) for v in ("PASS", "FAIL", "REFUSED")}
+    failed = [(k, r.robot) for k, r in enumerate(sweep.rows, start=1) if r.verdict == "FAIL"]
+    # Each row's reason (or body difference) with its file named from the robots
+    # folder: the absolute path, repeated on every row, would set the column's width.
+    folder = sweep.environment.model_path
+    shown = [
+        (r.reason or r.where).replace(r.path, os.path.relpath(r.path, folder)) for r in sweep.rows
+    ]
     return (
         _environment()
         .get_template("crosscheck_sweep.html.j2")
         .render(
             s=sweep,
             counts=counts,
+            failed=failed,
+            shown=shown,
+            seconds=sum(r.seconds for r in sweep.rows),
             dated=True,
             environment=sweep.environment,
             provenance=provenance.collect(command=command, date=date),
