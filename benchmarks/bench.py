@@ -51,7 +51,7 @@ DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
 SIZES = {
     "full": {"sim_rounds": 15, "torque_states": 10**6, "torque_rounds": 3,
              "cross_states": 10**5, "cross_rounds": 5, "process_runs": 7,
-             "cost_states": 20_000, "cost_rounds": 3, "sweep_states": 1000},
+             "cost_states": 20_000, "cost_rounds": 5, "sweep_states": 1000},
     "quick": {"sim_rounds": 3, "torque_states": 10**4, "torque_rounds": 2,
               "cross_states": 10**3, "cross_rounds": 2, "process_runs": 1,
               "cost_states": 2000, "cost_rounds": 1, "sweep_states": 10},
@@ -129,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.table:
         sys.stdout.write(bench_table.page(json.loads(out.read_text(encoding="utf-8"))))
         return 0
+    started = time.perf_counter()
     if args.only:
         results = run_only(args.only, json.loads(out.read_text(encoding="utf-8")))
     else:
@@ -144,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
         for c in item.get("consistency", [])
         if not c["passed"]
     ]
-    print(f"\nwrote {out} ({results['wall_s']} s)")
+    print(f"\nwrote {out} ({time.perf_counter() - started:.1f} s)")
     if failed:
         print("compared paths disagree: " + "; ".join(failed), file=sys.stderr)
         return 1

@@ -115,7 +115,7 @@ def markdown(results: Record) -> str:
         if "measured" in item:
             again = item["measured"]
             lines.append(
-                f"Item {name} measured again, on its own, {again['date']} (`bench.py --only "
+                f"Item {name} measured on its own, {again['date']} (`bench.py --only "
                 f"{name}`; load average {again['loadavg_at_start'][0]} at its start, "
                 f"{again['loadavg_at_end'][0]} at its end)."
             )

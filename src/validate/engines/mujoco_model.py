@@ -3,8 +3,10 @@
 The base of the MuJoCo side: compile a file, list its joints, and evaluate over many
 states `mj_inverse` (with chosen effects switched off), M, c, G and the passive forces,
 the forward -> inverse round trip and MuJoCo's energy. Every `mj_inverse` call of the
-harness is in this module. The book's arm (:mod:`validate.engines.mujoco_arm`) and the
-open-loop runs (:mod:`validate.engines.mujoco_sim`) build on it. Only the modules of
+harness is in this module but the attribution's shared passes
+(:mod:`validate.engines.mujoco_passes`, bit for bit :func:`inverse`). The book's arm
+(:mod:`validate.engines.mujoco_arm`) and the open-loop runs
+(:mod:`validate.engines.mujoco_sim`) build on it. Only the modules of
 :mod:`validate.engines` import an engine; what they return is numpy arrays and frozen
 dataclasses of plain numbers.
 """
