@@ -15,9 +15,12 @@ MjData, recomputing only what a switch can change:
   mjENBL_DIAGEXACT asks `mj_invPosition` for it): limits, friction loss, equality;
 
 then `mj_inverseSkip(..., mjSTAGE_POS, ...)` for the velocity and acceleration stages.
-Kinematics, tendons and transmissions are the as-loaded pass's: no switch changes them.
-Copies with contacts on go first, before any copy clears the contacts. The torques are
-bit for bit those of one plain pass per set (tests/test_crosscheck_passes.py).
+A copy with only passive forces off (damping, springs, gravcomp, fluid, tendons) skips
+the three: its position stage is the as-loaded one, or that of the copy before it with
+the same position effects. Kinematics, tendons and transmissions are the as-loaded
+pass's: no switch changes them. Copies with contacts on go first, before any copy clears
+the contacts. The torques, row counts and warnings are bit for bit those of one plain
+pass per set (tests/test_crosscheck_passes.py, on every combination of effects).
 
 Where that reasoning is not checked, each set gets its plain pass instead: models with
 flexes (their implicit metric is built in the position stage by a function the Python
@@ -105,7 +108,7 @@ def _shared(
     data = mujoco.MjData(model)
     # Each attribute access of an MjData builds a new array: take the views once.
     qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
-    taus = [np.empty((n, nv)) for _ in range(len(offs) + 1)]
+    taus: list[FloatArray] = [np.empty((n, nv)) for _ in range(len(offs) + 1)]
     # Per pass (the as-loaded one last): states with contacts, with other constraint rows.
     contact_states, constraint_states = [0] * (len(offs) + 1), [0] * (len(offs) + 1)
     skip_pos = int(mujoco.mjtStage.mjSTAGE_POS)
