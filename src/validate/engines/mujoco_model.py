@@ -3,8 +3,10 @@
 The base of the MuJoCo side: compile a file, list its joints, and evaluate over many
 states `mj_inverse` (with chosen effects switched off), M, c, G and the passive forces,
 the forward -> inverse round trip and MuJoCo's energy. Every `mj_inverse` call of the
-harness is in this module. The book's arm (:mod:`validate.engines.mujoco_arm`) and the
-open-loop runs (:mod:`validate.engines.mujoco_sim`) build on it. Only the modules of
+harness is in this module but the attribution's shared passes
+(:mod:`validate.engines.mujoco_passes`, bit for bit :func:`inverse`). The book's arm
+(:mod:`validate.engines.mujoco_arm`) and the open-loop runs
+(:mod:`validate.engines.mujoco_sim`) build on it. Only the modules of
 :mod:`validate.engines` import an engine; what they return is numpy arrays and frozen
 dataclasses of plain numbers.
 """
@@ -50,8 +52,6 @@ _DAMPING_ARRAYS = (
     "flex_damping", "flex_edgedamping",
 )  # fmt: skip
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
-# Constraint rows of this type and later are contacts (mjtConstraint's order).
-_FIRST_CONTACT_ROW = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
 # package://NAME/... (and the package:///NAME/... some URDFs write).
 _PACKAGE = re.compile(r"package:///?([^/\"']+)/")
 
@@ -201,6 +201,35 @@ def inverse(
         off: Names from EFFECTS.
     """
     n = _same_shape(model, q=q, qd=qd, qdd=qdd)
+    switched = switched_off(model, off)
+    data = mujoco.MjData(switched)
+    tau = np.empty((n, model.nv))
+    contact_states = constraint_states = 0
+    # Each attribute access of an MjData builds a new array: take the views once.
+    qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
+    with warning_texts() as texts:
+        for k in range(n):
+            qpos[:] = q[k]
+            qvel[:] = qd[k]
+            qacc[:] = qdd[k]
+            mujoco.mj_inverse(switched, data)
+            tau[k] = qfrc
+            contact_states += data.ncon > 0
+            # Equality, friction-loss and limit rows: every row but the contacts'.
+            constraint_states += data.ne + data.nf + data.nl > 0
+    return Inverse(
+        tau=tau,
+        contact_states=int(contact_states),
+        constraint_states=int(constraint_states),
+        warnings=warnings(data, texts),
+    )
+
+
+def switched_off(model: mujoco.MjModel, off: Iterable[str]) -> mujoco.MjModel:
+    """A copy of `model` with the named effects (from EFFECTS) switched off; `model` if none.
+
+    The copy has the sizes of `model`, so an MjData made for one serves the other.
+    """
     off = tuple(off)
     switched = copy.copy(model) if off else model
     for effect in off:
@@ -211,25 +240,7 @@ def inverse(
         switched.opt.disableflags &= ~int(DISABLE_FLAGS["damping"])
         for name in _DAMPING_ARRAYS:
             getattr(switched, name)[:] = 0.0
-    data = mujoco.MjData(switched)
-    tau = np.empty((n, model.nv))
-    contact_states = constraint_states = 0
-    with warning_texts() as texts:
-        for k in range(n):
-            data.qpos[:] = q[k]
-            data.qvel[:] = qd[k]
-            data.qacc[:] = qdd[k]
-            mujoco.mj_inverse(switched, data)
-            tau[k] = data.qfrc_inverse
-            contact_rows = int(np.sum(data.efc_type >= _FIRST_CONTACT_ROW))
-            contact_states += data.ncon > 0
-            constraint_states += data.nefc - contact_rows > 0
-    return Inverse(
-        tau=tau,
-        contact_states=int(contact_states),
-        constraint_states=int(constraint_states),
-        warnings=warnings(data, texts),
-    )
+    return switched
 
 
 def _switch_off(model: mujoco.MjModel, effect: str) -> None:
@@ -275,14 +286,6 @@ def warnings(data: mujoco.MjData, texts: Sequence[str] = ()) -> tuple[str, ...]:
         if count:
             found.append(f"{w.name} ({count}x)")
     return tuple(found) + tuple(dict.fromkeys(t.strip() for t in texts))
-
-
-def subtree(model: mujoco.MjModel, root: int) -> set[int]:
-    bodies = {root}
-    for b in range(root + 1, model.nbody):
-        if model.body_parentid[b] in bodies:
-            bodies.add(b)
-    return bodies
 
 
 def _same_shape(model: mujoco.MjModel, **arrays: FloatArray) -> int:

@@ -110,7 +110,8 @@ def _import() -> tuple[Any, Any]:
 
     # Warp prints a banner and each kernel module it compiles or loads; the harness's
     # output is its verdict, so Warp is kept quiet.
-    wp.config.quiet = True
+    config: Any = wp.config  # typed loosely: warp's stubs do not list every setting
+    config.quiet = True
     # Without a GPU Warp also says on stderr that it found no CUDA driver: expected here.
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         wp.init()
