@@ -222,15 +222,12 @@ def crosscheck(
             n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
             package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
         )  # fmt: skip
-        json_text = found.to_json()
         page_text = None
         if page is not None:
             page_text = html.crosscheck_sweep_page(
                 found, page, json_path=json_path, command=command, date=started
             )
-        outputs.write_atomic(json_path, json_text)
-        if page is not None and page_text is not None:
-            outputs.write_atomic(page, page_text)
+        _write(json_path, found.to_json(), page, page_text)
         print(sweep.text(found))
         _print_written(json_path, page)
         return EXIT_PASS if found.passed else EXIT_FAIL
@@ -252,19 +249,23 @@ def crosscheck(
         package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
         against=against,
     )  # fmt: skip
-    # As for a run: both outputs are made before either is written.
-    json_text = result.to_json()
     page_text = None
     if page is not None:
         page_text = html.crosscheck_page(
             result, page, json_path=json_path, command=command, date=started
         )
-    outputs.write_atomic(json_path, json_text)
-    if page is not None and page_text is not None:
-        outputs.write_atomic(page, page_text)
+    _write(json_path, result.to_json(), page, page_text)
     print(text.crosscheck(result))
     _print_written(json_path, page)
     return EXIT_PASS if result.passed else EXIT_FAIL
+
+
+def _write(json_path: Path, json_text: str, page: Path | None, page_text: str | None) -> None:
+    """Writes the results, then the page. Both are made before this is called, so a failure
+    while drawing cannot leave a new JSON beside an old page."""
+    outputs.write_atomic(json_path, json_text)
+    if page is not None and page_text is not None:
+        outputs.write_atomic(page, page_text)
 
 
 def _print_written(json_path: Path, page: Path | None) -> None:
