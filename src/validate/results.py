@@ -266,6 +266,10 @@ def jsonable(x: Any) -> Any:
     if isinstance(x, Mapping):
         return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, np.ndarray):
+        # The per-element walk is for the non-finite entries; an array without any (the
+        # common case, and most of a run's JSON) is its own list.
+        if x.dtype.kind in "biu" or (x.dtype.kind == "f" and np.isfinite(x).all()):
+            return x.tolist()
         return jsonable(x.tolist())
     if isinstance(x, list | tuple):
         return [jsonable(v) for v in x]
