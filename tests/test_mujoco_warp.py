@@ -117,6 +117,22 @@ def test_info_names_float32_and_the_device() -> None:
     assert "mujoco-warp 4.0.0" in found.version
 
 
+@pytest.mark.warp
+@needs_warp
+def test_warp_says_nothing_on_stderr_without_a_gpu() -> None:
+    # Warp's native library reports a missing CUDA driver on file descriptor 2, below
+    # Python's sys.stderr: only a fresh process shows whether the harness holds it.
+    import subprocess
+    import sys
+
+    code = "from validate.engines import mujoco_warp as w; print(w.info().device)"
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    )
+    assert done.stderr == "", done.stderr
+    assert done.stdout.strip() == warp_engine.info().device
+
+
 def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     monkeypatch.setattr(warp_engine, "available", lambda: False)
     code = main(["example3a", "--engine", "warp", "--out", str(tmp_path)])

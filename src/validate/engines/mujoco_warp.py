@@ -22,7 +22,10 @@ import contextlib
 import copy
 import importlib.metadata
 import io
-from collections.abc import Sequence
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -112,12 +115,38 @@ def _import() -> tuple[Any, Any]:
     # output is its verdict, so Warp is kept quiet.
     config: Any = wp.config  # typed loosely: warp's stubs do not list every setting
     config.quiet = True
-    # Without a GPU Warp also says on stderr that it found no CUDA driver: expected here.
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        wp.init()
+    # Without a GPU Warp's native library also says on stderr that it found no CUDA
+    # driver, which is expected here: the device used is recorded instead (`info`). The
+    # line is written below Python, so file descriptor 2 itself is held for the call.
+    with contextlib.redirect_stdout(io.StringIO()), _native_stderr_held() as held:
+        try:
+            wp.init()
+        except BaseException:
+            sys.stderr.write(held())
+            raise
     import mujoco_warp as mjw
 
     return wp, mjw
+
+
+@contextlib.contextmanager
+def _native_stderr_held() -> Iterator[Callable[[], str]]:
+    """Holds what is written to file descriptor 2 (by Python or native code) in a temporary
+    file; yields a function that returns it so far, for when it must be shown after all."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+
+        def text() -> str:
+            held.seek(0)
+            return held.read().decode(errors="replace")
+
+        os.dup2(held.fileno(), 2)
+        try:
+            yield text
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
 
 
 def _device(wp: Any) -> Any:
