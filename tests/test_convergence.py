@@ -162,7 +162,7 @@ def test_convergence_command(tmp_path, capsys) -> None:
     out = tmp_path / "out"
     assert main(["convergence", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "PASS: all 8 checks passed" in printed
+    assert "PASS: all 9 checks passed" in printed
     assert "observed" in printed and "(8.9e-13)" in printed
     doc = json.loads((out / "convergence.json").read_text())
     assert doc["passed"] is True

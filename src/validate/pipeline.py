@@ -81,17 +81,18 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         for r in evidence.reruns
         for w in r.rollout.warnings
     )
+    studies = [r for r in results.values() if isinstance(r, ConvergenceStudy)]
     found = (
         evidence.inverse_warnings
         + evidence.rollout.warnings
         + rerun_warnings
+        + tuple(w for s in studies for w in warning_checks.study_warnings(s))
         + tuple(dict.fromkeys(texts))
     )
     checks: list[Check] = []
     for stage in CORE_STAGES:
         checks += stage.checks(results[stage], evidence)
     checks.append(warning_checks.mujoco_warnings(found))
-    studies = [r for r in results.values() if isinstance(r, ConvergenceStudy)]
     runs = stability.evidence_runs(evidence) + [r for s in studies for r in stability.study_runs(s)]
     checks.append(stability.simulation_stable(runs))
     for stage in DEPTH_STAGES:
@@ -295,7 +296,8 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
 
 
 def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
-    """The full convergence study (every variant at STEP_FRACTIONS of the duration).
+    """The full convergence study (every variant at STEP_FRACTIONS of the task's time unit),
+    its order and accuracy checks, MuJoCo's warnings over all its runs and their stability.
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
@@ -314,6 +316,7 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
         study=study,
         checks=(
             *convergence.checks_of(study, path),
+            warning_checks.mujoco_warnings(warning_checks.study_warnings(study)),
             stability.simulation_stable(stability.study_runs(study)),
         ),
         environment=provenance.environment(model_path),

@@ -221,7 +221,8 @@ class StudyResults:
     Attributes:
         scenario, title, elbow: The scenario studied.
         study: The errors and orders.
-        checks: From :func:`validate.checks.convergence.checks_of`.
+        checks: From :func:`validate.checks.convergence.checks_of`, then MuJoCo's warnings
+            and the runs' stability.
         environment: Versions and the model file's hash.
     """
 

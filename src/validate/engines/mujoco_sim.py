@@ -255,9 +255,11 @@ class ForwardDynamics:
         mujoco.mj_forward(self._model, self._data)
         return self._qacc.copy()
 
-    def warnings(self) -> tuple[str, ...]:
-        """MuJoCo warnings counted over all calls so far."""
-        return warnings(self._data)
+    def warnings(self, texts: Sequence[str] = ()) -> tuple[str, ...]:
+        """MuJoCo warnings counted over all calls so far, then each distinct text of `texts`
+        (those :func:`~validate.engines.mujoco_model.warning_texts` caught around the calls).
+        """
+        return warnings(self._data, texts)
 
 
 def reference_rk4(
@@ -299,12 +301,19 @@ def reference_rollout(
     """:func:`reference_rk4` over `model`'s `mj_forward`, as a Rollout at t = k dt.
 
     Args: as :func:`reference_rk4`, with the compiled arm instead of its ForwardDynamics.
+
+    Returns:
+        The run; its warnings are those of every `mj_forward` of it, counts and texts,
+        none printed or logged.
     """
     forward = ForwardDynamics(model)
-    qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
+    # mj_forward warns through MuJoCo's handler, which prints and appends to MUJOCO_LOG.TXT:
+    # caught here, as every rollout's are, so the run's warnings carry their text.
+    with warning_texts() as texts:
+        qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
     t = dt * np.arange(len(qpos), dtype=float)
     site = site_positions(model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=forward.warnings())
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=forward.warnings(texts))
 
 
 def _reference_states(
