@@ -154,6 +154,7 @@ def test_ten_times_the_duration_gives_the_same_verdicts(runs) -> None:
     assert _verdicts(slow) == _verdicts(book)
     b, s = book["convergence"], slow["convergence"]
     assert s["dts"] == pytest.approx([10 * h for h in b["dts"]], rel=1e-12)
+    assert (b["unit_s"], s["unit_s"]) == (1.0, pytest.approx(10.0, rel=1e-12))
     assert s["roundoff_floor_m"] == pytest.approx(100 * b["roundoff_floor_m"], rel=1e-12)
     for rb, rs in zip(b["runs"], s["runs"], strict=True):
         assert rs["fitted"] == rb["fitted"], rb["key"]

@@ -171,6 +171,7 @@ class ConvergenceStudy:
         """The JSON form (see :func:`validate.results.jsonable`)."""
         return {
             "dts": self.dts,
+            "unit_s": self.unit_s,
             "roundoff_floor_m": self.roundoff_floor_m,
             "explanation": self.explanation,
             "runs": [
