@@ -1,6 +1,6 @@
 """Performance of the harness against the engines it checks; not a timed test.
 
-    python benchmarks/bench.py            full sizes, about 3 min on 2 cores
+    python benchmarks/bench.py            full sizes, about 3 min on 2 cores (+1 min: warp)
     python benchmarks/bench.py --quick    every item at reduced size, about 10 s
     python benchmarks/bench.py --table    docs/performance.md from benchmarks/results.json
     python benchmarks/bench.py --only crosscheck_cost
@@ -19,7 +19,11 @@ Measures, side by side in one run, and prints each figure and ratio:
 5. convergence: the convergence study's wall time (target <= 2 s);
 6. cross-check cost: `crosscheck --erd talos_reduced --states 20000` vs one plain
    `mj_inverse` + `pin.rnea` pass over the same states (target ratio <= 2), and the
-   whole `crosscheck --erd all` sweep (target <= 3 min).
+   whole `crosscheck --erd all` sweep (target <= 3 min);
+7. warp: MuJoCo Warp's cost per step on its device (one world; 16 and 64 worlds per
+   world-step) vs MuJoCo C's `mujoco.rollout`, and float32's numbers: the max end-effector
+   error at dt = 4, 2, 1 ms in both engines, `mjw.inverse` vs `mj_inverse`. Needs the
+   warp extra; without it the item is recorded as skipped, with a note.
 
 Each item also checks that the paths it compares computed the same numbers. Figures
 go to benchmarks/results.json (or --out); quick runs are marked "quick": true. With
@@ -41,6 +45,7 @@ from pathlib import Path
 import bench_common
 import bench_crosscheck
 import bench_dynamics
+import bench_engines
 import bench_process
 import bench_simulation
 import bench_table
@@ -51,12 +56,16 @@ DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
 SIZES = {
     "full": {"sim_rounds": 15, "torque_states": 10**6, "torque_rounds": 3,
              "cross_states": 10**5, "cross_rounds": 5, "process_runs": 7,
-             "cost_states": 20_000, "cost_rounds": 5, "sweep_states": 1000},
+             "cost_states": 20_000, "cost_rounds": 5, "sweep_states": 1000,
+             "warp_rounds": 5, "warp_steps": 100},
     "quick": {"sim_rounds": 3, "torque_states": 10**4, "torque_rounds": 2,
               "cross_states": 10**3, "cross_rounds": 2, "process_runs": 1,
-              "cost_states": 2000, "cost_rounds": 1, "sweep_states": 10},
+              "cost_states": 2000, "cost_rounds": 1, "sweep_states": 10,
+              "warp_rounds": 1, "warp_steps": 10},
 }  # fmt: skip
-ITEMS = ("simulation", "torques", "cross_check", "end_to_end", "convergence", "crosscheck_cost")
+ITEMS = (
+    "simulation", "torques", "cross_check", "end_to_end", "convergence", "crosscheck_cost", "warp",
+)  # fmt: skip
 
 
 def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
@@ -71,13 +80,15 @@ def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
         return bench_process.end_to_end(runs=size["process_runs"])
     if name == "convergence":
         return bench_process.convergence(runs=size["process_runs"])
+    if name == "warp":
+        return bench_engines.run(quick=quick, rounds=size["warp_rounds"], steps=size["warp_steps"])
     return bench_crosscheck.cost(
         n=size["cost_states"], rounds=size["cost_rounds"], sweep_states=size["sweep_states"]
     )
 
 
 def run_all(*, quick: bool) -> dict:
-    """Every item, in the order of the issue; the end-to-end items last."""
+    """Every item, in the order of the issue; the end-to-end items, then Warp's, last."""
     size = SIZES["quick" if quick else "full"]
     machine = bench_common.machine()
     started = time.perf_counter()

@@ -10,6 +10,9 @@ Records are plain dicts so that results.json is readable without this code:
     ratio:       {"value", "of"}                            e.g. "harness / rollout"
     target:      {"what", "value", "limit", "sense", "met", "missed_by"}
     consistency: {"what", "value", "tolerance", "unit", "passed", "reason"}
+
+An item that cannot run here (the warp item without the warp extra) is
+{"available": false, "notes": [why]} with empty figures and ratios.
 """
 
 from __future__ import annotations
@@ -163,6 +166,17 @@ def print_item(name: str, item: Record) -> None:
         print(
             f"   same numbers: {c['what']}: {c['value']:.3g} {c['unit']}"
             f" <= {c['tolerance']:g}: {verdict}"
+        )
+    f32 = item.get("float32")
+    if f32:
+        for dt, c, w in zip(
+            f32["dts_s"], f32["mujoco_c_max_ee_error_m"], f32["warp_max_ee_error_m"], strict=True
+        ):
+            print(f"   max EE error at dt = {1e3 * dt:g} ms: MuJoCo C {c:.3g} m, Warp {w:.3g} m")
+        print(
+            f"   mjw.inverse vs mj_inverse over {f32['inverse_states']} states: max "
+            f"{f32['inverse_max_abs_diff_n_m']:.3g} N*m on torques up to "
+            f"{f32['inverse_max_abs_torque_n_m']:.4g} N*m"
         )
     for note in item.get("notes", []):
         print(f"   note: {note}")

@@ -35,10 +35,11 @@ with `python benchmarks/bench.py`, then regenerate.
 
 ## How it is measured
 
-`python benchmarks/bench.py` (about 90 s on 2 cores) measures the harness beside the engines
-it checks, in one run; it is a benchmark, not a timed test. Compared variants run in the
-same rounds, in alternating order, and every figure is the median over rounds (the machine
-is shared); ratios are ratios of medians. Each item also checks that the paths it compares
+`python benchmarks/bench.py` (about 90 s on 2 cores, and 30 s more for the warp item where
+the warp extra is installed) measures the harness beside the engines it checks, in one
+run; it is a benchmark, not a timed test. Compared variants run in the same rounds, in
+alternating order, and every figure is the median over rounds (the machine is shared);
+ratios are ratios of medians. Each item also checks that the paths it compares
 computed the same numbers, exactly or within a commented tolerance, and prints that
 ("same numbers: ... ok"). `--quick` runs every item at reduced size (about 10 s;
 `tests/test_bench_quick.py` runs it and checks the JSON); `--table` prints this page from
@@ -71,6 +72,16 @@ max and count.
   `pin.rnea` state by state), whose largest gap must be the cross-check's bit for bit;
   and the whole `crosscheck --erd all` sweep at the default 1000 states, in a fresh
   process.
+- **warp** (needs the warp extra, `pip install '.[warp]'`; without it the item is recorded
+  as skipped, with a note, and `bench.py --only warp` measures it later): MuJoCo Warp
+  (float32) on Warp's device, here the CPU, against MuJoCo C on Example 3A's controls at
+  dt = 1 ms: `mujoco_sim.simulate` (one `mujoco.rollout`) over the whole run, against
+  `mujoco_warp.simulate` with one world and `simulate_batch` with 16 and 64 worlds over its
+  first 100 steps, per step and, batched, per world-step (each call's fixed costs
+  included); the batched worlds must compute the one world's states bit for bit. Untimed,
+  float32's numbers: the max end-effector error at dt = 4, 2 and 1 ms in both engines, and
+  `mjw.inverse` against `mj_inverse` on the run's states (within the harness's float32
+  torque bound). See [engines.md](engines.md).
 
 ## The figures
 
@@ -119,6 +130,9 @@ def markdown(results: Record) -> str:
                 f"{name}`; load average {again['loadavg_at_start'][0]} at its start, "
                 f"{again['loadavg_at_end'][0]} at its end)."
             )
+    for name, item in results["items"].items():
+        if item.get("available") is False:
+            lines.append(f"Item {name} not measured: {'; '.join(item['notes'])}.")
     lines += ["", "| item | figure | median | target |", "|---|---|---|---|"]
     for name, item in results["items"].items():
         targets = _targets_by_name(item)
@@ -133,7 +147,31 @@ def markdown(results: Record) -> str:
                 f"| {name} | {key} = {r['of']} | {_number(r['value'])} | "
                 f"{_verdict(by_of.get(r['of']))} |"
             )
+    for name, item in results["items"].items():
+        if "float32" in item:
+            lines += ["", *_float32(name, item["float32"])]
     return "\n".join(lines)
+
+
+def _float32(name: str, f32: Record) -> list[str]:
+    """Item `name`'s float32 numbers: the errors per dt in both engines, the inverse gap."""
+    lines = [
+        f"Float32's numbers (item {name}, untimed):",
+        "",
+        "| dt | MuJoCo C, max EE error | MuJoCo Warp, max EE error |",
+        "|---|---|---|",
+    ]
+    rows = zip(
+        f32["dts_s"], f32["mujoco_c_max_ee_error_m"], f32["warp_max_ee_error_m"], strict=True
+    )
+    lines += [f"| {1e3 * dt:g} ms | {_number(c)} m | {_number(w)} m |" for dt, c, w in rows]
+    lines += [
+        "",
+        f"`mjw.inverse` against `mj_inverse` over {f32['inverse_states']} states: max "
+        f"{_number(f32['inverse_max_abs_diff_n_m'])} N·m on torques up to "
+        f"{_number(f32['inverse_max_abs_torque_n_m'])} N·m.",
+    ]
+    return lines
 
 
 ANALYSIS = """## Where a target is missed

@@ -16,6 +16,7 @@ import pytest
 from helpers import ROOT
 
 from validate.__main__ import build_parser
+from validate.engines import mujoco_warp
 
 BENCH = ROOT / "benchmarks" / "bench.py"
 # Every figure of every item, named here rather than read from the output, so that a
@@ -56,6 +57,14 @@ FIGURES = {
         "crosscheck_command",
         "sweep_command",
     },
+    "warp": {
+        "mujoco_c_per_step",
+        "warp_1_world_per_step",
+        "warp_16_worlds_per_step",
+        "warp_64_worlds_per_step",
+        "warp_16_worlds_per_world_step",
+        "warp_64_worlds_per_world_step",
+    },
 }
 RATIOS = {
     "simulation": {
@@ -69,6 +78,13 @@ RATIOS = {
     "end_to_end": {"example3a_over_floor"},
     "convergence": {"convergence_over_floor", "study_share"},
     "crosscheck_cost": {"command_over_plain_pass", "in_process_over_plain_pass"},
+    "warp": {
+        "warp_1_world_over_mujoco_c",
+        "warp_16_worlds_over_mujoco_c",
+        "warp_64_worlds_over_mujoco_c",
+        "warp_16_worlds_over_1_world",
+        "warp_64_worlds_over_1_world",
+    },
 }
 
 
@@ -99,6 +115,13 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
     assert set(items) == set(FIGURES)
     # The study is timed exactly when the CLI has it.
     assert items["convergence"]["available"] is ("convergence" in _subcommands())
+    # The warp item runs exactly when the warp extra is installed (this interpreter's).
+    assert items["warp"]["available"] is mujoco_warp.available()
+    if mujoco_warp.available():
+        f32 = items["warp"]["float32"]
+        assert len(f32["dts_s"]) == len(f32["mujoco_c_max_ee_error_m"]) == 3
+        for e in (*f32["mujoco_c_max_ee_error_m"], *f32["warp_max_ee_error_m"]):
+            assert math.isfinite(e) and 0 < e < 1e-2, f32
     for name, item in items.items():
         if item.get("available") is False:
             assert item["notes"], f"{name}: unavailable without saying why"
@@ -146,6 +169,10 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
     for name, item in items.items():
         for key in [*item.get("figures", {}), *item.get("ratios", {})]:
             assert f"| {name} | {key} " in table, (name, key)
+        if item.get("available") is False:
+            assert f"Item {name} not measured: {item['notes'][0]}" in table, name
+        if "float32" in item:
+            assert f"Float32's numbers (item {name}, untimed)" in table, name
 
 
 def test_committed_performance_page_is_what_the_generator_writes(monkeypatch) -> None:
@@ -164,3 +191,19 @@ def _example3a_help() -> str:
     parser = build_parser()
     action = next(a for a in parser._actions if a.dest == "command")
     return action.choices["example3a"].format_help()
+
+
+def test_warp_item_without_the_extra_is_skipped_with_a_note(monkeypatch) -> None:
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import bench_engines
+    import bench_table
+
+    monkeypatch.setattr(bench_engines.warp_engine, "available", lambda: False)
+    item = bench_engines.run(quick=True, rounds=1, steps=10)
+    assert item["available"] is False and not item["figures"] and not item["ratios"]
+    assert "pip install '.[warp]'" in item["notes"][0]
+    results = json.loads((ROOT / "benchmarks" / "results.json").read_text("utf-8"))
+    results["items"]["warp"] = item
+    page = bench_table.page(results)
+    assert f"Item warp not measured: {item['notes'][0]}" in page
+    assert "| warp |" not in page and "Float32's numbers" not in page
