@@ -256,9 +256,7 @@ class ForwardDynamics:
         return self._qacc.copy()
 
     def warnings(self, texts: Sequence[str] = ()) -> tuple[str, ...]:
-        """MuJoCo warnings counted over all calls so far, then each distinct text of `texts`
-        (those :func:`~validate.engines.mujoco_model.warning_texts` caught around the calls).
-        """
+        """MuJoCo warnings counted over all calls so far, then each distinct text of `texts`."""
         return warnings(self._data, texts)
 
 
@@ -298,18 +296,11 @@ def reference_rollout(
     *,
     dt: float,
 ) -> Rollout:
-    """:func:`reference_rk4` over `model`'s `mj_forward`, as a Rollout at t = k dt.
-
-    Args: as :func:`reference_rk4`, with the compiled arm instead of its ForwardDynamics.
-
-    Returns:
-        The run; its warnings are those of every `mj_forward` of it, counts and texts,
-        none printed or logged.
-    """
+    """:func:`reference_rk4` over `model`'s `mj_forward` (args as there, the compiled arm for
+    its ForwardDynamics), as a Rollout at t = k dt with the warnings of every `mj_forward`
+    of it: counts and texts, none printed or logged."""
     forward = ForwardDynamics(model)
-    # mj_forward warns through MuJoCo's handler, which prints and appends to MUJOCO_LOG.TXT:
-    # caught here, as every rollout's are, so the run's warnings carry their text.
-    with warning_texts() as texts:
+    with warning_texts() as texts:  # else MuJoCo prints them and appends to MUJOCO_LOG.TXT
         qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
     t = dt * np.arange(len(qpos), dtype=float)
     site = site_positions(model, qpos)
