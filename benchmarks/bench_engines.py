@@ -88,10 +88,13 @@ def run(*, quick: bool, rounds: int, steps: int) -> Record:
     variants |= {f"warp_{n}_worlds": (lambda n=n: warp_batch(n)) for n in WORLDS}
     # The first Warp call of a process loads its kernels: the warm-up round takes it.
     samples = interleaved(variants, rounds=rounds)
-    per_step = {"mujoco_c": figure(samples["mujoco_c"], unit="ms/step", scale=1e3 / len(ctrl))}
-    for name in variants.keys() - {"mujoco_c"}:
-        per_step[name] = figure(samples[name], unit="ms/step", scale=1e3 / steps)
-    figures = {f"{name}_per_step": per_step[name] for name in variants}
+    # MuJoCo C runs the whole run, every Warp variant its first `steps`.
+    figures = {
+        f"{name}_per_step": figure(
+            samples[name], unit="ms/step", scale=1e3 / (len(ctrl) if name == "mujoco_c" else steps)
+        )
+        for name in variants
+    }
     for n in WORLDS:
         figures[f"warp_{n}_worlds_per_world_step"] = figure(
             samples[f"warp_{n}_worlds"], unit="ms/world-step", scale=1e3 / (steps * n)
