@@ -255,9 +255,9 @@ class ForwardDynamics:
         mujoco.mj_forward(self._model, self._data)
         return self._qacc.copy()
 
-    def warnings(self) -> tuple[str, ...]:
-        """MuJoCo warnings counted over all calls so far."""
-        return warnings(self._data)
+    def warnings(self, texts: Sequence[str] = ()) -> tuple[str, ...]:
+        """MuJoCo warnings counted over all calls so far, then each distinct text of `texts`."""
+        return warnings(self._data, texts)
 
 
 def reference_rk4(
@@ -296,15 +296,15 @@ def reference_rollout(
     *,
     dt: float,
 ) -> Rollout:
-    """:func:`reference_rk4` over `model`'s `mj_forward`, as a Rollout at t = k dt.
-
-    Args: as :func:`reference_rk4`, with the compiled arm instead of its ForwardDynamics.
-    """
+    """:func:`reference_rk4` over `model`'s `mj_forward` (args as there, the compiled arm for
+    its ForwardDynamics), as a Rollout at t = k dt with the warnings of every `mj_forward`
+    of it: counts and texts, none printed or logged."""
     forward = ForwardDynamics(model)
-    qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
+    with warning_texts() as texts:  # else MuJoCo prints them and appends to MUJOCO_LOG.TXT
+        qpos, qvel = _reference_states(forward, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
     t = dt * np.arange(len(qpos), dtype=float)
     site = site_positions(model, qpos)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=forward.warnings())
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=forward.warnings(texts))
 
 
 def _reference_states(
