@@ -96,7 +96,7 @@ def test_cli_on_the_double_pendulum(tmp_path) -> None:
 def test_strict_fails_unless_the_effects_are_allowed(tmp_path, capsys) -> None:
     common = ["crosscheck", "--erd", "double_pendulum_simple", "--states", "100"]
     assert main([*common, "--strict", "--out", str(tmp_path / "a")]) == 1
-    assert crosscheck_allowed_id(()) in capsys.readouterr().out.split("FAIL: ")[-1]
+    assert crosscheck_allowed_id("nothing") in capsys.readouterr().out.split("FAIL: ")[-1]
     allowed = ["--strict", "--allow", "contacts", "--allow", "damping"]
     assert main([*common, *allowed, "--out", str(tmp_path / "b")]) == 0
 

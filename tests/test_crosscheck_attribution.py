@@ -9,6 +9,7 @@ import pytest
 from validate import crosscheck
 from validate.__main__ import main
 from validate.checks.check import CheckId, crosscheck_allowed_id
+from validate.crosscheck.attribution import removed
 
 # A cart on a 200 N/m slide spring carrying a pole on a hinge with damping 0.3
 # N*m*s/rad: the spring moves the torques by up to 200 * pi = 628 N, the damping by up
@@ -130,7 +131,7 @@ def test_allowing_exactly_the_named_effects_passes_and_fewer_fails(results, name
     for missing in named:
         fewer = tuple(e for e in named if e != missing)
         r = crosscheck.run(path, n=300, allow=fewer)
-        check = next(c for c in r.checks if c.name == crosscheck_allowed_id(fewer))
+        check = next(c for c in r.checks if c.name == crosscheck_allowed_id(removed(fewer)))
         assert not check.passed and f"not allowed: {missing} (moves it by" in check.detail
 
 
@@ -172,3 +173,20 @@ def test_removing_an_absent_effect_changes_nothing_so_its_pass_is_skipped(tmp_pa
     assert (removed.tau == full.tau).all()
     # Damping is present: removing it does change the torques.
     assert not (mujoco_model.inverse(model, q, qd, qdd, off=("damping",)).tau == full.tau).all()
+
+
+def test_allowed_check_is_named_by_what_was_done(tmp_path) -> None:
+    """Allowing gravity aligns Pinocchio's gravity with MuJoCo's (it is not switched off),
+    and the check's name says so; as loaded the same model fails."""
+    path = tmp_path / "moon.xml"
+    # Pinocchio's MJCF parser ignores <option gravity>: it keeps (0, 0, -9.81).
+    path.write_text(TENDON.replace('gravity="0 0 -9.81"', 'gravity="0 0 -1.62"'))
+    aligned = crosscheck.run(path, n=50, allow=("armature", "gravity"))
+    name = "crosscheck: mj_inverse vs RNEA with armature zeroed, gravity aligned"
+    assert crosscheck_allowed_id(removed(("gravity", "armature"))) == name
+    assert "gravity" in aligned.explained_by
+    assert name in [c.name for c in aligned.checks]
+    assert not any("gravity off" in c.name for c in aligned.checks)
+    loaded = crosscheck.run(path, n=50, allow=())
+    check = next(c for c in loaded.checks if c.name == "crosscheck: mj_inverse vs RNEA as loaded")
+    assert not check.passed and "not allowed: " in check.detail and "gravity" in check.detail

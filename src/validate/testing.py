@@ -18,6 +18,7 @@ from pathlib import Path
 from validate import crosscheck, pipeline
 from validate.checks.check import CROSSCHECK_ALLOWED_PREFIX
 from validate.crosscheck import Crosscheck
+from validate.crosscheck.attribution import removed
 from validate.results import Results
 from validate.task import modelgen
 from validate.task.scenario import Scenario, load_file, load_named
@@ -75,9 +76,9 @@ def assert_inverse_dynamics_agree(
 
 def _message(r: Crosscheck) -> str:
     gap = r.allowed_gap if r.allowed_gap is not None else r.plain
-    allowed = f" with {', '.join(r.allow)} off" if r.allow else " as loaded"
+    allowed = f" with {removed(r.allow)}" if r.allow else " as loaded"
     steps = "; ".join(
-        f"{s.effect} off leaves {s.after.max:.3g} N*m (it moves the gap by "
+        f"{s.done} leaves {s.after.max:.3g} N*m (it moves the gap by "
         f"{max(s.moves_alone, s.moves_in_turn):.3g} N*m)"
         for s in r.steps
         if s.explains

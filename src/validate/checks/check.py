@@ -47,13 +47,21 @@ def convergence_order_id(label: str) -> str:
     return f"convergence order: {label}"
 
 
-# The family of cross-check names "mj_inverse vs RNEA as loaded / with ... off".
+# The family of cross-check names "mj_inverse vs RNEA as loaded / with ... removed as
+# the attribution removes it" (e.g. "with damping off, gravity aligned").
 CROSSCHECK_ALLOWED_PREFIX = "crosscheck: mj_inverse vs RNEA"
 
 
-def crosscheck_allowed_id(allow: tuple[str, ...]) -> str:
-    """The cross-check of the two libraries with only the effects `allow` switched off."""
-    what = f"with {', '.join(allow)} off" if allow else "as loaded"
+def crosscheck_allowed_id(removed: str) -> str:
+    """The cross-check of the two libraries with only the allowed effects removed.
+
+    Args:
+        removed: What removing them does, in the attribution's words
+            (`validate.crosscheck.attribution.removed(allow)`, e.g. "damping off, gravity
+            aligned": gravity is aligned, armature zeroed, the rest switched off), or
+            "nothing" for the check as loaded.
+    """
+    what = "as loaded" if removed == "nothing" else f"with {removed}"
     return f"{CROSSCHECK_ALLOWED_PREFIX} {what}"
 
 

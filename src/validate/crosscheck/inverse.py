@@ -333,7 +333,7 @@ def _allowed_check(gap: Gap, allow: tuple[str, ...], found: Any, tol: Tolerance)
             f"{e} (moves it by {sizes[e]:.3g} N*m)" for e in missing
         )
     return make_check(
-        crosscheck_allowed_id(allow),
+        crosscheck_allowed_id(removed(allow)),
         value,
         tol,
         meaning=f"the two libraries give the same joint forces with {removed(allow)} "
