@@ -18,6 +18,7 @@ import pytest
 
 from validate import crosscheck
 from validate.__main__ import main
+from validate.checks import tolerances
 from validate.checks.check import CheckId
 from validate.errors import ValidateError
 
@@ -60,7 +61,7 @@ def _element(text: str, attribute: str) -> str:
 def test_a_faithful_conversion_passes_at_the_default_tolerance(faithful, files) -> None:
     urdf, mjcf = files
     assert faithful.against == str(urdf) and faithful.model_path == str(mjcf)
-    assert faithful.rtol == crosscheck.RTOL_WRITTEN == 2e-5
+    assert faithful.rtol == tolerances.CROSSCHECK_RTOL_WRITTEN == 2e-5
     # The two files differ in the 6th digit (not round-off), and that is accepted.
     assert 1e-12 < faithful.remaining.max <= faithful.bound
     assert faithful.passed and faithful.differences == ()

@@ -324,3 +324,16 @@ def test_continuous_time_scales_with_the_path() -> None:
     one = tolerances.continuous_time_tolerance(1.0, 1.5, 1000).value
     hundred = tolerances.continuous_time_tolerance(100.0, 150.0, 1000).value
     assert hundred == pytest.approx(100 * one, rel=1e-12)
+
+
+def test_crosscheck_tolerance_names_the_default_it_is_or_the_users() -> None:
+    one = tolerances.crosscheck_tolerance(1e-9, tolerances.CROSSCHECK_RTOL, 100.0, two_files=False)
+    assert one.value == 1e-9 + 1e-9 * 100.0 and one.unit == "N*m"
+    assert "two recursive algorithms" in one.reason
+    written = tolerances.CROSSCHECK_RTOL_WRITTEN
+    two = tolerances.crosscheck_tolerance(1e-9, written, 100.0, two_files=True)
+    assert written == 2e-5 and "6 significant digits" in two.reason
+    # The two-file default on one file, or any other rtol, is the user's choice.
+    for rtol, two_files in ((written, False), (1e-6, False), (1e-6, True)):
+        given = tolerances.crosscheck_tolerance(0.0, rtol, 100.0, two_files=two_files)
+        assert "the rtol given (--rtol)" in given.reason, (rtol, two_files)

@@ -16,6 +16,7 @@ import tempfile
 from pathlib import Path
 
 from validate import crosscheck, pipeline
+from validate.checks import tolerances
 from validate.checks.check import CROSSCHECK_ALLOWED_PREFIX
 from validate.crosscheck import Crosscheck
 from validate.crosscheck.attribution import removed
@@ -29,7 +30,7 @@ def assert_inverse_dynamics_agree(
     *,
     states: int = crosscheck.STATES,
     seed: int = 0,
-    atol: float = crosscheck.ATOL,
+    atol: float = tolerances.CROSSCHECK_ATOL,
     rtol: float | None = None,
     allow: tuple[str, ...] = (),
     qd_max: float = crosscheck.QD_MAX,
@@ -48,9 +49,9 @@ def assert_inverse_dynamics_agree(
         states: Number of random states.
         seed: Seed of the random states.
         atol: Absolute bound [N*m].
-        rtol: Relative bound, times the largest RNEA torque; None: crosscheck.RTOL
-            (1e-9) for one file, crosscheck.RTOL_WRITTEN (2e-5, six written digits)
-            with `against`.
+        rtol: Relative bound, times the largest RNEA torque; None:
+            tolerances.CROSSCHECK_RTOL (1e-9) for one file, CROSSCHECK_RTOL_WRITTEN
+            (2e-5, six written digits) with `against`.
         allow: Effects the model is meant to have: any of crosscheck.EFFECTS
             ("contacts", "constraints", "gravcomp", "fluid", "damping", "springs",
             "armature", "gravity").

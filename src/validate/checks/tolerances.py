@@ -328,3 +328,44 @@ def float32_state_floor(scale: float, steps: int) -> float:
     float32 noise, not truncation.
     """
     return math.sqrt(steps) * FLOAT32_UNIT_ROUNDOFF * scale
+
+
+# The cross-check of any model (`python -m validate crosscheck`): its agreement bound is
+# CROSSCHECK_ATOL + rtol * max|tau_RNEA|. Round-off through two recursive algorithms is
+# ~1e-15 of the torques; 1e-9 relative leaves five orders of margin, and a 1e-6 relative
+# error in any mass, length or inertia exceeds it. The absolute part is a floor for models
+# whose torques nearly vanish.
+CROSSCHECK_ATOL = 1e-9  # [N*m]
+CROSSCHECK_RTOL = 1e-9
+# Two files (`--against`): a converter writes numbers to 6 significant digits (MuJoCo's
+# compiler writes %g), each off by up to half a unit of the 6th digit, 5e-6 of itself. A
+# torque's terms are products of up to four written numbers (a mass or an inertia, two
+# lengths, an orientation), so each is off by up to 4 x 5e-6 = 2e-5 of itself.
+DIGITS_WRITTEN = 6
+CROSSCHECK_RTOL_WRITTEN = 4 * 0.5 * 10.0 ** (1 - DIGITS_WRITTEN)
+
+
+def crosscheck_tolerance(atol: float, rtol: float, scale: float, *, two_files: bool) -> Tolerance:
+    """The cross-check's bound [N*m]: atol + rtol x the largest RNEA torque `scale`.
+
+    The reason names the default the rtol is (CROSSCHECK_RTOL for one file,
+    CROSSCHECK_RTOL_WRITTEN for two), or says it is the user's (`--rtol`).
+    """
+    if two_files and rtol == CROSSCHECK_RTOL_WRITTEN:
+        why = (
+            f"two files: a converter writes {DIGITS_WRITTEN} significant digits, each number "
+            "off by up to 5e-6 of itself; a torque's terms are products of up to four of "
+            "them (2e-5); a 1 % change of a mass or a dropped inertia rotation exceeds it"
+        )
+    elif rtol == CROSSCHECK_RTOL:
+        why = (
+            "round-off through two recursive algorithms is ~1e-15 relative; a 1e-6 relative "
+            "error in a mass, length or inertia exceeds it"
+        )
+    else:
+        why = "the rtol given (--rtol): what the user accepts"
+    return Tolerance(
+        atol + rtol * scale,
+        "N*m",
+        f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: {why}",
+    )

@@ -9,11 +9,8 @@ example-robot-data.
 
 from validate.crosscheck.attribution import EFFECTS, Gap
 from validate.crosscheck.inverse import (
-    ATOL,
     QD_LIMIT,
     QDD_LIMIT,
-    RTOL,
-    RTOL_WRITTEN,
     STATES_MAX,
     Crosscheck,
     check_options,
@@ -22,14 +19,11 @@ from validate.crosscheck.inverse import (
 from validate.crosscheck.states import QD_MAX, QDD_MAX, STATES, model_format, sample_states
 
 __all__ = [
-    "ATOL",
     "EFFECTS",
     "QDD_LIMIT",
     "QDD_MAX",
     "QD_LIMIT",
     "QD_MAX",
-    "RTOL",
-    "RTOL_WRITTEN",
     "STATES",
     "STATES_MAX",
     "Crosscheck",

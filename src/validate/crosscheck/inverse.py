@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
 from validate.crosscheck import bodies, closed, erd, meshes
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
@@ -42,18 +43,6 @@ from validate.errors import ValidateError
 from validate.provenance import Environment, environment
 from validate.results import to_json
 
-# The agreement bound is ATOL + RTOL * max|tau|. Round-off through two recursive
-# algorithms is ~1e-15 of the torques; 1e-9 relative leaves five orders of margin, and a
-# 1e-6 relative error in any mass, length or inertia exceeds it. ATOL is a floor for
-# models whose torques nearly vanish.
-ATOL = 1e-9  # [N*m]
-RTOL = 1e-9
-# Two files (`against`): a converter writes numbers to 6 significant digits (MuJoCo's
-# compiler writes %g), each off by up to half a unit of the 6th digit, 5e-6 of itself. A
-# torque's terms are products of up to four written numbers (a mass or an inertia, two
-# lengths, an orientation), so each is off by up to 4 x 5e-6 = 2e-5 of itself.
-DIGITS_WRITTEN = 6
-RTOL_WRITTEN = 4 * 0.5 * 10.0 ** (1 - DIGITS_WRITTEN)
 # Ranges of the options, refused outside them (bad input, exit 2). Beyond these no robot
 # joint moves, and the torques (quadratic in qd) leave the range float64 keeps exact
 # to the bounds above.
@@ -162,7 +151,7 @@ def run(
     seed: int = 0,
     qd_max: float = QD_MAX,
     qdd_max: float = QDD_MAX,
-    atol: float = ATOL,
+    atol: float = tolerances.CROSSCHECK_ATOL,
     rtol: float | None = None,
     allow: tuple[str, ...] | None = None,
     package_dirs: tuple[Path, ...] = (),
@@ -177,8 +166,8 @@ def run(
         qd_max: Bound of the joint velocities [rad/s], at most QD_LIMIT.
         qdd_max: Bound of the joint accelerations [rad/s^2], at most QDD_LIMIT.
         atol: Absolute part of the agreement bound [N*m].
-        rtol: Relative part, times the largest RNEA torque; None: RTOL for one file,
-            RTOL_WRITTEN for two (`against`).
+        rtol: Relative part, times the largest RNEA torque; None: CROSSCHECK_RTOL for
+            one file, CROSSCHECK_RTOL_WRITTEN for two (`against`), of checks.tolerances.
         allow: None: judge only the rigid-body dynamics left after the attribution. A
             tuple of effect names (from EFFECTS; () for none): also require agreement
             with only those removed, e.g. () for "as loaded".
@@ -191,7 +180,9 @@ def run(
             name, or bad options.
     """
     check_options(n, qd_max, qdd_max, atol, rtol)
-    rtol = rtol if rtol is not None else (RTOL_WRITTEN if against is not None else RTOL)
+    if rtol is None:
+        two = against is not None
+        rtol = tolerances.CROSSCHECK_RTOL_WRITTEN if two else tolerances.CROSSCHECK_RTOL
     unknown = sorted(set(allow or ()) - set(EFFECTS))
     if unknown:
         raise ValidateError(f"unknown effect {unknown[0]!r}; effects are {', '.join(EFFECTS)}")
@@ -227,7 +218,7 @@ def run(
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
     pair = Pair(mj_model, pin_model, names, states, wanted=() if allow is None else (allow,))
     scale = float(np.abs(pair.rnea(())).max())
-    tol = _tolerance(atol, rtol, scale, two_files=against is not None)
+    tol = tolerances.crosscheck_tolerance(atol, rtol, scale, two_files=against is not None)
     found = attribute(pair, model_has(pair, joints), bound=tol.value)
     differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=pin_fmt == "mjcf")
     where = f"; differs most: {differences[0].line()}" if differences else ""
@@ -276,27 +267,6 @@ def run(
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _tolerance(atol: float, rtol: float, scale: float, *, two_files: bool) -> Tolerance:
-    if two_files and rtol == RTOL_WRITTEN:
-        why = (
-            f"two files: a converter writes {DIGITS_WRITTEN} significant digits, each number "
-            "off by up to 5e-6 of itself; a torque's terms are products of up to four of "
-            "them (2e-5); a 1 % change of a mass or a dropped inertia rotation exceeds it"
-        )
-    elif rtol == RTOL:
-        why = (
-            "round-off through two recursive algorithms is ~1e-15 relative; a 1e-6 relative "
-            "error in a mass, length or inertia exceeds it"
-        )
-    else:
-        why = "the rtol given (--rtol): what the user accepts"
-    return Tolerance(
-        atol + rtol * scale,
-        "N*m",
-        f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: {why}",
-    )
 
 
 def _match_names(
