@@ -19,7 +19,7 @@ from validate.__main__ import main
 from validate.arm import closed_form, link_inertia
 from validate.arm.link_inertia import PlanarTwoLink
 from validate.checks.check import CheckId, crosscheck_allowed_id
-from validate.crosscheck import erd
+from validate.crosscheck import erd, meshes, sweep
 from validate.engines import mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 
@@ -256,12 +256,74 @@ def test_cli_writes_a_report_page_and_keeps_foreign_ones(tmp_path, capsys) -> No
     assert not (foreign / "crosscheck-double_pendulum_simple.json").exists()
 
 
-def test_crosscheck_of_a_model_without_joints(tmp_path, capsys) -> None:
-    urdf = tmp_path / "rigid.urdf"
-    urdf.write_text('<robot name="r"><link name="a"/></robot>')
-    assert main(["crosscheck", str(urdf), "--out", str(tmp_path / "out")]) == 2
+_INERTIAL = (
+    '<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
+    'iyz="0"/></inertial>'
+)
+
+
+def _hinge(name: str, parent: str, child: str) -> str:
+    return (
+        f'<joint name="{name}" type="continuous"><parent link="{parent}"/>'
+        f'<child link="{child}"/><axis xyz="0 0 1"/></joint>'
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "message"),
+    [
+        ("rigid.urdf", '<robot name="r"><link name="a"/></robot>',
+         "has no joints: its 1 link is welded to the world (MuJoCo gives a URDF's root link"),
+        ("stub.urdf", "<robot/>", "has no joints and no link (an empty <robot>, such as a xacro"),
+        ("rigid.xml", "<mujoco><worldbody><body><geom size='0.1'/></body></worldbody></mujoco>",
+         "has no joints: its 1 body is welded to the world, so there are no joint torques"),
+        # A massless link between two hinges (as the hips of example-robot-data's human):
+        # Pinocchio takes it, MuJoCo does not.
+        ("virtual.urdf",
+         f'<robot name="v"><link name="base"/><link name="virtual"/><link name="leg">'
+         f'{_INERTIAL}</link>{_hinge("z", "base", "virtual")}{_hinge("x", "virtual", "leg")}'
+         "</robot>",
+         "has links that move but have no mass or inertia, which MuJoCo refuses (Pinocchio "
+         "accepts them): link 'virtual' (on joint 'z') has no <inertial>; give each an "
+         "<inertial> with a positive mass and inertia, or let MuJoCo bound them"),
+    ],
+    ids=["one-link", "empty-urdf", "welded-mjcf", "massless-moving-link"],
+)  # fmt: skip
+def test_a_model_the_crosscheck_cannot_compare_is_refused_in_one_line(
+    tmp_path, capsys, name, text, message
+) -> None:
+    path = tmp_path / name
+    path.write_text(text)
+    assert main(["crosscheck", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
-    assert "has no joints" in err and err.count("\n") == 1
+    assert message in err and err.count("\n") == 1, err
+    assert "mjMINVAL" not in err and "Element name" not in err  # not MuJoCo's own text
+    assert not any((tmp_path / "out").glob("*"))  # no results, no page
+
+
+def test_a_massless_link_that_does_not_move_is_not_named(tmp_path) -> None:
+    """MuJoCo fuses a link welded to its parent into it: only links a joint moves count."""
+    path = tmp_path / "welded.urdf"
+    path.write_text(
+        f'<robot name="w"><link name="base"/><link name="leg">{_INERTIAL}</link>'
+        '<link name="tip"/><joint name="weld" type="fixed"><parent link="leg"/>'
+        f'<child link="tip"/></joint>{_hinge("z", "base", "leg")}</robot>'
+    )
+    assert meshes.massless_moving_links(path) == ()
+    assert crosscheck.run(path, n=10).passed  # MuJoCo compiles it
+
+
+def test_the_erd_refusals_say_what_is_wrong_and_what_to_do() -> None:
+    """The sweep's reasons for example-robot-data's human (massless links between its
+    hip and ankle axes) and ur3 (an empty <robot>)."""
+    s = sweep.sweep(["human", "ur3"], n=10)
+    human, ur3 = s.rows
+    assert human.verdict == ur3.verdict == "REFUSED"
+    assert (
+        "link 'left_upperleg_virtual' (on joint 'left_hip_Z') has no <inertial> (and 18 "
+        "more links); give each an <inertial>" in human.reason
+    )
+    assert "has no joints and no link (an empty <robot>" in ur3.reason
 
 
 def test_crosscheck_samples_a_continuous_hinge_over_one_turn(tmp_path, capsys) -> None:

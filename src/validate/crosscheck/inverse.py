@@ -196,18 +196,15 @@ def run(
             path, package_dirs=dirs, text=None if stripped is None else stripped[0]
         )
     except ValidateError as exc:
-        defects = meshes.inertia_defects(path) if fmt == "urdf" else ()
-        if not defects:
+        why = meshes.refusal(path, str(exc)) if fmt == "urdf" else None
+        if why is None:
             raise
-        more = f" (and {len(defects) - 1} more links)" if len(defects) > 1 else ""
-        raise ValidateError(
-            f"model file {path} has an inertia no rigid body can have, which MuJoCo refuses: "
-            f"{defects[0]}{more}; fix the URDF's <inertia>"
-        ) from exc
+        raise ValidateError(why) from exc
 
     joints = mujoco_model.joints(mj_model)
     if not joints:
-        raise ValidateError(f"model file {path} has no joints: there is no dynamics to compare")
+        held = meshes.link_count(path) if fmt == "urdf" else mj_model.nbody - 1
+        raise ValidateError(_no_joints(path, fmt, held))
     pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt)
     names = tuple(j.name for j in joints)
     _match_names(names, tuple(pinocchio_model.layout(pin_model)), path, pin_path)
@@ -267,6 +264,28 @@ def run(
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _no_joints(path: Path, fmt: str, bodies: int) -> str:
+    """Why a model without joints is refused, and what to pass instead.
+
+    Args:
+        bodies: Its bodies besides the world: a URDF's links (MuJoCo fuses the links
+            welded to the world into it), an MJCF's compiled bodies.
+    """
+    kind = "link" if fmt == "urdf" else "body"
+    if bodies == 0:
+        empty = "<robot>, such as a xacro stub" if fmt == "urdf" else "<worldbody>"
+        what = f" and no {kind} (an empty {empty})"
+    else:
+        what = f": its {bodies} {kind}{'' if bodies == 1 else 's'} "
+        what += f"{'is' if bodies == 1 else 'are'} welded to the world"
+        if fmt == "urdf":
+            what += " (MuJoCo gives a URDF's root link no floating joint)"
+    return (
+        f"model file {path} has no joints{what}, so there are no joint torques to compare; "
+        "pass a model with at least one hinge or slide joint"
+    )
 
 
 def _match_names(

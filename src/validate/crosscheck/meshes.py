@@ -1,14 +1,16 @@
-"""A URDF without the meshes MuJoCo cannot decode, for the dynamics comparison.
+"""A URDF without the meshes MuJoCo cannot decode, and why MuJoCo refuses its inertials.
 
 MuJoCo decodes STL, OBJ and MSH meshes; a URDF naming others (Collada `.dae`) does not
 compile. Meshes matter for contacts and for inertias inferred from geometry, not for
 the rigid-body dynamics of links with an `<inertial>`: the `<visual>` and `<collision>`
 elements with such meshes are dropped (and listed), relative file paths made absolute
-so the text compiles from anywhere.
+so the text compiles from anywhere. When MuJoCo still refuses the URDF, :func:`refusal`
+reads its inertials to say, in one line, which link is at fault and what to do.
 """
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -75,3 +77,73 @@ def inertia_defects(path: Path) -> tuple[str, ...]:
             found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2 "
                          f"violate A + B >= C by {short:.3g} kg*m^2")  # fmt: skip
     return tuple(found)
+
+
+def massless_moving_links(path: Path) -> tuple[str, ...]:
+    """Each URDF link a movable joint carries that has no mass or no rotational inertia:
+    which link, on which joint, what it lacks. Used to explain MuJoCo's refusal
+    ("mass and inertia of moving bodies must be larger than mjMINVAL"); Pinocchio
+    accepts such links (the massless links between the axes of a ball-like hip, say).
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return ()
+    carried = {
+        child.get("link"): joint.get("name")
+        for joint in root.iter("joint")
+        if joint.get("type", "fixed") != "fixed" and (child := joint.find("child")) is not None
+    }
+    found = []
+    for link in root.iter("link"):
+        name = link.get("name")
+        if name not in carried:
+            continue
+        mass = link.find("inertial/mass")
+        inertia = link.find("inertial/inertia")
+        if link.find("inertial") is None:
+            lacks = "has no <inertial>"
+        elif mass is None or float(mass.get("value", "0")) <= 0:
+            lacks = "has mass 0"
+        elif inertia is None or all(float(inertia.get(k, "0")) == 0 for k in ("ixx", "iyy", "izz")):
+            lacks = "has inertia 0"
+        else:
+            continue
+        found.append(f"link {name!r} (on joint {carried[name]!r}) {lacks}")
+    return tuple(found)
+
+
+def link_count(path: Path) -> int:
+    """The URDF's <link> elements (0 when it does not parse)."""
+    try:
+        return len(ET.parse(path).getroot().findall("link"))
+    except (ET.ParseError, OSError):
+        return 0
+
+
+def refusal(path: Path, error: str) -> str | None:
+    """One line on why MuJoCo refuses to compile the URDF at `path` and what to do, from
+    the URDF's inertials; None when they do not explain MuJoCo's `error` text."""
+    defects = inertia_defects(path)
+    if defects:
+        return (
+            f"model file {path} has an inertia no rigid body can have, which MuJoCo refuses: "
+            f"{defects[0]}{_more(defects)}; fix the URDF's <inertia>"
+        )
+    massless = massless_moving_links(path)
+    if "mjMINVAL" not in error or not massless:
+        return None
+    # The link MuJoCo names first, then the others in the file's order.
+    named = re.search(r"Element name '([^']*)'", error)
+    first = next((m for m in massless if named and m.startswith(f"link {named[1]!r}")), massless[0])
+    return (
+        f"model file {path} has links that move but have no mass or inertia, which MuJoCo "
+        f"refuses (Pinocchio accepts them): {first}{_more(massless)}; give each an "
+        "<inertial> with a positive mass and inertia, or let MuJoCo bound them with "
+        '<mujoco><compiler boundmass="1e-6" boundinertia="1e-9"/></mujoco> in the <robot> '
+        "(the cross-check then measures what that adds)"
+    )
+
+
+def _more(found: tuple[str, ...]) -> str:
+    return f" (and {len(found) - 1} more links)" if len(found) > 1 else ""
