@@ -199,11 +199,12 @@ def test_closed_form_with_offsets_against_both_engines(tmp_path, assert_close) -
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--erd", "double_pendulum_simpel"], "known: TwoDofs, a1,"),
+        (["--erd", "double_pendulum_simpel"], "(did you mean 'double_pendulum_simple', "),
+        (["--erd", "quadrotor"], "no URDF named 'quadrotor' (did you mean 'quadrotor_base'?)"),
         (["no/such/model.urdf"], "does not exist"),
         (["--erd", "double_pendulum_simple", "--states", "0"], "must be a positive integer"),
     ],
-    ids=["unknown-erd", "missing", "zero-states"],
+    ids=["unknown-erd", "erd-part-of-a-name", "missing", "zero-states"],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, args, message) -> None:
     proc = subprocess.run(

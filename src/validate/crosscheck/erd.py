@@ -8,6 +8,7 @@ named by its URDF's file stem, e.g. "double_pendulum_simple".
 
 from __future__ import annotations
 
+import difflib
 import sys
 from importlib import metadata
 from pathlib import Path
@@ -77,7 +78,12 @@ def find(name: str) -> Path:
     """
     known = models()
     if name not in known:
+        # The names holding it (quadrotor: quadrotor_base), else those spelt alike.
+        near = [k for k in sorted(known) if name.lower() in k.lower()]
+        near = near or difflib.get_close_matches(name, sorted(known), n=3)
+        hint = f" (did you mean {', '.join(map(repr, near[:3]))}?)" if near else ""
         raise ValidateError(
-            f"example-robot-data has no URDF named {name!r}; known: {', '.join(sorted(known))}"
+            f"example-robot-data has no URDF named {name!r}{hint}; known: "
+            f"{', '.join(sorted(known))}"
         )
     return known[name]
