@@ -285,3 +285,48 @@ def test_the_1_g_arm_passes_through_the_cli(tmp_path) -> None:
     model = mujoco_arm.load(out / "one-gram.xml")
     assert model.body_mass[1] == model.body_mass[2] == 0.001
     assert np.array_equal(model.body_inertia[1:], np.full((2, 3), 1e-15))
+
+
+def test_the_results_say_which_bodies_carry_m1_and_m2(example3a_cli, book_arm) -> None:
+    """The JSON names each body with the point it counts for; the text says it in one line."""
+    found = example3a_cli.doc()["identified_arm"]
+    assert found["arm"] == {key: getattr(book_arm, key) for key in ("l1", "l2", "m1", "m2", "g")}
+    assert [
+        (b["body"], b["joint"], b["at"], b["counts_as"], b["mass"]) for b in found["masses"]
+    ] == [("link1", 1, "joint 2", "m1", 2.268), ("link2", 2, "end effector", "m2", 4.535)]
+    assert (
+        "m1 = 2.268 kg at joint 2 (body 'link1' on link 1); m2 = 4.535 kg at the end "
+        "effector (body 'link2' on link 2)" in example3a_cli.out
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "m1_bodies", "text"),
+    [
+        ("m1 split between two bodies at joint 2", [("link1", 1, 1.0), ("m1_rest", 1, 1.268)],
+         "m1 = 2.268 kg at joint 2 ('link1' 1 kg on link 1 + 'm1_rest' 1.268 kg on link 1)"),
+        ("part of m1 carried by link 2 at joint 2",
+         [("link1", 1, 1.0), ("elbow_mass", 2, 1.268)],
+         "m1 = 2.268 kg at joint 2 ('link1' 1 kg on link 1 + 'elbow_mass' 1.268 kg on link 2)"),
+        ("a mass on joint 1's axis", [("link1", 1, 2.268)],
+         "; on joint 1's axis (never moves): 'hub' 1 kg"),
+    ],
+)  # fmt: skip
+def test_split_and_welded_masses_are_shown_body_by_body(name, m1_bodies, text, mutant_cli) -> None:
+    run = mutant_cli(*_replacements(name))
+    masses = run.doc()["identified_arm"]["masses"]
+    m1 = [(b["body"], b["joint"], b["mass"]) for b in masses if b["counts_as"] == "m1"]
+    assert m1 == m1_bodies and text in run.out
+    assert sum(b["mass"] for b in masses if b["counts_as"] == "m2") == 4.535
+
+
+def test_a_mass_off_its_point_is_shown_where_it_was_counted(mutant_cli) -> None:
+    """m1 1 cm short of joint 2 still counts as m1 (the assumptions check fails on it);
+    the JSON gives its offset, so the failing run shows which body is off and by how much."""
+    run = mutant_cli(
+        ('<inertial pos="1.0 0 0" mass="2.268"', '<inertial pos="0.99 0 0" mass="2.268"')
+    )
+    assert run.code == 1
+    link1 = run.doc()["identified_arm"]["masses"][0]
+    assert (link1["body"], link1["counts_as"]) == ("link1", "m1")
+    assert abs(link1["offset"] - 0.01) < 1e-12

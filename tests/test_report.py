@@ -208,6 +208,26 @@ def test_provenance_names_command_model_versions_and_links_the_json(written) -> 
     assert target == (page.parent / "example3a.json").resolve() and target.is_file()
 
 
+def test_identified_arm_table_agrees_with_the_json(written) -> None:
+    _, doc, tree = written
+    found = doc["identified_arm"]
+    section = tree.by_id("arm")
+    rows = section.find_all("tr")[1:]  # after the header row
+    assert [(r.attrs["data-body"], r.attrs["data-counts-as"]) for r in rows] == [
+        (b["body"], b["counts_as"]) for b in found["masses"]
+    ]
+    assert [b["counts_as"] for b in found["masses"]] == ["m1", "m2"]
+    for row, body in zip(rows, found["masses"], strict=True):
+        values = [
+            float(c.attrs["data-value"]) for c in row.find_all("td") if "data-value" in c.attrs
+        ]
+        assert values == [body["mass"], body["offset"], body["inertia"]]
+        assert f"link {body['joint']}" in row.text()
+    text = " ".join(section.text().split())
+    arm = found["arm"]
+    assert f"m1 = {arm['m1']:g} kg, m2 = {arm['m2']:g} kg, g = {arm['g']:g} m/s²" in text
+
+
 def figures_version() -> str:
     from importlib.metadata import version
 

@@ -32,7 +32,7 @@ from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
 from validate.errors import ValidateError
-from validate.results import Results, Series, Settings, StudyResults, TableRow
+from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
 from validate.task import feasibility, plan, trajectory
 from validate.task.path import StraightLinePath
 from validate.task.scenario import Scenario
@@ -117,6 +117,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         tracking=tracking.summary,
         environment=provenance.environment(model_path),
         series=_series(evidence, tracking),
+        identified=IdentifiedArm(arm=evidence.facts.arm, masses=evidence.facts.masses),
         warnings=feasible.warnings,
         **{stage.field: results[stage] for stage in DEPTH_STAGES if stage.field is not None},
     )

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from validate.arm.params import Arm, BodyMass
 from validate.arrays import Decimation, FloatArray, decimation
 from validate.checks.check import Check
 from validate.checks.tracking import Tracking
@@ -72,6 +73,25 @@ class Settings:
     engine_version: str = ""
     precision: str = "float64"
     device: str = "cpu"
+
+
+@dataclass(frozen=True)
+class IdentifiedArm:
+    """The book's arm as the harness read it from the model file, at q = 0.
+
+    Attributes:
+        arm: l1, l2, m1, m2, g identified by physics (engines.mujoco_arm.facts): the
+            parameters that drive the plan, the book's torques and the table.
+        masses: Every moving body with a mass or an inertia, in MuJoCo's body order: the
+            bodies that carry m1 and m2 (`counts_as`), where they sit, how far off.
+    """
+
+    arm: Arm
+    masses: tuple[BodyMass, ...]
+
+    def carriers(self, counts_as: str) -> tuple[BodyMass, ...]:
+        """The bodies with a mass that count as `counts_as` ("m1", "m2" or "neither")."""
+        return tuple(b for b in self.masses if b.counts_as == counts_as and b.mass > 0)
 
 
 @dataclass(frozen=True)
@@ -166,6 +186,7 @@ class Results:
     tracking: Tracking
     environment: Environment
     series: Series
+    identified: IdentifiedArm
     warnings: tuple[str, ...] = ()
     # The verification in depth: terms, printed equations, energy, convergence; None or ()
     # when not run.
@@ -183,6 +204,7 @@ class Results:
         return {
             "passed": self.passed,
             "settings": self.settings,
+            "identified_arm": self.identified,
             "checks": self.checks,
             "warnings": self.warnings,
             "tracking": self.tracking,

@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from validate.arm.link_inertia import PlanarTwoLink
-from validate.arm.params import Arm
+from validate.arm.params import Arm, BodyMass
 from validate.arrays import FloatArray
 from validate.engines.mujoco_model import warning_texts
 from validate.errors import ValidateError
@@ -96,28 +96,6 @@ def _check_structure(model: mujoco.MjModel, path: Path) -> None:
     axes = data.xaxis
     if np.linalg.norm(np.cross(axes[0], axes[1])) > 1e-9:
         refuse(f"the hinge axes {axes[0].round(6)} and {axes[1].round(6)} are not parallel")
-
-
-@dataclass(frozen=True)
-class BodyMass:
-    """One moving body's mass, placed at the point of the book's arm nearest its centre.
-
-    Attributes:
-        body: The body's name ("body <id>" when it has none).
-        mass: Its mass [kg].
-        joint: The last joint it moves with: 1 (link 1) or 2 (link 2).
-        at: The book's point it counts for: "joint 2" (m1), "end effector" (m2), or, for
-            link 1 only, "joint 1" (on the base axis: it never moves).
-        offset: Distance of its centre of mass from that point in the arm's plane [m].
-        inertia: Largest principal inertia about its own centre [kg*m^2].
-    """
-
-    body: str
-    mass: float
-    joint: int
-    at: str
-    offset: float
-    inertia: float
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from validate.checks.check import Check
 from validate.render.table import TABLE_COLUMNS
-from validate.results import Results, StudyResults, TableRow
+from validate.results import IdentifiedArm, Results, StudyResults, TableRow
 
 if TYPE_CHECKING:
     # Annotations only: the cross-check imports Pinocchio, which the other commands'
@@ -51,6 +51,7 @@ def run(results: Results) -> str:
         s.title,
         f"model {env.model_path} (sha256 {env.model_sha256[:12]}), {s.integrator}, "
         f"dt = {s.dt:g} s, elbow {s.elbow}",
+        _identified(results.identified),
         "",
     ]
     lines += checks_table(results.checks)
@@ -68,6 +69,28 @@ def run(results: Results) -> str:
         verdict_line(results.checks),
     ]
     return "\n".join(lines)
+
+
+def _identified(found: IdentifiedArm) -> str:
+    """The arm read from the model, in one line: l1, l2, g, and the bodies of m1 and m2."""
+    a = found.arm
+
+    def bodies(counts_as: str) -> str:
+        carriers = found.carriers(counts_as)
+        if len(carriers) == 1:
+            return f"body '{carriers[0].body}' on link {carriers[0].joint}"
+        return " + ".join(f"'{b.body}' {b.mass:.6g} kg on link {b.joint}" for b in carriers)
+
+    line = (
+        f"identified arm (the model at theta = 0): l1 = {a.l1:.6g} m, l2 = {a.l2:.6g} m, "
+        f"g = {a.g:.6g} m/s^2; m1 = {a.m1:.6g} kg at joint 2 ({bodies('m1') or 'no body'}); "
+        f"m2 = {a.m2:.6g} kg at the end effector ({bodies('m2') or 'no body'})"
+    )
+    if still := found.carriers("neither"):
+        line += "; on joint 1's axis (never moves): " + ", ".join(
+            f"'{b.body}' {b.mass:.6g} kg" for b in still
+        )
+    return line
 
 
 def _table(rows: tuple[TableRow, ...]) -> str:
