@@ -64,7 +64,8 @@ def test_example3a_energy_balance_passes(example3a_results, name, assert_close) 
                  msg="1e-6 max|W| + the round-off of 1000 steps")  # fmt: skip
 
 
-def _balance(example3a, book_arm, model_path, dt: float, integrator: str) -> energy.EnergyBalance:
+def _run(example3a, model_path, dt: float, integrator: str):
+    """(model, rollout, held controls) of Example 3A at dt."""
     model = mujoco_arm.load(model_path)
     arm = mujoco_arm.facts(model).arm
     path = example3a.path
@@ -72,8 +73,34 @@ def _balance(example3a, book_arm, model_path, dt: float, integrator: str) -> ene
     controls = plan.midpoint_controls(path, arm, elbow="pos", dt=dt)
     run = mujoco_sim.simulate(model, start.theta[0], start.omega[0], controls.ctrl, dt=dt,
                                  integrator=integrator)  # fmt: skip
+    return model, run, controls.ctrl
+
+
+def _balance(example3a, book_arm, model_path, dt: float, integrator: str) -> energy.EnergyBalance:
+    model, run, ctrl = _run(example3a, model_path, dt, integrator)
     mj = mujoco_model.energies(model, run.qpos, run.qvel)
-    return energy.balance(run.t, run.qpos, run.qvel, controls.ctrl, arm=book_arm, mujoco_energy=mj)
+    return energy.balance(run.t, run.qpos, run.qvel, ctrl, arm=book_arm, mujoco_energy=mj)
+
+
+@pytest.mark.parametrize("every", [2, 4])
+def test_a_rerun_thinned_to_the_runs_states_is_its_full_balance_at_them(
+    example3a, book_arm, model_path, every
+) -> None:
+    """EnergyStage computes a rerun's energies only at every k-th state (its work from all
+    steps): each kept value is the full balance's, bit for bit, so the JSON is unchanged."""
+    model, run, ctrl = _run(example3a, model_path, 0.005 / every, "rk4")
+    every_state = mujoco_model.energies(model, run.qpos, run.qvel)
+    full = energy.balance(run.t, run.qpos, run.qvel, ctrl, arm=book_arm, mujoco_energy=every_state)
+    mj = mujoco_model.energies(model, run.qpos[::every], run.qvel[::every])
+    thinned = energy.balance(run.t, run.qpos, run.qvel, ctrl, arm=book_arm, mujoco_energy=mj,
+                             every=every)  # fmt: skip
+    assert len(thinned.t) == len(run.t[::every]) == 201
+    for name, kept in thinned.arrays().items():
+        assert np.array_equal(kept, full.arrays()[name][::every]), name
+    # The work sums every step: the kept states alone (held torques every k-th) differ.
+    assert not np.array_equal(
+        thinned.work, energy.work_of_held_torques(ctrl[::every], run.qpos[::every])
+    )
 
 
 @pytest.mark.parametrize(("integrator", "order"), [("rk4", 4), ("euler", 1)])

@@ -127,8 +127,9 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
 # imported, matplotlib for the page included), then per step of the run what the run
 # holds at its peak: the plan's states and the three torque computations on them, the
 # run and its reruns at dt/2 and dt/4 (7 steps simulated per step of the run), and,
-# largest at the end, the energy balances of all three runs (~1.6 kB per step of the
-# run traced, alike at dt = 1e-4 s and 1e-6 s). Rounded up: an estimate that must not be
+# largest at the end, the energy balances of all three runs (the reruns' at the run's
+# step times; ~1.4 kB per step of the run traced at dt = 1e-4 s, 1.6 kB when the reruns'
+# energies were kept at all of their states). Rounded up: an estimate that must not be
 # short (tests/test_bounded_outputs.py holds a run's traced peak to it). The JSON and
 # the page do not grow with the steps (arrays.MAX_ROWS).
 BASE_BYTES = 256 * 2**20

@@ -97,20 +97,28 @@ def balance(
     *,
     arm: Arm,
     mujoco_energy: FloatArray,
+    every: int = 1,
 ) -> EnergyBalance:
-    """The energy balance of a held-torque run.
+    """The energy balance of a held-torque run, at every `every`-th state.
+
+    The work sums every step; the energies are needed only at the states kept (a rerun
+    at dt/k is compared with the run at its every k-th state). Each kept value is the
+    one of the balance at every state, to the bit: the same operations on the same rows.
 
     Args:
         t: Step times [s], shape (N + 1,).
         theta, omega: The simulated states [rad], [rad/s], shape (N + 1, 2).
         ctrl: The torque held over each step [N*m], shape (N, 2).
         arm: Parameters of the point-mass energy (the scenario's).
-        mujoco_energy: MuJoCo's (potential, kinetic) per state [J], shape (N + 1, 2).
+        mujoco_energy: MuJoCo's (potential, kinetic) at the kept states [J], shape
+            (N // every + 1, 2).
+        every: Keep states 0, every, 2 every, ... (N a multiple of it).
     """
-    point_mass = point_mass_energy(theta, omega, arm)
+    kept = slice(None, None, every)
+    point_mass = point_mass_energy(theta[kept], omega[kept], arm)
     return EnergyBalance(
-        t=t,
-        work=work_of_held_torques(ctrl, theta),
+        t=t[kept],
+        work=work_of_held_torques(ctrl, theta)[kept],
         kinetic=point_mass[:, 0],
         potential=point_mass[:, 1],
         mujoco_kinetic=mujoco_energy[:, 1],
@@ -192,15 +200,18 @@ class EnergyStage(Stage):
     field = "energy"
 
     def run(self, evidence: Evidence) -> EnergyBalance:
-        def of(run: mujoco_sim.Rollout, ctrl: FloatArray) -> EnergyBalance:
+        def of(run: mujoco_sim.Rollout, ctrl: FloatArray, every: int) -> EnergyBalance:
+            # A rerun's energies only at the run's step times (its every k-th state): the
+            # refinement compares those; the work W sums all of its steps.
+            qpos, qvel = run.qpos[::every], run.qvel[::every]
             return balance(
                 run.t, run.qpos, run.qvel, ctrl, arm=evidence.scenario.arm,
-                mujoco_energy=mujoco_model.energies(evidence.model, run.qpos, run.qvel),
+                mujoco_energy=mujoco_model.energies(evidence.model, qpos, qvel), every=every,
             )  # fmt: skip
 
-        coarse = of(evidence.rollout, evidence.plan.controls.ctrl)
+        coarse = of(evidence.rollout, evidence.plan.controls.ctrl, 1)
         (half, quarter) = evidence.reruns
-        fine = ((of(half.rollout, half.ctrl), 2), (of(quarter.rollout, quarter.ctrl), 4))
+        fine = (of(half.rollout, half.ctrl, 2), of(quarter.rollout, quarter.ctrl, 4))
         scale = float(np.abs(coarse.work).max())
         steps = len(evidence.reruns[1].ctrl)
         # MuJoCo Warp's states are float32: its runs differ by float32's noise, not float64's.
@@ -211,7 +222,7 @@ class EnergyStage(Stage):
         )
         refinements = tuple(
             verification.refine(
-                (getattr(coarse, name), *(getattr(f, name)[::k] for f, k in fine)),
+                (getattr(coarse, name), *(getattr(f, name) for f in fine)),
                 quantity=f"energy residual by {source}",
                 unit="J",
                 dts=(evidence.plan.dt, half.dt, quarter.dt),
