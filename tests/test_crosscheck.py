@@ -19,7 +19,7 @@ from validate.__main__ import main
 from validate.arm import closed_form, link_inertia
 from validate.arm.link_inertia import PlanarTwoLink
 from validate.checks.check import CheckId, crosscheck_allowed_id
-from validate.crosscheck import erd, meshes, sweep
+from validate.crosscheck import erd, refusals, sweep
 from validate.engines import mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 
@@ -310,7 +310,7 @@ def test_a_massless_link_that_does_not_move_is_not_named(tmp_path) -> None:
         '<link name="tip"/><joint name="weld" type="fixed"><parent link="leg"/>'
         f'<child link="tip"/></joint>{_hinge("z", "base", "leg")}</robot>'
     )
-    assert meshes.massless_moving_links(path) == ()
+    assert refusals.massless_moving_links(path) == ()
     assert crosscheck.run(path, n=10).passed  # MuJoCo compiles it
 
 

@@ -3,6 +3,9 @@ xacro and SRDF files refused as what they are."""
 
 from __future__ import annotations
 
+import struct
+from pathlib import Path
+
 import pytest
 
 from validate import crosscheck
@@ -51,7 +54,7 @@ def test_meshes_mujoco_cannot_decode_are_dropped_and_said(tmp_path) -> None:
     )
     r = crosscheck.run(path, n=50)
     assert r.passed
-    note = next(n for n in r.notes if "cannot decode were dropped" in n)
+    note = next(n for n in r.notes if "cannot decode or refuses were dropped" in n)
     assert note.startswith("2 visual or collision meshes") and "arm: arm.dae" in note
 
 
@@ -80,3 +83,66 @@ def test_an_impossible_inertia_names_the_link_and_condition(tmp_path, inertia, m
     with pytest.raises(ValidateError, match=r"link 'plate': principal moments") as caught:
         crosscheck.run(path, n=5)
     assert message in str(caught.value) and "\n" not in str(caught.value)
+
+
+_TETRAHEDRON = ((0, 0, 0), (0.1, 0, 0), (0, 0.1, 0), (0, 0, 0.1))
+_FACES = ((0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3))
+
+
+def _binary_stl(path: Path, faces) -> None:
+    data = b"\0" * 80 + struct.pack("<I", len(faces))
+    for face in faces:
+        data += struct.pack("<3f", 0, 0, 0)
+        data += b"".join(struct.pack("<3f", *_TETRAHEDRON[k]) for k in face) + b"\0\0"
+    path.write_bytes(data)
+
+
+def _ascii_stl(path: Path) -> None:
+    facets = "".join(
+        "facet normal 0 0 0\nouter loop\n"
+        + "".join("vertex {} {} {}\n".format(*_TETRAHEDRON[k]) for k in face)
+        + "endloop\nendfacet\n"
+        for face in _FACES
+    )
+    path.write_text(f"solid t\n{facets}endsolid t\n")
+
+
+def _urdf_with_mesh(path: Path, mesh: Path, inertia: str = 'ixx="0.01" iyy="0.01" izz="0.01"'):
+    path.write_text(
+        f'<robot name="m"><link name="base"/><link name="arm"><inertial><mass value="1"/>'
+        f'<inertia {inertia} ixy="0" ixz="0" iyz="0"/></inertial><collision><geometry>'
+        f'<mesh filename="{mesh}"/></geometry></collision></link><joint name="j" '
+        'type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>'
+        "</joint></robot>"
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    ("kind", "reason"),
+    [
+        ("ascii", "arm: ascii.stl (an ASCII STL: MuJoCo reads binary STL only)"),
+        ("flat", "arm: flat.stl (MuJoCo: at least 4 vertices required)"),
+    ],
+)
+def test_a_mesh_mujocos_compiler_refuses_is_dropped_with_its_reason(tmp_path, kind, reason):
+    """simple_humanoid's ASCII box.stl and alex_nub_hands' thin nub.obj stopped MuJoCo
+    compiling them: the dynamics of links with an <inertial> do not need the mesh."""
+    mesh = tmp_path / f"{kind}.stl"
+    if kind == "ascii":
+        _ascii_stl(mesh)
+    else:  # two faces, three vertices: no volume
+        _binary_stl(mesh, [(0, 1, 2), (0, 2, 1)])
+    r = crosscheck.run(_urdf_with_mesh(tmp_path / "m.urdf", mesh), n=20)
+    assert r.passed
+    assert any(n.startswith("1 visual or collision meshes") and reason in n for n in r.notes)
+
+
+def test_a_mesh_mujoco_takes_is_kept(tmp_path) -> None:
+    mesh = tmp_path / "arm.stl"  # named as the link: an error about the link keeps it
+    _binary_stl(mesh, _FACES)
+    r = crosscheck.run(_urdf_with_mesh(tmp_path / "m.urdf", mesh), n=20)
+    assert r.passed and not any("were dropped" in n for n in r.notes)
+    bad = _urdf_with_mesh(tmp_path / "bad.urdf", mesh, 'ixx="0.001" iyy="0.001" izz="0.01"')
+    with pytest.raises(ValidateError, match=r"link 'arm': principal moments .* violate A \+ B"):
+        crosscheck.run(bad, n=5)

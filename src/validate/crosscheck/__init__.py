@@ -3,8 +3,9 @@
 :mod:`.states` draws the seeded states, :mod:`.attribution` removes effects to explain
 the gap, :mod:`.bodies` names the body and quantity a rigid-body gap comes from,
 :mod:`.closed` is the closed form of a planar two-link arm, :mod:`.inverse` runs it all
-and judges (one file, or MuJoCo's against Pinocchio's); :mod:`.erd` finds the robots of
-example-robot-data.
+and judges (one file, or MuJoCo's against Pinocchio's); :mod:`.meshes` compiles a URDF
+without the meshes MuJoCo cannot decode or refuses, :mod:`.refusals` says why a model is
+refused and what to do; :mod:`.erd` finds the robots of example-robot-data.
 """
 
 from validate.crosscheck.attribution import EFFECTS, Gap

@@ -26,7 +26,7 @@ import numpy as np
 
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import bodies, closed, erd, meshes
+from validate.crosscheck import bodies, closed, erd, meshes, refusals
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
 from validate.crosscheck.closed import ClosedForm
@@ -190,21 +190,16 @@ def run(
     pin_path = against if against is not None else path
     pin_fmt = model_format(pin_path)
     dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
-    stripped = meshes.without_unreadable_meshes(path) if fmt == "urdf" else None
-    try:
-        mj_model, load_warnings = mujoco_model.load(
-            path, package_dirs=dirs, text=None if stripped is None else stripped[0]
-        )
-    except ValidateError as exc:
-        why = meshes.refusal(path, str(exc)) if fmt == "urdf" else None
-        if why is None:
-            raise
-        raise ValidateError(why) from exc
+    if fmt == "urdf":
+        loaded = meshes.load(path, package_dirs=dirs)
+        mj_model, load_warnings, dropped = loaded.model, loaded.warnings, loaded.dropped
+    else:
+        mj_model, load_warnings = mujoco_model.load(path, package_dirs=dirs)
+        dropped = ()
 
     joints = mujoco_model.joints(mj_model)
     if not joints:
-        held = meshes.link_count(path) if fmt == "urdf" else mj_model.nbody - 1
-        raise ValidateError(_no_joints(path, fmt, held))
+        raise ValidateError(refusals.no_joints(path, fmt, bodies=mj_model.nbody - 1))
     pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt)
     names = tuple(j.name for j in joints)
     _match_names(names, tuple(pinocchio_model.layout(pin_model)), path, pin_path)
@@ -237,11 +232,11 @@ def run(
     check_list += closed.checks(closed_form, tol, n)
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)
-    if stripped is not None:
+    if dropped:
         notes.append(
-            f"{len(stripped[1])} visual or collision meshes MuJoCo cannot decode were dropped "
-            f"for the dynamics comparison (contacts with them are not compared): "
-            f"{', '.join(stripped[1][:5])}{', ...' if len(stripped[1]) > 5 else ''}"
+            f"{len(dropped)} visual or collision meshes MuJoCo cannot decode or refuses were "
+            f"dropped for the dynamics comparison (contacts with them are not compared): "
+            f"{', '.join(dropped[:5])}{', ...' if len(dropped) > 5 else ''}"
         )
     if pin_fmt == "mjcf" and g_mj != g_pin:
         notes.append(
@@ -264,28 +259,6 @@ def run(
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _no_joints(path: Path, fmt: str, bodies: int) -> str:
-    """Why a model without joints is refused, and what to pass instead.
-
-    Args:
-        bodies: Its bodies besides the world: a URDF's links (MuJoCo fuses the links
-            welded to the world into it), an MJCF's compiled bodies.
-    """
-    kind = "link" if fmt == "urdf" else "body"
-    if bodies == 0:
-        empty = "<robot>, such as a xacro stub" if fmt == "urdf" else "<worldbody>"
-        what = f" and no {kind} (an empty {empty})"
-    else:
-        what = f": its {bodies} {kind}{'' if bodies == 1 else 's'} "
-        what += f"{'is' if bodies == 1 else 'are'} welded to the world"
-        if fmt == "urdf":
-            what += " (MuJoCo gives a URDF's root link no floating joint)"
-    return (
-        f"model file {path} has no joints{what}, so there are no joint torques to compare; "
-        "pass a model with at least one hinge or slide joint"
-    )
 
 
 def _match_names(

@@ -1,26 +1,40 @@
-"""A URDF without the meshes MuJoCo cannot decode, and why MuJoCo refuses its inertials.
+"""A URDF without the meshes MuJoCo cannot decode, for the dynamics comparison.
 
 MuJoCo decodes STL, OBJ and MSH meshes; a URDF naming others (Collada `.dae`) does not
 compile. Meshes matter for contacts and for inertias inferred from geometry, not for
 the rigid-body dynamics of links with an `<inertial>`: the `<visual>` and `<collision>`
 elements with such meshes are dropped (and listed), relative file paths made absolute
-so the text compiles from anywhere. When MuJoCo still refuses the URDF, :func:`refusal`
-reads its inertials to say, in one line, which link is at fault and what to do.
+so the text compiles from anywhere. :func:`load` compiles it so, dropping one by one
+the meshes MuJoCo's compiler refuses too (an ASCII STL, a mesh too thin for its volume).
 """
 
 from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+from validate.crosscheck import refusals
+from validate.engines import mujoco_model
+from validate.errors import ValidateError
 
 READABLE = (".stl", ".obj", ".msh")
 
 
-def without_unreadable_meshes(path: Path) -> tuple[str, tuple[str, ...]] | None:
-    """(the URDF's text without them, the meshes dropped), or None when none is dropped."""
+def without_unreadable_meshes(
+    path: Path, *, refused: Mapping[str, str] | None = None
+) -> tuple[str, tuple[str, ...]] | None:
+    """(the URDF's text without them, the meshes dropped), or None when none is dropped.
+
+    Args:
+        path: The URDF.
+        refused: Meshes MuJoCo's compiler refused, by file stem (MuJoCo's name for a
+            URDF's mesh), with the reason; dropped too, the reason named.
+    """
+    refused = refused or {}
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError):
@@ -31,9 +45,15 @@ def without_unreadable_meshes(path: Path) -> tuple[str, tuple[str, ...]] | None:
             for element in link.findall(kind):
                 mesh = element.find("geometry/mesh")
                 name = "" if mesh is None else mesh.get("filename", "")
-                if name and not name.lower().endswith(READABLE):
+                if not name:
+                    continue
+                why = refused.get(Path(name).stem)
+                if why is not None or not name.lower().endswith(READABLE):
                     link.remove(element)
-                    dropped.append(f"{link.get('name')}: {Path(name).name}")
+                    dropped.append(f"{link.get('name')}: {Path(name).name}"
+                                   + (f" ({why})" if why else ""))  # fmt: skip
+    # A link's visual and collision elements often name the same file: listed once.
+    dropped = list(dict.fromkeys(dropped))
     if not dropped:
         return None
     for mesh in root.iter("mesh"):
@@ -43,107 +63,67 @@ def without_unreadable_meshes(path: Path) -> tuple[str, tuple[str, ...]] | None:
     return ET.tostring(root, encoding="unicode"), tuple(dropped)
 
 
-def inertia_defects(path: Path) -> tuple[str, ...]:
-    """Each URDF link whose <inertia> no rigid body can have: which link, which
-    condition, by how much. Used to explain MuJoCo's refusal to compile it.
+@dataclass(frozen=True)
+class Loaded:
+    """A URDF as MuJoCo compiled it for the comparison.
 
-    A rotational inertia about the centre of mass has positive principal moments
-    A, B, C, and each at most the sum of the other two (A + B >= C: the triangle
-    inequality of the second moments of a mass distribution).
+    Attributes:
+        model: The compiled `mujoco.MjModel`.
+        warnings: MuJoCo's compile warnings.
+        dropped: Each visual or collision mesh dropped, "link: file" (with MuJoCo's
+            reason when its compiler refused the mesh).
     """
-    try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError):
-        return ()
-    found = []
-    for link in root.iter("link"):
-        inertia = link.find("inertial/inertia")
-        mass = link.find("inertial/mass")
-        if inertia is None or mass is None or float(mass.get("value", "0")) <= 0:
-            continue
-        v = {
-            key: float(inertia.get(key, "0")) for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
-        }
-        tensor = np.array([[v["ixx"], v["ixy"], v["ixz"]],
-                           [v["ixy"], v["iyy"], v["iyz"]],
-                           [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
-        moments = np.linalg.eigvalsh(tensor)
-        shown = ", ".join(f"{m:.6g}" for m in moments)
-        if moments[0] <= 0:
-            found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2, "
-                         f"the smallest not positive")  # fmt: skip
-        elif moments[0] + moments[1] < moments[2]:
-            short = moments[2] - moments[0] - moments[1]
-            found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2 "
-                         f"violate A + B >= C by {short:.3g} kg*m^2")  # fmt: skip
-    return tuple(found)
+
+    model: Any
+    warnings: tuple[str, ...]
+    dropped: tuple[str, ...]
 
 
-def massless_moving_links(path: Path) -> tuple[str, ...]:
-    """Each URDF link a movable joint carries that has no mass or no rotational inertia:
-    which link, on which joint, what it lacks. Used to explain MuJoCo's refusal
-    ("mass and inertia of moving bodies must be larger than mjMINVAL"); Pinocchio
-    accepts such links (the massless links between the axes of a ball-like hip, say).
+def load(path: Path, *, package_dirs: Iterable[Path]) -> Loaded:
+    """Compiles the URDF at `path` in MuJoCo without the meshes it cannot decode or refuses.
+
+    A mesh MuJoCo's compiler refuses (it names the mesh) is dropped and the URDF compiled
+    again, once per mesh; any other refusal is explained by :func:`refusals.refusal`.
+
+    Raises:
+        ValidateError: MuJoCo refuses the URDF for something other than a mesh.
     """
-    try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError):
-        return ()
-    carried = {
-        child.get("link"): joint.get("name")
-        for joint in root.iter("joint")
-        if joint.get("type", "fixed") != "fixed" and (child := joint.find("child")) is not None
-    }
-    found = []
-    for link in root.iter("link"):
-        name = link.get("name")
-        if name not in carried:
-            continue
-        mass = link.find("inertial/mass")
-        inertia = link.find("inertial/inertia")
-        if link.find("inertial") is None:
-            lacks = "has no <inertial>"
-        elif mass is None or float(mass.get("value", "0")) <= 0:
-            lacks = "has mass 0"
-        elif inertia is None or all(float(inertia.get(k, "0")) == 0 for k in ("ixx", "iyy", "izz")):
-            lacks = "has inertia 0"
-        else:
-            continue
-        found.append(f"link {name!r} (on joint {carried[name]!r}) {lacks}")
-    return tuple(found)
+    refused: dict[str, str] = {}
+    while True:
+        stripped = without_unreadable_meshes(path, refused=refused)
+        try:
+            model, warnings = mujoco_model.load(
+                path, package_dirs=package_dirs, text=None if stripped is None else stripped[0]
+            )
+            return Loaded(model, warnings, () if stripped is None else stripped[1])
+        except ValidateError as exc:
+            stem = _refused_mesh(path, str(exc))
+            if stem is None or stem in refused:
+                why = refusals.refusal(path, str(exc))
+                if why is None:
+                    raise
+                raise ValidateError(why) from exc
+            refused[stem] = _why_refused(str(exc))
 
 
-def link_count(path: Path) -> int:
-    """The URDF's <link> elements (0 when it does not parse)."""
-    try:
-        return len(ET.parse(path).getroot().findall("link"))
-    except (ET.ParseError, OSError):
-        return 0
+def _refused_mesh(path: Path, error: str) -> str | None:
+    """The stem of the URDF mesh MuJoCo's compile `error` names, if it names one.
 
-
-def refusal(path: Path, error: str) -> str | None:
-    """One line on why MuJoCo refuses to compile the URDF at `path` and what to do, from
-    the URDF's inertials; None when they do not explain MuJoCo's `error` text."""
-    defects = inertia_defects(path)
-    if defects:
-        return (
-            f"model file {path} has an inertia no rigid body can have, which MuJoCo refuses: "
-            f"{defects[0]}{_more(defects)}; fix the URDF's <inertia>"
-        )
-    massless = massless_moving_links(path)
-    if "mjMINVAL" not in error or not massless:
-        return None
-    # The link MuJoCo names first, then the others in the file's order.
+    A link named as a mesh file is taken for the mesh: dropping that mesh leaves the
+    error as it was, and the second time it is explained, not retried.
+    """
     named = re.search(r"Element name '([^']*)'", error)
-    first = next((m for m in massless if named and m.startswith(f"link {named[1]!r}")), massless[0])
-    return (
-        f"model file {path} has links that move but have no mass or inertia, which MuJoCo "
-        f"refuses (Pinocchio accepts them): {first}{_more(massless)}; give each an "
-        "<inertial> with a positive mass and inertia, or let MuJoCo bound them with "
-        '<mujoco><compiler boundmass="1e-6" boundinertia="1e-9"/></mujoco> in the <robot> '
-        "(the cross-check then measures what that adds)"
-    )
+    if named is None:
+        return None
+    stems = {Path(m.get("filename", "")).stem for m in ET.parse(path).getroot().iter("mesh")}
+    return named[1] if named[1] in stems else None
 
 
-def _more(found: tuple[str, ...]) -> str:
-    return f" (and {len(found) - 1} more links)" if len(found) > 1 else ""
+def _why_refused(error: str) -> str:
+    """MuJoCo's reason for refusing a mesh, in a few words."""
+    if "ASCII" in error:
+        return "an ASCII STL: MuJoCo reads binary STL only"
+    if "volume is too small" in error:
+        return "its volume too small for MuJoCo to give it an inertia"
+    said = re.search(r"Error: (.*?)\s*Element name", error)
+    return f"MuJoCo: {said[1]}" if said else "refused by MuJoCo's compiler"
