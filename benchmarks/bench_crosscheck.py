@@ -9,7 +9,7 @@ Then `crosscheck --erd all`, every robot of example-robot-data at the default st
 in a fresh process (target <= 3 minutes).
 
 The plain pass loads the robot as the cross-check does (the meshes MuJoCo cannot read
-dropped) and draws the same seeded states; its largest |tau_MuJoCo - tau_RNEA| must be
+or refuses dropped) and draws the same seeded states; its largest |tau_MuJoCo - tau_RNEA| must be
 the cross-check's largest gap as loaded, bit for bit.
 """
 
@@ -38,10 +38,7 @@ TARGET_SWEEP_SECONDS = 180.0
 
 def _plain_pass(path: Path, n: int):
     """The plain pass over the cross-check's states, and the states' joint names."""
-    stripped = meshes.without_unreadable_meshes(path)
-    mj, _ = mujoco_model.load(
-        path, package_dirs=erd.package_dirs(), text=None if stripped is None else stripped[0]
-    )
+    mj = meshes.load(path, package_dirs=erd.package_dirs()).model
     pm = pinocchio_model.load(path, fmt="urdf")
     joints = mujoco_model.joints(mj)
     q, qd, qdd = sample_states(
