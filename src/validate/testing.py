@@ -16,8 +16,10 @@ import tempfile
 from pathlib import Path
 
 from validate import crosscheck, pipeline
+from validate.checks import tolerances
 from validate.checks.check import CROSSCHECK_ALLOWED_PREFIX
 from validate.crosscheck import Crosscheck
+from validate.crosscheck.attribution import removed
 from validate.results import Results
 from validate.task import modelgen
 from validate.task.scenario import Scenario, load_file, load_named
@@ -28,7 +30,7 @@ def assert_inverse_dynamics_agree(
     *,
     states: int = crosscheck.STATES,
     seed: int = 0,
-    atol: float = crosscheck.ATOL,
+    atol: float = tolerances.CROSSCHECK_ATOL,
     rtol: float | None = None,
     allow: tuple[str, ...] = (),
     qd_max: float = crosscheck.QD_MAX,
@@ -47,9 +49,9 @@ def assert_inverse_dynamics_agree(
         states: Number of random states.
         seed: Seed of the random states.
         atol: Absolute bound [N*m].
-        rtol: Relative bound, times the largest RNEA torque; None: crosscheck.RTOL
-            (1e-9) for one file, crosscheck.RTOL_WRITTEN (2e-5, six written digits)
-            with `against`.
+        rtol: Relative bound, times the largest RNEA torque; None:
+            tolerances.CROSSCHECK_RTOL (1e-9) for one file, CROSSCHECK_RTOL_WRITTEN
+            (2e-5, six written digits) with `against`.
         allow: Effects the model is meant to have: any of crosscheck.EFFECTS
             ("contacts", "constraints", "gravcomp", "fluid", "damping", "springs",
             "armature", "gravity").
@@ -75,9 +77,9 @@ def assert_inverse_dynamics_agree(
 
 def _message(r: Crosscheck) -> str:
     gap = r.allowed_gap if r.allowed_gap is not None else r.plain
-    allowed = f" with {', '.join(r.allow)} off" if r.allow else " as loaded"
+    allowed = f" with {removed(r.allow)}" if r.allow else " as loaded"
     steps = "; ".join(
-        f"{s.effect} off leaves {s.after.max:.3g} N*m (it moves the gap by "
+        f"{s.done} leaves {s.after.max:.3g} N*m (it moves the gap by "
         f"{max(s.moves_alone, s.moves_in_turn):.3g} N*m)"
         for s in r.steps
         if s.explains
