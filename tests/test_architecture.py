@@ -23,7 +23,7 @@ LAYERS = (
     ("engines",),
     ("checks",),
     ("results",),
-    ("pipeline", "crosscheck"),
+    ("pipeline", "crosscheck", "sidebyside"),
     ("render",),
     ("app", "testing"),
     ("__main__",),

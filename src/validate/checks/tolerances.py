@@ -328,3 +328,66 @@ def float32_state_floor(scale: float, steps: int) -> float:
     float32 noise, not truncation.
     """
     return math.sqrt(steps) * FLOAT32_UNIT_ROUNDOFF * scale
+
+
+def open_loop_growth(duration: float, length: float, g: float) -> float:
+    """How much a small state perturbation may grow open loop over the move, exp(sqrt(g/l) T).
+
+    An arm of reach l under gravity g has no mode faster than an inverted pendulum of
+    that length, whose perturbations grow as exp(sqrt(g / l) t); sqrt(g / l) T is the
+    dimensionless measure :func:`validate.checks.convergence.time_unit` reasons with
+    (2.21 for Example 3A: a growth of 9.1).
+
+    Args:
+        duration: The move's duration T [s].
+        length: The arm's reach l1 + l2 [m].
+        g: Gravity [m/s^2].
+    """
+    return math.exp(math.sqrt(g / length) * duration)
+
+
+def float32_state_difference(scale: float, steps: int, growth: float) -> float:
+    """The bound on a float32 run's state against the float64 run of the same map, in the
+    unit of `scale`.
+
+    Both engines step the same discrete map (the same integrator, dt and held controls),
+    so the float64 run's truncation error is the float32 run's too and cancels in their
+    difference; what remains is float32's. Each step rounds the angles to float32, an
+    error of at most u = 2^-24 of max |theta|, and the rates, at most u max |omega|,
+    which the rest of the move integrates into the angles, at most u T max |omega|: per
+    step at most u X with X = max |theta| + T max |omega|. Over N steps the worst case
+    adds them, N u X (Higham's deterministic bound, not the random walk sqrt(N) u X: with
+    a small dt the increments are nearly alike from step to step and so are their
+    roundings, which then add; measured on a slow 0.2 s move at dt = 0.1 ms, 1.2e-5 rad
+    against the random walk's 6e-6). The arithmetic of a step's increment errs by k u of
+    the increment, about X / N, N k u X / N = k u X in all, under the rounding's for
+    N > k (k ~ DYNAMICS_OPERATIONS / 10 per state variable). A perturbation made at any
+    time grows open loop by at most `growth` (:func:`open_loop_growth`) by the end, so
+    bound = growth N u X. Each factor is dimensionless or X's: the same share of the
+    state's scale at every mass and length scale.
+
+    Args:
+        scale: The coordinate's scale X [rad] (max |theta| + T max |omega|).
+        steps: The run's steps N.
+        growth: The open-loop growth of a perturbation over the move.
+    """
+    return growth * steps * FLOAT32_UNIT_ROUNDOFF * scale
+
+
+def float32_engines_tolerance(bound: float, unit: str, what: str) -> Tolerance:
+    """A :func:`float32_state_difference` bound as the tolerance of the side-by-side check.
+
+    Args:
+        bound: The bound, in `unit`.
+        unit: "rad" or "m".
+        what: The factors it is made of, for the reason.
+    """
+    return Tolerance(
+        bound,
+        unit,
+        f"{what}: float32's rounding of the state each step (2^-24 of its scale), added up "
+        "over the steps (the worst case), grown open loop by at most exp(sqrt(g/l) T) (an "
+        "inverted pendulum of the arm's reach); the float64 run's truncation is the same "
+        "map's and cancels, so a different model moves the runs apart by more (on Example "
+        "3A at dt = 1 ms, a point mass 6e-4 of itself off)",
+    )

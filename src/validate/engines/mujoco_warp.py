@@ -51,16 +51,15 @@ def available() -> bool:
     return True
 
 
-def require() -> None:
-    """Refuses `--engine warp` without the extra, with the command that installs it.
+def require(*, what: str = "--engine warp") -> None:
+    """Refuses `what` (a command or option that needs Warp) without the extra, with the
+    command that installs it.
 
     Raises:
         ValidateError: one line naming the install command.
     """
     if not available():
-        raise ValidateError(
-            f"--engine warp needs MuJoCo Warp, which is not installed: run {INSTALL}"
-        )
+        raise ValidateError(f"{what} needs MuJoCo Warp, which is not installed: run {INSTALL}")
 
 
 @dataclass(frozen=True)
