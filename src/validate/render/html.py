@@ -22,7 +22,7 @@ from markupsafe import Markup
 
 from validate import provenance
 from validate.outputs import PAGE_MARKER
-from validate.render import crosscheck_figures, run_figures
+from validate.render import crosscheck_figures, engines_figures, run_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results
@@ -30,6 +30,7 @@ from validate.results import Results
 if TYPE_CHECKING:
     # Annotations only: the cross-check imports Pinocchio, which a run's page must not load.
     from validate.crosscheck import Crosscheck
+    from validate.sidebyside import SideBySide
 
 _DEG = 180.0 / math.pi
 _MINUS = "\N{MINUS SIGN}"
@@ -158,6 +159,35 @@ def crosscheck_page(
         provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
         gap_figure=crosscheck_figures.gap_figure(result),
         json_href=json_link(page, json_path) if json_path is not None else None,
+    )
+
+
+def engines_page(
+    r: SideBySide, page: Path, *, json_path: Path | None, command: str, date: datetime
+) -> str:
+    """The page of `python -m validate engines`, as HTML for writing at `page`.
+
+    Args:
+        r: The side by side to show; a failing one gets its page too, marked FAIL.
+        page: Where the HTML will be written (the JSON link is relative to it).
+        json_path: The JSON results to link to, or None.
+        command: The command line, for provenance. date: When it ran (aware datetime).
+    """
+    failed = [(k, c.name) for k, c in enumerate(r.checks, start=1) if not c.passed]
+    return (
+        _environment()
+        .get_template("engines.html.j2")
+        .render(
+            verdict_word="PASS" if r.passed else "FAIL",
+            dated=True,
+            r=r,
+            failed=failed,
+            environment=r.environment,
+            model_name=Path(r.environment.model_path).name,
+            provenance=provenance.collect(command=command, date=date),
+            figures=engines_figures.figures(r),
+            json_href=json_link(page, json_path) if json_path is not None else None,
+        )
     )
 
 

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     # Annotations only: the cross-check imports Pinocchio, which the other commands'
     # text must not load.
     from validate.crosscheck import Crosscheck, Gap
+    from validate.sidebyside import SideBySide
 
 
 def _value(c: Check) -> str:
@@ -203,3 +204,42 @@ def crosscheck(r: Crosscheck) -> str:
 
 def _pair(xy: tuple[float, float]) -> str:
     return f"({xy[0]:.6g}, {xy[1]:.6g})"
+
+
+def engines(r: SideBySide) -> str:
+    """The engines, the checks, the error-vs-dt table and the float32 floor line."""
+    c, w = r.engines
+    sw = r.sweep
+    lines = [
+        f"MuJoCo C vs MuJoCo Warp: {r.title}",
+        f"model {r.environment.model_path} (sha256 {r.environment.model_sha256[:12]}), "
+        f"{r.integrator}, dt = {r.dt:g} s, elbow {r.elbow}",
+        f"  C: mujoco {c.version}, {c.precision}, {c.device}; Warp: {w.version}, "
+        f"{w.precision}, device {w.device}",
+        "",
+        *checks_table(r.checks),
+        "",
+        f"  max end-effector error from the path [m] ({r.integrator}, midpoint torques held):",
+        f"  {'dt [ms]':>9}  {'MuJoCo C':>10}  {'Warp':>10}  {'C, f32 ctrl':>11}",
+    ]
+    for h, ec, ew, e32 in zip(sw.dts, sw.c, sw.warp, sw.c_float32_controls, strict=True):
+        mark = "  <- dt" if abs(h - r.dt) <= 1e-12 * r.dt else ""
+        lines.append(f"  {1e3 * h:>9g}  {ec:>10.3g}  {ew:>10.3g}  {e32:>11.3g}{mark}")
+    lines.append(
+        f"  observed order: C {sw.observed_order_c:.3f}, Warp {sw.observed_order_warp:.3f} "
+        f"(above its floor), expected {sw.expected_order}"
+    )
+    if sw.floor_m is not None and sw.floor_dt is not None:
+        lines.append(
+            f"  float32 floor: about {sw.floor_m:.2g} m; Warp's error stops shrinking below "
+            f"dt = {1e3 * sw.floor_dt:g} ms"
+        )
+    lines += [
+        textwrap.fill(
+            f"floor set by: {sw.attribution}", width=96, initial_indent="  ",
+            subsequent_indent="  ",
+        ),
+        "",
+        verdict_line(r.checks),
+    ]  # fmt: skip
+    return "\n".join(lines)
