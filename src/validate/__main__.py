@@ -75,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run(commands)
     _add_list(commands)
     _add_crosscheck(commands)
+    _add_engines(commands)
     return parser
 
 
@@ -84,17 +85,8 @@ def _add_run_options(
     default_name: str,
     default_model: str = "the shipped models/twolink.xml",
 ) -> None:
-    """Options shared by every command that runs a scenario."""
-    _add_arm_options(cmd, default_model=default_model)
-    cmd.add_argument(
-        "--dt",
-        type=_positive_float,
-        metavar="SECONDS",
-        help="timestep; must divide the switch time",
-    )
-    cmd.add_argument(
-        "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
-    )
+    """Options of `example3a` and `run`: the scenario's, --engine, the outputs, --series."""
+    _add_scenario_options(cmd, default_model=default_model)
     cmd.add_argument(
         "--engine", choices=("mujoco", "warp"), default="mujoco",
         help="the simulator checked: mujoco (MuJoCo C, float64; default) or warp (MuJoCo "
@@ -106,6 +98,20 @@ def _add_run_options(
         help="also write every row of the time series to PATH.npz (the JSON keeps at most "
         f"{MAX_ROWS} rows of each)",
     )  # fmt: skip
+
+
+def _add_scenario_options(cmd: argparse.ArgumentParser, *, default_model: str) -> None:
+    """--model, --elbow, --dt and --integrator: every command that runs a scenario."""
+    _add_arm_options(cmd, default_model=default_model)
+    cmd.add_argument(
+        "--dt",
+        type=_positive_float,
+        metavar="SECONDS",
+        help="timestep; must divide the switch time",
+    )
+    cmd.add_argument(
+        "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
+    )
 
 
 def _add_arm_options(cmd: argparse.ArgumentParser, *, default_model: str) -> None:
@@ -159,6 +165,25 @@ def _add_run(commands: argparse._SubParsersAction) -> None:
         handler=lambda a: app.run_scenario(
             app.load_scenario(a.scenario), **_run_options(a), generate=True
         )
+    )
+
+
+def _add_engines(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "engines",
+        help="MuJoCo C and MuJoCo Warp side by side on a scenario: where float32 stops Warp",
+        description="Run a scenario on MuJoCo C (float64) and MuJoCo Warp (float32) with "
+        "the same arm and controls: their state difference at the scenario's dt, each one's "
+        "distance from the book's path, mjw.inverse against mj_inverse, and an error-vs-dt "
+        "sweep of both (and of MuJoCo C on float32 controls) that finds Warp's float32 "
+        "floor; write the JSON results and the page. Needs the warp extra: pip install "
+        "'.[warp]'. On Warp's CPU device Example 3A takes about 35 s.",
+    )
+    cmd.add_argument("scenario", metavar="SCENARIO", help="a .toml file, or a shipped name")
+    _add_scenario_options(cmd, default_model="generated from the scenario, DIR/NAME.xml")
+    _add_output_options(cmd, default_json="engines-NAME.json", report=True)
+    cmd.set_defaults(
+        handler=lambda a: app.engines(app.load_scenario(a.scenario), **_scenario_options(a))
     )
 
 
@@ -281,14 +306,18 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
     )
 
 
-def _run_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The options of every command that runs a scenario, as app.run_scenario takes them."""
+def _scenario_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of every command that runs a scenario, as app's functions take them."""
     return {
         "model": args.model, "elbow": args.elbow, "dt": args.dt,
         "integrator": args.integrator, "out": args.out, "json_path": args.json,
         "report": not args.no_report, "command": args.command_line,
-        "series_path": args.series, "engine": args.engine,
     }  # fmt: skip
+
+
+def _run_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of `example3a` and `run`, as app.run_scenario takes them."""
+    return {**_scenario_options(args), "series_path": args.series, "engine": args.engine}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

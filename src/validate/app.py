@@ -9,7 +9,9 @@ to be sane, so refusals stay fast.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -80,23 +82,13 @@ def run_scenario(
     from validate import pipeline
     from validate.checks import convergence
     from validate.render import html, text
-    from validate.task import feasibility, modelgen
+    from validate.task import feasibility
 
-    sc = base.with_options(elbow=elbow, dt=dt, integrator=integrator)
-    json_path = json_path if json_path is not None else out / f"{sc.name}.json"
-    generated = generate and model is None
-    if model is not None:
-        model_path = model
-    elif generated:
-        model_path = json_path.parent / f"{sc.name}.xml"
-        if json_path.resolve() == model_path.resolve():
-            raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
-    else:
-        model_path = default_model_path()
-    outputs.refuse_foreign_results(json_path, inputs=[model_path])
-    page = outputs.page_path(json_path) if report else None
-    if page is not None:
-        outputs.refuse_foreign_page(page)
+    r = _resolve(
+        base, model=model, elbow=elbow, dt=dt, integrator=integrator, out=out,
+        json_path=json_path, report=report, generate=generate, stem=None,
+    )  # fmt: skip
+    sc, model_path, json_path, page = r.scenario, r.model_path, r.json_path, r.page
     if series_path is not None:
         others = {"model": model_path, "results file": json_path}
         if page is not None:
@@ -109,11 +101,7 @@ def run_scenario(
     outputs.ensure_writable_dir(json_path.parent)
     if series_path is not None:
         outputs.ensure_writable_dir(series_path.parent)
-    new_model = generated and not model_path.exists()
-    written = False
-    try:
-        if generated:
-            modelgen.write(sc, model_path)
+    with _model_kept(r) as kept:
         started = datetime.now(UTC)
         # A diverging run is a failing run like any other (its stability check fails), so
         # it gets its results, page and model too.
@@ -129,25 +117,150 @@ def run_scenario(
         if series_path is not None:  # first: the largest, so the likeliest to fail
             outputs.write_series(series_path, results.series_arrays())
         outputs.write_atomic(json_path, json_text)
-        written = True
+        kept.results_written = True
         if page is not None and page_text is not None:
             outputs.write_atomic(page, page_text)
-    except BaseException:
-        # A run that ends without its results (refused with a ValidateError, or stopped by
-        # an error or an interrupt) leaves no model it generated behind; once the results
-        # are written they name the model, which stays, whether the run passed or failed.
-        if new_model and not written:
-            model_path.unlink(missing_ok=True)
-        raise
     print(text.run(results))
     for warning in results.warnings:
         print(f"warning: {warning}")
-    if generated:
+    if r.generated:
         print(f"\nwrote {model_path} (generated from the scenario's [arm])")
     _print_written(json_path, page)
     if series_path is not None:
         print(f"wrote {series_path} (every row of the time series)")
     return EXIT_PASS if results.passed else EXIT_FAIL
+
+
+@dataclass(frozen=True)
+class _Resolved:
+    """A scenario command's inputs and outputs, resolved and refused where foreign.
+
+    Attributes:
+        scenario: The scenario with the command line's overrides.
+        model_path: The MJCF arm (to be generated when `generated`).
+        json_path: The results file. page: The HTML page beside it, or None.
+        generated: Whether the model is generated from the scenario's [arm].
+    """
+
+    scenario: Scenario
+    model_path: Path
+    json_path: Path
+    page: Path | None
+    generated: bool
+
+
+def _resolve(
+    base: Scenario,
+    *,
+    model: Path | None,
+    elbow: str | None,
+    dt: float | None,
+    integrator: str | None,
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+    generate: bool,
+    stem: str | None,
+) -> _Resolved:
+    """The options every scenario command shares (`run`, `example3a`, `engines`), resolved
+    the one way: the overrides, the model (given, generated beside the results, or the
+    shipped one), the results file (default out/STEM.json, STEM the scenario's name when
+    None) and the page; a foreign results file or page is refused here, before any work.
+    """
+    sc = base.with_options(elbow=elbow, dt=dt, integrator=integrator)
+    name = sc.name if stem is None else stem
+    json_path = json_path if json_path is not None else out / f"{name}.json"
+    generated = generate and model is None
+    if model is not None:
+        model_path = model
+    elif generated:
+        model_path = json_path.parent / f"{sc.name}.xml"
+        if json_path.resolve() == model_path.resolve():
+            raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
+    else:
+        model_path = default_model_path()
+    outputs.refuse_foreign_results(json_path, inputs=[model_path])
+    page = outputs.page_path(json_path) if report else None
+    if page is not None:
+        outputs.refuse_foreign_page(page)
+    return _Resolved(sc, model_path, json_path, page, generated)
+
+
+@dataclass
+class _Kept:
+    """Set once the results are written: from then on they name the generated model."""
+
+    results_written: bool = False
+
+
+@contextmanager
+def _model_kept(r: _Resolved) -> Iterator[_Kept]:
+    """Generates the model when `r` says so; removes a new one if the command ends before
+    its results are written (refused, stopped by an error or an interrupt). Once written,
+    the results name the model, which stays, whether the run passed or failed."""
+    from validate.task import modelgen
+
+    new_model = r.generated and not r.model_path.exists()
+    kept = _Kept()
+    try:
+        if r.generated:
+            modelgen.write(r.scenario, r.model_path)
+        yield kept
+    except BaseException:
+        if new_model and not kept.results_written:
+            r.model_path.unlink(missing_ok=True)
+        raise
+
+
+def engines(
+    base: Scenario,
+    *,
+    model: Path | None,
+    elbow: str | None,
+    dt: float | None,
+    integrator: str | None,
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+    command: str,
+) -> int:
+    """MuJoCo C and MuJoCo Warp side by side on one scenario; writes its JSON (and page).
+
+    Args: as :func:`run_scenario` takes them; the model is generated from the scenario
+    when `model` is None (as `run` does), the results go to out/engines-NAME.json.
+    """
+    from validate.engines import mujoco_warp
+
+    mujoco_warp.require(what="`engines`")  # first: before anything is read or written
+    from validate import sidebyside
+    from validate.checks import convergence
+    from validate.render import html, text
+    from validate.task import feasibility
+
+    r = _resolve(
+        base, model=model, elbow=elbow, dt=dt, integrator=integrator, out=out,
+        json_path=json_path, report=report, generate=True,
+        stem=f"engines-{base.name}",
+    )  # fmt: skip
+    sc = r.scenario
+    feasibility.check(sc)
+    convergence.require_quick_study(sc.path, sc.arm, sc.dt)  # the sweep's order needs its fit
+    outputs.ensure_writable_dir(r.json_path.parent)
+    with _model_kept(r) as kept:
+        started = datetime.now(UTC)
+        found = sidebyside.run(sc, model_path=r.model_path)
+        page_text = None
+        if r.page is not None:
+            page_text = html.engines_page(
+                found, r.page, json_path=r.json_path, command=command, date=started
+            )
+        _write(r.json_path, found.to_json(), r.page, page_text)
+        kept.results_written = True
+    print(text.engines(found))
+    if r.generated:
+        print(f"\nwrote {r.model_path} (generated from the scenario's [arm])")
+    _print_written(r.json_path, r.page)
+    return EXIT_PASS if found.passed else EXIT_FAIL
 
 
 def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: Path | None) -> int:
