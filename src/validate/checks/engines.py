@@ -149,7 +149,7 @@ def order_above_floor(
         CheckId.ENGINES_ORDER,
         abs(order - expected),
         tolerances.ORDER,
-        meaning=f"above its float32 floor MuJoCo Warp's error shrinks as dt^{expected}, as "
+        meaning=f"MuJoCo Warp's error shrinks as dt^{expected} above its float32 floor, as "
         "the integrator's does: the same discretization",
         detail=detail,
     )

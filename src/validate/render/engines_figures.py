@@ -75,7 +75,7 @@ def difference_figure(r: SideBySide) -> SvgFigure:
         title="Warp against C at the same dt and controls",
         caption=f"The two engines' joint angles and end effectors apart, at dt = {r.dt:g} s. "
         "Both step the same discrete map, so the integrator's error cancels: what is left is "
-        "float32's rounding, which grows as a random walk and under gravity. The largest "
+        "float32's rounding, step after step, grown under gravity. The largest "
         f"end-effector gap is {sci(float(r.series.ee_diff.max()))} m; the checks hold it to "
         "the a-priori float32 bound.",
     )
