@@ -117,9 +117,10 @@ def test_info_names_float32_and_the_device() -> None:
     assert "mujoco-warp 4.0.0" in found.version
 
 
-def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.parametrize("command", ["example3a", "convergence"])
+def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys, command) -> None:  # type: ignore[no-untyped-def]
     monkeypatch.setattr(warp_engine, "available", lambda: False)
-    code = main(["example3a", "--engine", "warp", "--out", str(tmp_path)])
+    code = main([command, "--engine", "warp", "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and "pip install '.[warp]'" in err

@@ -275,9 +275,16 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
         "check them against theory; write the JSON results.",
     )
     _add_arm_options(cmd, default_model="the shipped models/twolink.xml")
+    cmd.add_argument(
+        "--engine", choices=("mujoco", "warp"), default="mujoco",
+        help="mujoco (MuJoCo C, float64; default) or warp (MuJoCo Warp, float32, needs pip "
+        "install '.[warp]'): on warp the four held-control variants, batched over worlds",
+    )  # fmt: skip
     _add_output_options(cmd, default_json="convergence.json", report=False)
     cmd.set_defaults(
-        handler=lambda a: app.convergence(model=a.model, elbow=a.elbow, out=a.out, json_path=a.json)
+        handler=lambda a: app.convergence(
+            model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine
+        )
     )
 
 

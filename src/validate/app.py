@@ -150,8 +150,25 @@ def run_scenario(
     return EXIT_PASS if results.passed else EXIT_FAIL
 
 
-def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: Path | None) -> int:
-    """Runs the full convergence study of Example 3A and writes its JSON."""
+def convergence(
+    *,
+    model: Path | None,
+    elbow: str | None,
+    out: Path,
+    json_path: Path | None,
+    engine: str = "mujoco",
+) -> int:
+    """Runs the full convergence study of Example 3A and writes its JSON.
+
+    Args:
+        model, elbow, out, json_path: As for :func:`run_scenario`.
+        engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
+    """
+    if engine == "warp":
+        # Refused first, before anything is read or written, with the install command.
+        from validate.engines import mujoco_warp
+
+        mujoco_warp.require()
     from validate import pipeline
     from validate.checks import convergence as study
     from validate.render import text
@@ -163,7 +180,7 @@ def convergence(*, model: Path | None, elbow: str | None, out: Path, json_path: 
     study.require_full_study(sc.path, sc.arm, sc.dt)  # too few steps to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
-    results = pipeline.convergence_study(sc, model_path=model_path)
+    results = pipeline.convergence_study(sc, model_path=model_path, engine=engine)
 
     outputs.write_atomic(json_path, results.to_json())
     print(text.study(results))

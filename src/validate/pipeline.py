@@ -294,8 +294,15 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
     )
 
 
-def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
+def convergence_study(
+    scenario: Scenario, *, model_path: Path, engine: str = "mujoco"
+) -> StudyResults:
     """The full convergence study (every variant at STEP_FRACTIONS of the duration).
+
+    Args:
+        scenario: The task studied. model_path: The MJCF file of the arm.
+        engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo Warp,
+            each integrator's runs at every timestep one batched launch over worlds.
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
@@ -306,7 +313,9 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit)
+    study = convergence.run(
+        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=engine
+    )
     return StudyResults(
         scenario=scenario.name,
         title=scenario.title,
@@ -317,6 +326,8 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
             stability.simulation_stable(stability.study_runs(study)),
         ),
         environment=provenance.environment(model_path),
+        # MuJoCo C's study JSON is as it was; Warp's records the engine that ran.
+        engine=mujoco_warp.info().to_dict() if engine == "warp" else None,
     )
 
 

@@ -223,6 +223,8 @@ class StudyResults:
         study: The errors and orders.
         checks: From :func:`validate.checks.convergence.checks_of`.
         environment: Versions and the model file's hash.
+        engine: On MuJoCo Warp, its engine, version, precision and device
+            (`mujoco_warp.info().to_dict()`); None for MuJoCo C.
     """
 
     scenario: str
@@ -231,6 +233,7 @@ class StudyResults:
     study: ConvergenceStudy
     checks: tuple[Check, ...]
     environment: Environment
+    engine: dict[str, str] | None = None
 
     @property
     def passed(self) -> bool:
@@ -240,7 +243,12 @@ class StudyResults:
         """The JSON form (see :func:`jsonable`)."""
         return {
             "passed": self.passed,
-            "settings": {"scenario": self.scenario, "title": self.title, "elbow": self.elbow},
+            "settings": {
+                "scenario": self.scenario,
+                "title": self.title,
+                "elbow": self.elbow,
+                **(self.engine or {}),
+            },
             "checks": self.checks,
             "convergence": self.study,
             "environment": self.environment,

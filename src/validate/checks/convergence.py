@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from validate.arm.params import Arm
-from validate.checks import tolerances
+from validate.checks import study_warp, tolerances
 from validate.checks.check import Check, CheckId, Tolerance, convergence_order_id, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.study import (
@@ -61,6 +61,7 @@ def run(
     dts: tuple[float, ...],
     unit: float,
     coarse: int = len(COARSE_FRACTIONS),
+    engine: str = "mujoco",
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
 
@@ -73,12 +74,20 @@ def run(
             duration and every switch time are left out.
         unit: The task's time unit [s] (:func:`time_unit`, of the scenario's arm).
         coarse: How many of the first `dts` enter the fourth-order fits only.
+        engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo
+            Warp, batched over worlds and fitted above float32's floor
+            (:mod:`validate.checks.study_warp`).
 
     Raises:
         ValidateError: a path the arm cannot follow, or too few usable steps to fit
             (:func:`require_fit`).
     """
     dts, coarse_steps = require_fit(path, dts, unit=unit, coarse=coarse)
+    if engine == "warp":
+        return study_warp.run(
+            model, path, arm, elbow=elbow, dts=dts, coarse_steps=coarse_steps,
+            scale=position_scale(path), unit=unit,
+        )  # fmt: skip
     floor = study_floor(path, dts)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
@@ -251,6 +260,8 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
                 f"only {used} of {len(study.dts)} errors ({span}) stand above the round-off "
                 f"floor {study.roundoff_floor_m:g} m: at least {MIN_FIT_POINTS} are needed"
             )
+        if r.floor_from_dt is not None:
+            detail += study_warp.floor_note(study, r)
         if r.warnings:
             detail += f"; MuJoCo warned: {'; '.join(r.warnings)}"
         unstable = [f"{dt:g} s" for dt, d in zip(study.dts, r.divergences, strict=False) if d]
@@ -261,6 +272,8 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
                 r.variant.label, r.observed_order, r.variant.expected_order, detail=detail
             )
         )
+    if not all(study.has(key) for key in CONTINUOUS_TIME):
+        return tuple(found)  # on Warp: not run (study.NOT_RUN_REASON says why)
     # The study's step nearest 1/1000 of the time unit (exactly that unless the task's
     # switch times forbid it; the fourth-order error at a step within a few per cent of it
     # differs by less than the round-off floor). A 1 s unit's is 1 ms, the check's name.
@@ -325,7 +338,10 @@ class ConvergenceStage(Stage):
         # The unit of the scenario's arm, as require_quick_study refused or accepted it.
         unit = time_unit(p.path, evidence.scenario.arm)
         dts = study_dts(p.path, p.dt, unit)
-        return run(evidence.model, p.path, p.arm, elbow=p.elbow, dts=dts, unit=unit)
+        return run(
+            evidence.model, p.path, p.arm, elbow=p.elbow, dts=dts, unit=unit,
+            engine=evidence.engine,
+        )  # fmt: skip
 
     def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:
         return checks_of(result, evidence.plan.path)

@@ -73,6 +73,13 @@ EXPLANATION = (
     "continuous-time runs) lets RK4 keep its fourth order."
 )
 
+# Why the stage-torque variants are not in a study on MuJoCo Warp (checks/study_warp.py).
+NOT_RUN_REASON = (
+    "not run on MuJoCo Warp: the torque of each RK4 stage's own time needs MuJoCo C's "
+    "mjcb_control callback (or, for the reference RK4, MuJoCo C's mj_forward); Warp holds "
+    "each step's control over the step, so the continuous-time accuracy check is not made"
+)
+
 
 @dataclass(frozen=True)
 class Variant:
@@ -122,6 +129,8 @@ class VariantResult:
         warnings: MuJoCo warnings raised during the runs.
         divergences: Per timestep, where its run diverged or MuJoCo reset it (its error
             is then NaN), or None.
+        floor_from_dt: On MuJoCo Warp, the largest timestep [s] from which every finer
+            run's error is at its float32 floor (where the error stops shrinking), or None.
     """
 
     variant: Variant
@@ -131,6 +140,7 @@ class VariantResult:
     fit_residual: float
     warnings: tuple[str, ...]
     divergences: tuple[Divergence | None, ...] = ()
+    floor_from_dt: float | None = None
 
 
 @dataclass(frozen=True)
@@ -145,6 +155,12 @@ class ConvergenceStudy:
         unit_s: The task's time unit [s], of which the steps are shares (its duration,
             unless gravity makes it slow: :func:`validate.checks.convergence.time_unit`).
         explanation: Why holding the torque at the step's start costs RK4 its order.
+        engine: "mujoco" (MuJoCo C, float64) or "warp" (MuJoCo Warp, float32).
+        fit_floors_m: On Warp, each run's float32 floor [m], per timestep
+            (:func:`validate.checks.tolerances.float32_fit_floor`); `roundoff_floor_m` is
+            then the largest of them.
+        not_run: On Warp, the variants that cannot run there, as (key, label).
+        not_run_reason: Why (NOT_RUN_REASON), or "" when every variant ran.
     """
 
     dts: tuple[float, ...]
@@ -152,6 +168,10 @@ class ConvergenceStudy:
     roundoff_floor_m: float
     unit_s: float
     explanation: str = EXPLANATION
+    engine: str = "mujoco"
+    fit_floors_m: tuple[float, ...] = ()
+    not_run: tuple[tuple[str, str], ...] = ()
+    not_run_reason: str = ""
 
     @property
     def accuracy_dt(self) -> float:
@@ -167,9 +187,14 @@ class ConvergenceStudy:
         """The max error [m] of variant `key` at timestep `dt`."""
         return self.result(key).errors[self.dts.index(dt)]
 
+    def has(self, key: str) -> bool:
+        """Whether variant `key` ran (on Warp the stage-torque variants do not)."""
+        return any(r.variant.key == key for r in self.results)
+
     def json_fields(self) -> dict[str, Any]:
-        """The JSON form (see :func:`validate.results.jsonable`)."""
-        return {
+        """The JSON form (see :func:`validate.results.jsonable`); MuJoCo C's keys are
+        those of every study, Warp's add its engine, floors and the variants not run."""
+        found = {
             "dts": self.dts,
             "roundoff_floor_m": self.roundoff_floor_m,
             "explanation": self.explanation,
@@ -186,10 +211,19 @@ class ConvergenceStudy:
                     "fit_residual_decades": r.fit_residual,
                     "warnings": r.warnings,
                     "divergences": r.divergences,
+                    **({"floor_from_dt_s": r.floor_from_dt} if self.engine != "mujoco" else {}),
                 }
                 for r in self.results
             ],
         }
+        if self.engine != "mujoco":
+            found |= {
+                "engine": self.engine,
+                "fit_floors_m": self.fit_floors_m,
+                "not_run": [{"key": k, "label": label} for k, label in self.not_run],
+                "not_run_reason": self.not_run_reason,
+            }
+        return found
 
 
 def observed_order(

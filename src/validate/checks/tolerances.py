@@ -328,3 +328,30 @@ def float32_state_floor(scale: float, steps: int) -> float:
     float32 noise, not truncation.
     """
     return math.sqrt(steps) * FLOAT32_UNIT_ROUNDOFF * scale
+
+
+# A float32 run's error enters an order fit only this many times above its state floor
+# (float32_state_floor, a typical size, not a bound): it is then at most 1/5 round-off,
+# which moves its point by log10(1.2) = 0.08 decade; the fewest points a fit takes span
+# at least 0.7 decade of dt (MIN_FIT_POINTS neighbouring shares of the study, 1/40 to
+# 1/200 of the time unit), so one such point bends the slope by at most about 0.11, within
+# the ORDER tolerance. float64's study floor has 10 for the same reason, on a fourth order
+# whose errors fall 16-fold a halving.
+FLOAT32_FIT_MARGIN = 5.0
+
+
+def float32_fit_floor(scale: float, steps: int) -> float:
+    """The error [m, the unit of `scale`] at or below which a float32 run of `steps` steps
+    is float32's round-off, not its integrator's, in an order fit:
+    FLOAT32_FIT_MARGIN sqrt(N) u X (6.3e-6 m for Example 3A at 5 ms, 2.8e-5 m at 0.25 ms).
+    """
+    return FLOAT32_FIT_MARGIN * float32_state_floor(scale, steps)
+
+
+def float32_verification_floor(scale: float, steps: int) -> float:
+    """The round-off floor [unit of `scale`] of a float32 solution verification whose
+    reruns reach float32's floor: ROUNDOFF_STEPS_FACTOR sqrt(N) u X, N the finest rerun's
+    steps. A difference of two runs within 10 floors may carry 10 % round-off, which moves
+    the order observed over one halving by log2(1.1) = 0.14, the whole ORDER tolerance (as
+    float64's roundoff_floor keeps 10 times its N eps X)."""
+    return ROUNDOFF_STEPS_FACTOR * float32_state_floor(scale, steps)

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from validate.checks.check import Check
+from validate.checks.tolerances import FLOAT32_FIT_MARGIN
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results, StudyResults, TableRow
 
@@ -111,15 +112,53 @@ def study(results: StudyResults) -> str:
             f"  {r.variant.label:<{width}}{cells}  {r.observed_order:>8.3f}  "
             f"{r.variant.expected_order:>8d}"
         )
+    if s.engine == "mujoco":
+        lines.append(
+            "  (in parentheses: not fitted, at or below the round-off floor "
+            f"{s.roundoff_floor_m:.3g} m, or a coarse step of the fourth-order fits only)"
+        )
+    else:
+        lines += _warp_study_notes(results)
     lines += [
-        "  (in parentheses: not fitted, at or below the round-off floor "
-        f"{s.roundoff_floor_m:.3g} m, or a coarse step of the fourth-order fits only)",
         "",
         textwrap.fill(s.explanation, width=96, initial_indent="  ", subsequent_indent="  "),
         "",
     ]
     lines += [*checks_table(results.checks), "", verdict_line(results.checks)]
     return "\n".join(lines)
+
+
+def _warp_study_notes(results: StudyResults) -> list[str]:
+    """A Warp study's engine, its float32 floors, where each error stops shrinking and the
+    variants it could not run."""
+    s = results.study
+
+    def fill(text: str) -> str:
+        return textwrap.fill(text, width=96, initial_indent="  ", subsequent_indent="  ")
+
+    engine = results.engine or {}
+    floors = ", ".join(f"{f:.2g}" for f in s.fit_floors_m)
+    lines = [
+        f"  engine: MuJoCo Warp ({engine.get('version', '?')}, {engine.get('precision', '?')}, "
+        f"device {engine.get('device', '?')}), each integrator's runs one batched launch",
+        fill(
+            "(in parentheses: not fitted, at or below its run's float32 floor "
+            f"{FLOAT32_FIT_MARGIN:g} sqrt(N) u X = {floors} m at the steps above, or a coarse "
+            "step a fit does not need)"
+        ),
+    ]
+    for r in s.results:
+        if r.floor_from_dt is not None:
+            k = s.dts.index(r.floor_from_dt)
+            lines.append(
+                f"  {r.variant.label}: at float32's floor from dt = {r.floor_from_dt * 1e3:g} ms"
+                f" down (about {max(r.errors[k:]):.2g} m): its error stops shrinking there"
+            )
+    for _, label in s.not_run:
+        lines.append(f"  {label}: not run")
+    if s.not_run:
+        lines.append(fill(f"({s.not_run_reason})"))
+    return lines
 
 
 def _gap_row(label: str, gap: Gap, width: int) -> str:
