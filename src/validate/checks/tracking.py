@@ -154,14 +154,22 @@ class TrackingStage(Stage):
             if evidence.float32
             else tolerances.roundoff_floor(scale, steps)
         )
-        refinement = verification.refine(
-            (error, fine[0], fine[1]),
-            quantity="end-effector error",
-            unit="m",
-            dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
-            expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
-            floor=floor,
-        )
+
+        def refine(floor: float) -> Refinement:
+            return verification.refine(
+                (error, fine[0], fine[1]),
+                quantity="end-effector error",
+                unit="m",
+                dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
+                expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
+                floor=floor,
+            )
+
+        refinement = refine(floor)
+        if evidence.float32 and float32_floor(refinement) is not None:
+            # The reruns reached float32's floor: their differences are judged against the
+            # floor of a verification (10 floors), within which no order is observable.
+            refinement = refine(tolerances.float32_verification_floor(scale, steps))
         summary = Tracking(
             max_error_m=float(norm.max()),
             rms_error_m=float(np.sqrt(np.mean(norm**2))),
@@ -179,22 +187,16 @@ class TrackingStage(Stage):
         order = verification.order_check(CheckId.TRACKING_ORDER, r)
         floor = float32_floor(r) if evidence.float32 else None
         if floor is not None:
-            # The finest reruns reached float32's floor: what looks like a wrong order or
-            # an error that does not vanish is the precision's, and the detail says so.
+            # The finest reruns reached float32's floor, and the runs were judged against
+            # the verification's float32 floor (TrackingStage.run): the detail says so.
             note = (
                 f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
-                "below it the error no longer shrinks with dt, whatever the physics; verify "
-                "at a coarser dt"
-            )
-            # Not the physics: verification's claim that it is is taken back.
-            claim = (
-                f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
-                "integrator's; the model's physics differs from the book's"
+                "below it the error no longer shrinks with dt, whatever the physics, so the "
+                f"runs are judged against 10 sqrt(N) u X = {r.floor:.3g} m, the floor within "
+                "which no order is observable; an error of the physics stays above it"
             )
             order = dataclasses.replace(order, detail=order.detail + note)
-            vanishes = dataclasses.replace(
-                vanishes, detail=vanishes.detail.replace(claim, "") + note
-            )
+            vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
         return (
             tracking(
                 result,
