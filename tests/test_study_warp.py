@@ -159,3 +159,30 @@ def test_mujoco_c_study_json_has_no_warp_keys(example3a) -> None:  # type: ignor
 
     doc = json.loads(json.dumps(jsonable(ConvergenceStudy((0.01,), (), 1e-11, 1.0))))
     assert set(doc) == {"dts", "roundoff_floor_m", "explanation", "runs"}
+
+
+def test_a_warp_study_says_what_it_did_not_run_and_where_its_floor_is(model_path) -> None:  # type: ignore[no-untyped-def]
+    from validate import provenance
+    from validate.checks.study import NOT_RUN_REASON, ConvergenceStudy
+    from validate.render import text
+    from validate.results import StudyResults
+
+    dts = (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
+    floors = tuple(tolerances.float32_fit_floor(1.5, round(1.0 / dt)) for dt in dts)
+    coarse = (True, True, *[False] * 4)
+    rk4 = next(v for v in VARIANTS if v.key == "rk4_midpoint")
+    r = study_warp.fit(rk4, tuple(0.46 * dt**2 + 3e-6 for dt in dts), dts, floors, coarse)
+    study = ConvergenceStudy(
+        dts, (r,), max(floors), 1.0, engine="warp", fit_floors_m=floors,
+        not_run=(("reference_rk4", "harness RK4"),), not_run_reason=NOT_RUN_REASON,
+    )  # fmt: skip
+    engine = {"engine": "warp", "engine_version": "v", "precision": "float32", "device": "cpu"}
+    checks = (convergence.convergence_order(rk4.label, r.observed_order, 2, detail=""),)
+    env = provenance.environment(model_path)
+    results = StudyResults("example3a", "Example 3A", "pos", study, checks, env, engine)
+    shown = text.study(results)
+    assert "at float32's floor from dt = 2.5 ms" in shown and "harness RK4: not run" in shown
+    doc = json.loads(results.to_json())
+    assert doc["settings"]["engine"] == "warp" and doc["settings"]["precision"] == "float32"
+    assert doc["convergence"]["not_run"] == [{"key": "reference_rk4", "label": "harness RK4"}]
+    assert doc["convergence"]["runs"][0]["floor_from_dt_s"] == 0.0025

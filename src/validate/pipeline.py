@@ -326,9 +326,19 @@ def convergence_study(
             stability.simulation_stable(stability.study_runs(study)),
         ),
         environment=provenance.environment(model_path),
-        # MuJoCo C's study JSON is as it was; Warp's records the engine that ran.
-        engine=mujoco_warp.info().to_dict() if engine == "warp" else None,
+        # MuJoCo C's study JSON is as it was; Warp's records the engine that ran, under
+        # the keys a run's settings use.
+        engine=_engine_settings(mujoco_warp.info()) if engine == "warp" else None,
     )
+
+
+def _engine_settings(info: mujoco_warp.EngineInfo) -> dict[str, str]:
+    return {
+        "engine": info.engine,
+        "engine_version": info.version,
+        "precision": info.precision,
+        "device": info.device,
+    }
 
 
 def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRow, ...]:

@@ -223,8 +223,8 @@ class StudyResults:
         study: The errors and orders.
         checks: From :func:`validate.checks.convergence.checks_of`.
         environment: Versions and the model file's hash.
-        engine: On MuJoCo Warp, its engine, version, precision and device
-            (`mujoco_warp.info().to_dict()`); None for MuJoCo C.
+        engine: On MuJoCo Warp, `engine`, `engine_version`, `precision` and `device`, as
+            a run's Settings has them; None for MuJoCo C (its JSON as before).
     """
 
     scenario: str

@@ -136,11 +136,11 @@ def _warp_study_notes(results: StudyResults) -> list[str]:
     def fill(text: str) -> str:
         return textwrap.fill(text, width=96, initial_indent="  ", subsequent_indent="  ")
 
-    engine = results.engine or {}
+    engine = {"engine_version": "?", "precision": "?", "device": "?", **(results.engine or {})}
     floors = ", ".join(f"{f:.2g}" for f in s.fit_floors_m)
     lines = [
-        f"  engine: MuJoCo Warp ({engine.get('version', '?')}, {engine.get('precision', '?')}, "
-        f"device {engine.get('device', '?')}), each integrator's runs one batched launch",
+        f"  engine: MuJoCo Warp ({engine['engine_version']}, {engine['precision']}, device "
+        f"{engine['device']}), each integrator's runs one batched launch",
         fill(
             "(in parentheses: not fitted, at or below its run's float32 floor "
             f"{FLOAT32_FIT_MARGIN:g} sqrt(N) u X = {floors} m at the steps above, or a coarse "
