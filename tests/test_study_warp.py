@@ -67,6 +67,33 @@ def test_held_variants_on_warp_have_their_orders(warp_study, example3a) -> None:
 
 @pytest.mark.warp
 @needs_warp
+def test_study_worlds_in_another_launch_give_the_same_study(warp_study, example3a) -> None:  # type: ignore[no-untyped-def]
+    # As pipeline.gather does: RK4's study worlds after other worlds of the same launch.
+    model, study = warp_study
+    arm = mujoco_arm.facts(model).arm
+    w = study_warp.worlds(model, example3a.path, arm, elbow="pos", dts=DTS)["rk4"]
+    other = w.ctrls[-1][:50]
+    s = plan.build(example3a.path, arm, elbow="pos", dt=0.005).states
+    runs = warp_engine.simulate_refined(
+        model, s.theta[0], s.omega[0], [other, *w.ctrls], dts=[0.005, *w.dts], integrator="rk4"
+    )
+    again = study_warp.run(
+        model, example3a.path, arm, elbow="pos", dts=DTS, coarse_steps=COARSE,
+        scale=convergence.position_scale(example3a.path), unit=example3a.path.duration,
+        ran={"rk4": runs[1:]},
+    )  # fmt: skip
+    assert again.results == study.results
+    # The runs handed in are the ones used: the two holdings swapped give another study.
+    shuffled = study_warp.run(
+        model, example3a.path, arm, elbow="pos", dts=DTS, coarse_steps=COARSE,
+        scale=convergence.position_scale(example3a.path), unit=example3a.path.duration,
+        ran={"rk4": [*runs[1 + len(DTS) :], *runs[1 : 1 + len(DTS)]]},
+    )  # fmt: skip
+    assert shuffled.result("rk4_midpoint") != study.result("rk4_midpoint")
+
+
+@pytest.mark.warp
+@needs_warp
 def test_a_wrong_order_fails_on_warp(warp_study) -> None:  # type: ignore[no-untyped-def]
     _, study = warp_study
     # RK4 with the torque held at step starts is first order: judged at 2, it fails.

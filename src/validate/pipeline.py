@@ -19,7 +19,7 @@ from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence, stability
+from validate.checks import convergence, stability, study_warp
 from validate.checks import warnings as warning_checks
 from validate.checks.audit import AuditStage
 from validate.checks.check import Check
@@ -247,12 +247,23 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
         for dt in dts[1:]
     ]
+    study_runs: dict[str, tuple[mujoco_sim.Rollout, ...]] = {}
     if engine == "warp":
-        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n.
+        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n;
+        # the quick study's worlds of the same integrator step with them.
+        unit = convergence.time_unit(scenario.path, scenario.arm)
+        study_dts, _ = convergence.require_fit(
+            scenario.path, convergence.study_dts(scenario.path, scenario.dt, unit), unit=unit
+        )
+        same = study_warp.worlds(
+            model, scenario.path, facts.arm, elbow=scenario.elbow, dts=study_dts
+        )[scenario.integrator]
         runs = mujoco_warp.simulate_refined(
-            model, s.theta[0], s.omega[0], [mujoco_arm.controls(model, c) for c in ctrls],
-            dts=dts, integrator=scenario.integrator,
+            model, s.theta[0], s.omega[0],
+            [*(mujoco_arm.controls(model, c) for c in ctrls), *same.ctrls],
+            dts=[*dts, *same.dts], integrator=scenario.integrator,
         )  # fmt: skip
+        runs, study_runs[scenario.integrator] = runs[: len(dts)], runs[len(dts) :]
     else:
         runs = tuple(simulate(c, dt) for c, dt in zip(ctrls, dts, strict=True))
     reruns = [Rerun(dt=dt, ctrl=c, rollout=r) for c, dt, r in zip(ctrls, dts, runs, strict=True)]
@@ -269,6 +280,7 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         rollout=runs[0],
         reruns=(reruns[1], reruns[2]),
         engine=engine,
+        study_runs=study_runs,
     )
 
 

@@ -25,6 +25,7 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -47,7 +48,7 @@ from validate.checks.study import (
     observed_order,
 )
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
-from validate.engines.runs import Divergence
+from validate.engines.runs import Divergence, Rollout
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
@@ -62,6 +63,7 @@ def run(
     unit: float,
     coarse: int = len(COARSE_FRACTIONS),
     engine: str = "mujoco",
+    ran: Mapping[str, Sequence[Rollout]] | None = None,
 ) -> ConvergenceStudy:
     """Runs every variant at every timestep.
 
@@ -77,6 +79,8 @@ def run(
         engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo
             Warp, batched over worlds and fitted above float32's floor
             (:mod:`validate.checks.study_warp`).
+        ran: On Warp, the rollouts of an integrator's study worlds that the run's own
+            launch already made (pipeline.gather), by integrator.
 
     Raises:
         ValidateError: a path the arm cannot follow, or too few usable steps to fit
@@ -86,7 +90,7 @@ def run(
     if engine == "warp":
         return study_warp.run(
             model, path, arm, elbow=elbow, dts=dts, coarse_steps=coarse_steps,
-            scale=position_scale(path), unit=unit,
+            scale=position_scale(path), unit=unit, ran=ran,
         )  # fmt: skip
     floor = study_floor(path, dts)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
@@ -340,7 +344,7 @@ class ConvergenceStage(Stage):
         dts = study_dts(p.path, p.dt, unit)
         return run(
             evidence.model, p.path, p.arm, elbow=p.elbow, dts=dts, unit=unit,
-            engine=evidence.engine,
+            engine=evidence.engine, ran=evidence.study_runs,
         )  # fmt: skip
 
     def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:

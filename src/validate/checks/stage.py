@@ -15,7 +15,8 @@ itself, `field` names the :class:`validate.results.Results` field that keeps it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:
@@ -63,6 +64,8 @@ class Evidence:
         reruns: The same at dt/2 and dt/4.
         engine: What simulated and computed `tau_mujoco`: "mujoco" (MuJoCo C, float64)
             or "warp" (MuJoCo Warp, float32, whose checks take float32's bounds).
+        study_runs: On Warp, the quick study's worlds of the run's integrator, run as
+            more worlds of the run's own launch, by integrator (empty otherwise).
     """
 
     scenario: Scenario
@@ -77,6 +80,7 @@ class Evidence:
     rollout: mujoco_sim.Rollout
     reruns: tuple[Rerun, Rerun]
     engine: str = "mujoco"
+    study_runs: Mapping[str, tuple[mujoco_sim.Rollout, ...]] = field(default_factory=dict)
 
     @property
     def float32(self) -> bool:

@@ -19,9 +19,13 @@ error stands at the floor (where it stops shrinking), instead of a wrong order.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
 import numpy as np
 
 from validate.arm.params import Arm
+from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.checks.study import (
     MIN_FIT_POINTS,
@@ -33,8 +37,51 @@ from validate.checks.study import (
     observed_order,
 )
 from validate.engines import mujoco_arm, mujoco_model, mujoco_warp
+from validate.engines.runs import Divergence, Rollout
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
+
+ON_WARP = tuple(v for v in VARIANTS if v.controls != "stages")
+
+
+@dataclass(frozen=True)
+class Worlds:
+    """The study's Warp worlds of one integrator: one per (variant, timestep).
+
+    Attributes:
+        keys: Each world's variant key. dts: Each world's timestep [s].
+        ctrls: Each world's held controls [N*m], shape (n_i, nu).
+    """
+
+    keys: tuple[str, ...]
+    dts: tuple[float, ...]
+    ctrls: tuple[FloatArray, ...]
+
+
+def worlds(
+    model: mujoco_model.Model,
+    path: StraightLinePath,
+    arm: Arm,
+    *,
+    elbow: str,
+    dts: tuple[float, ...],
+) -> dict[str, Worlds]:
+    """The held-control variants' worlds at `dts` [s], by integrator: a launch each, or
+    more worlds of a launch the run makes anyway (pipeline.gather: the run's own rk4)."""
+    held: dict[str, list[FloatArray]] = {"start": [], "midpoint": []}
+    for dt in dts:
+        stages = plan.stage_torques(path, arm, elbow=elbow, t_grid=plan.step_grid(path, dt))
+        held["start"].append(mujoco_arm.controls(model, stages[0]))
+        held["midpoint"].append(mujoco_arm.controls(model, stages[1]))
+    found = {}
+    for integrator in dict.fromkeys(v.integrator for v in ON_WARP):
+        variants = [v for v in ON_WARP if v.integrator == integrator]
+        found[integrator] = Worlds(
+            keys=tuple(v.key for v in variants for _ in dts),
+            dts=tuple(dt for _ in variants for dt in dts),
+            ctrls=tuple(c for v in variants for c in held[v.controls]),
+        )
+    return found
 
 
 def run(
@@ -47,6 +94,7 @@ def run(
     coarse_steps: tuple[bool, ...],
     scale: float,
     unit: float,
+    ran: Mapping[str, Sequence[Rollout]] | None = None,
 ) -> ConvergenceStudy:
     """Runs the held-control variants on Warp, one batched launch per integrator.
 
@@ -57,38 +105,25 @@ def run(
         coarse_steps: Per timestep, whether it enters the fourth-order fits only.
         scale: The path's largest coordinate [m] (of float32's floor).
         unit: The task's time unit [s].
+        ran: The rollouts of an integrator's :func:`worlds` already run (in the run's
+            own launch), by integrator; the others are run here.
     """
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
     q0, qd0 = start.theta[0], start.omega[0]
-    held: dict[str, list[np.ndarray]] = {"start": [], "midpoint": []}
-    p_cmd = []
-    for dt in dts:
-        t_grid = plan.step_grid(path, dt)
-        stages = plan.stage_torques(path, arm, elbow=elbow, t_grid=t_grid)
-        held["start"].append(mujoco_arm.controls(model, stages[0]))
-        held["midpoint"].append(mujoco_arm.controls(model, stages[1]))
-        p_cmd.append(path.sample(t_grid).p)
-    on_warp = [v for v in VARIANTS if v.controls != "stages"]
-    errors: dict[str, list[float]] = {}
-    diverged: dict[str, list] = {}
-    for integrator in dict.fromkeys(v.integrator for v in on_warp):
-        variants = [v for v in on_warp if v.integrator == integrator]
-        # Every timestep of every variant of this integrator: one world each, one launch.
-        runs = mujoco_warp.simulate_refined(
-            model, q0, qd0, [c for v in variants for c in held[v.controls]],
-            dts=[dt for _ in variants for dt in dts], integrator=integrator,
-        )  # fmt: skip
-        for i, v in enumerate(variants):
-            mine = runs[i * len(dts) : (i + 1) * len(dts)]
-            errors[v.key] = [
-                float(np.linalg.norm(r.site - p, axis=1).max())
-                for r, p in zip(mine, p_cmd, strict=True)
-            ]
-            diverged[v.key] = [r.divergence for r in mine]
+    p_cmd = {dt: path.sample(plan.step_grid(path, dt)).p for dt in dts}
+    errors: dict[str, list[float]] = {v.key: [] for v in ON_WARP}
+    diverged: dict[str, list[Divergence | None]] = {v.key: [] for v in ON_WARP}
+    for integrator, w in worlds(model, path, arm, elbow=elbow, dts=dts).items():
+        runs = (ran or {}).get(integrator) or mujoco_warp.simulate_refined(
+            model, q0, qd0, w.ctrls, dts=w.dts, integrator=integrator
+        )
+        for key, dt, r in zip(w.keys, w.dts, runs, strict=True):
+            errors[key].append(float(np.linalg.norm(r.site - p_cmd[dt], axis=1).max()))
+            diverged[key].append(r.divergence)
     floors = tuple(tolerances.float32_fit_floor(scale, round(path.duration / dt)) for dt in dts)
     results = tuple(
         fit(v, tuple(errors[v.key]), dts, floors, coarse_steps, tuple(diverged[v.key]))
-        for v in on_warp
+        for v in ON_WARP
     )
     return ConvergenceStudy(
         dts=tuple(dts),
@@ -108,7 +143,7 @@ def fit(
     dts: tuple[float, ...],
     floors: tuple[float, ...],
     coarse_steps: tuple[bool, ...],
-    divergences: tuple = (),
+    divergences: tuple[Divergence | None, ...] = (),
 ) -> VariantResult:
     """One variant's order, fitted over the errors above their runs' float32 floors.
 
