@@ -178,6 +178,12 @@ def test_verification_at_the_float32_floor_still_fails_an_error_of_physics(examp
     _, checks = _tracking_at(example3a, (9.09e-6, 2.87e-6, 2.93e-6), offset=1e-4)
     vanishes = find(checks, CheckId.TRACKING_VANISHES)
     assert not vanishes.passed and "physics differs" in vanishes.detail
+    # An error that grows as dt shrinks, as float32's round-off does (Warp on the long
+    # diagonal at dt = 0.25 ms), still fails, but is not called the physics.
+    _, checks = _tracking_at(example3a, (6.7e-5, 1.5e-4, 3.0e-4))
+    vanishes = find(checks, CheckId.TRACKING_VANISHES)
+    assert not vanishes.passed and "physics differs" not in vanishes.detail
+    assert "as float32's round-off does over twice the steps" in vanishes.detail
 
 
 def test_mujoco_c_study_json_has_no_warp_keys(example3a) -> None:  # type: ignore[no-untyped-def]

@@ -55,6 +55,9 @@ class TrackingError:
 # A second-order error falls 4-fold a halving of dt; one that falls by less than half
 # from dt/2 to dt/4 is no longer the integrator's but the precision's.
 FLOOR_SHRINK = 0.5
+# Independent float32 roundings grow like a random walk, by sqrt(2) when the steps double
+# (dt halved); an error of the physics stays the same, a truncation error shrinks.
+ROUNDOFF_GROWTH = math.sqrt(2.0)
 
 
 def float32_floor(r: Refinement) -> float | None:
@@ -196,7 +199,20 @@ class TrackingStage(Stage):
                 "which no order is observable; an error of the physics stays above it"
             )
             order = dataclasses.replace(order, detail=order.detail + note)
-            vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
+            detail = vanishes.detail
+            if r.errors[2] > ROUNDOFF_GROWTH * r.errors[1]:
+                # Grown from dt/2 to dt/4 as float32's round-off does over twice the steps
+                # (an error of the physics stays, a truncation error shrinks): not the
+                # physics, so verification's claim that it is is taken back.
+                claim = (
+                    f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
+                    "integrator's; the model's physics differs from the book's"
+                )
+                detail = detail.replace(claim, "") + (
+                    f"; it grows from {r.errors[1]:.3g} to {r.errors[2]:.3g} m from dt/2 to "
+                    "dt/4, as float32's round-off does over twice the steps, not the physics"
+                )
+            vanishes = dataclasses.replace(vanishes, detail=detail + note)
         return (
             tracking(
                 result,
