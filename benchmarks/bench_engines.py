@@ -26,7 +26,7 @@ from bench_common import Record, consistency, figure, interleaved, ratio
 
 from validate.arm import closed_form
 from validate.arm.params import Arm
-from validate.checks import tolerances
+from validate.checks import tolerances_float32
 from validate.checks.torques import parts_scale
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.engines import mujoco_warp as warp_engine
@@ -158,7 +158,7 @@ def run(*, quick: bool, rounds: int, steps: int) -> Record:
             consistency(
                 "torque: mjw.inverse vs mj_inverse",
                 inverse_gap,
-                tolerances.float32_torque_tolerance(scale).value,
+                tolerances_float32.float32_torque_tolerance(scale).value,
                 unit="N*m",
                 reason="the harness's float32 torque bound (tolerances."
                 "float32_torque_tolerance of the largest torque or part)",

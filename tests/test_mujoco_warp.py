@@ -12,7 +12,7 @@ import pytest
 
 from validate.__main__ import main
 from validate.arm import closed_form
-from validate.checks import tolerances
+from validate.checks import tolerances, tolerances_float32
 from validate.checks.torques import parts_scale
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
 from validate.engines import mujoco_warp as warp_engine
@@ -46,7 +46,9 @@ def test_held_control_rollout_follows_mujoco_c(setup) -> None:  # type: ignore[n
     assert ours.stable and ours.qpos.shape == theirs.qpos.shape == (STEPS + 1, 2)
     # Worst case of float32 round-off of the state, one rounding a step, ten-fold margin.
     scale = float(np.abs(theirs.qpos).max())
-    bound = tolerances.ROUNDOFF_STEPS_FACTOR * STEPS * tolerances.FLOAT32_UNIT_ROUNDOFF * scale
+    bound = (
+        tolerances.ROUNDOFF_STEPS_FACTOR * STEPS * tolerances_float32.FLOAT32_UNIT_ROUNDOFF * scale
+    )
     assert np.abs(ours.qpos - theirs.qpos).max() <= bound
     assert np.allclose(ours.t, theirs.t, rtol=1e-12, atol=0)
 
@@ -102,7 +104,7 @@ def test_inverse_agrees_with_mj_inverse_in_float32(setup) -> None:  # type: igno
     ours = warp_engine.inverse(model, q, qd, qdd)
     theirs = mujoco_model.inverse(model, q, qd, qdd).tau
 
-    tol = tolerances.float32_torque_tolerance(
+    tol = tolerances_float32.float32_torque_tolerance(
         parts_scale(closed_form.torques(q, qd, qdd, facts.arm))
     )
     assert np.abs(ours - theirs).max() <= tol.value
@@ -133,9 +135,10 @@ def test_warp_says_nothing_on_stderr_without_a_gpu() -> None:
     assert done.stdout.strip() == warp_engine.info().device
 
 
-def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.parametrize("command", ["example3a", "convergence"])
+def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys, command) -> None:  # type: ignore[no-untyped-def]
     monkeypatch.setattr(warp_engine, "available", lambda: False)
-    code = main(["example3a", "--engine", "warp", "--out", str(tmp_path)])
+    code = main([command, "--engine", "warp", "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and "pip install '.[warp]'" in err
@@ -174,7 +177,7 @@ def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
 
 
 def test_float32_tolerances_follow_from_the_unit_roundoff() -> None:
-    tol = tolerances.float32_torque_tolerance(100.0)
+    tol = tolerances_float32.float32_torque_tolerance(100.0)
     assert tol.value == pytest.approx(1e-9 + 10 * 1000 * 2.0**-24 * 100.0)
     assert "2^-24" in tol.reason
-    assert tolerances.float32_state_floor(2.0, 400) == pytest.approx(20 * 2.0**-24 * 2.0)
+    assert tolerances_float32.float32_state_floor(2.0, 400) == pytest.approx(20 * 2.0**-24 * 2.0)

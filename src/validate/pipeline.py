@@ -19,7 +19,7 @@ from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence, stability
+from validate.checks import convergence, stability, study_warp
 from validate.checks import warnings as warning_checks
 from validate.checks.audit import AuditStage
 from validate.checks.check import Check
@@ -250,12 +250,23 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
         for dt in dts[1:]
     ]
+    study_runs: dict[str, tuple[mujoco_sim.Rollout, ...]] = {}
     if engine == "warp":
-        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n.
+        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n;
+        # the quick study's worlds of the same integrator step with them.
+        unit = convergence.time_unit(scenario.path, scenario.arm)
+        study_dts, _ = convergence.require_fit(
+            scenario.path, convergence.study_dts(scenario.path, scenario.dt, unit), unit=unit
+        )
+        same = study_warp.worlds(
+            model, scenario.path, facts.arm, elbow=scenario.elbow, dts=study_dts
+        )[scenario.integrator]
         runs = mujoco_warp.simulate_refined(
-            model, s.theta[0], s.omega[0], [mujoco_arm.controls(model, c) for c in ctrls],
-            dts=dts, integrator=scenario.integrator,
+            model, s.theta[0], s.omega[0],
+            [*(mujoco_arm.controls(model, c) for c in ctrls), *same.ctrls],
+            dts=[*dts, *same.dts], integrator=scenario.integrator,
         )  # fmt: skip
+        runs, study_runs[scenario.integrator] = runs[: len(dts)], runs[len(dts) :]
     else:
         runs = tuple(simulate(c, dt) for c, dt in zip(ctrls, dts, strict=True))
     reruns = [Rerun(dt=dt, ctrl=c, rollout=r) for c, dt, r in zip(ctrls, dts, runs, strict=True)]
@@ -272,6 +283,7 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         rollout=runs[0],
         reruns=(reruns[1], reruns[2]),
         engine=engine,
+        study_runs=study_runs,
     )
 
 
@@ -297,9 +309,16 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
     )
 
 
-def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
+def convergence_study(
+    scenario: Scenario, *, model_path: Path, engine: str = "mujoco"
+) -> StudyResults:
     """The full convergence study (every variant at STEP_FRACTIONS of the task's time unit),
     its order and accuracy checks, MuJoCo's warnings over all its runs and their stability.
+
+    Args:
+        scenario: The task studied. model_path: The MJCF file of the arm.
+        engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo Warp,
+            each integrator's runs at every timestep one batched launch over worlds.
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
@@ -310,7 +329,9 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path
-    study = convergence.run(model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit)
+    study = convergence.run(
+        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=engine
+    )
     return StudyResults(
         scenario=scenario.name,
         title=scenario.title,
@@ -322,7 +343,19 @@ def convergence_study(scenario: Scenario, *, model_path: Path) -> StudyResults:
             stability.simulation_stable(stability.study_runs(study)),
         ),
         environment=provenance.environment(model_path),
+        # MuJoCo C's study JSON is as it was; Warp's records the engine that ran, under
+        # the keys a run's settings use.
+        engine=_engine_settings(mujoco_warp.info()) if engine == "warp" else None,
     )
+
+
+def _engine_settings(info: mujoco_warp.EngineInfo) -> dict[str, str]:
+    return {
+        "engine": info.engine,
+        "engine_version": info.version,
+        "precision": info.precision,
+        "device": info.device,
+    }
 
 
 def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRow, ...]:

@@ -246,6 +246,8 @@ class StudyResults:
         checks: From :func:`validate.checks.convergence.checks_of`, then MuJoCo's warnings
             and the runs' stability.
         environment: Versions and the model file's hash.
+        engine: On MuJoCo Warp, `engine`, `engine_version`, `precision` and `device`, as
+            a run's Settings has them; None for MuJoCo C (its JSON as before).
     """
 
     scenario: str
@@ -254,6 +256,7 @@ class StudyResults:
     study: ConvergenceStudy
     checks: tuple[Check, ...]
     environment: Environment
+    engine: dict[str, str] | None = None
 
     @property
     def passed(self) -> bool:
@@ -263,7 +266,12 @@ class StudyResults:
         """The JSON form (see :func:`jsonable`)."""
         return {
             "passed": self.passed,
-            "settings": {"scenario": self.scenario, "title": self.title, "elbow": self.elbow},
+            "settings": {
+                "scenario": self.scenario,
+                "title": self.title,
+                "elbow": self.elbow,
+                **(self.engine or {}),
+            },
             "checks": self.checks,
             "convergence": self.study,
             "environment": self.environment,

@@ -29,7 +29,7 @@ from validate import provenance
 from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.arrays import Decimation, FloatArray, decimation
-from validate.checks import convergence, tolerances, verification
+from validate.checks import convergence, tolerances_float32, verification
 from validate.checks import engines as checks
 from validate.checks.check import Check, CheckId
 from validate.checks.torques import parts_scale
@@ -255,7 +255,7 @@ def run(
     scale = parts_scale(closed_form.torques(s.theta, s.omega, s.alpha, arm))
     found = (
         checks.inverse_agreement(
-            tau_c, tau_w, s.t, tol=tolerances.float32_torque_tolerance(scale)
+            tau_c, tau_w, s.t, tol=tolerances_float32.float32_torque_tolerance(scale)
         ),
         *_state_checks(series, s, arm=arm, duration=sc.duration),
         checks.order_above_floor(
@@ -283,19 +283,21 @@ def _state_checks(
         arm: The model's arm (l1, l2 [m], g [m/s^2]). duration: The move's T [s].
     """
     steps = len(series.t) - 1
-    growth = tolerances.open_loop_growth(duration, arm.l1 + arm.l2, arm.g)
+    growth = tolerances_float32.open_loop_growth(duration, arm.l1 + arm.l2, arm.g)
     # The angles' scale: the largest angle, plus the angle the largest rate sweeps over
     # the move (a rate's rounding integrates into the angle).
     scale = float(np.abs(states.theta).max()) + float(np.abs(states.omega).max()) * duration
-    bound = tolerances.float32_state_difference(scale, steps, growth)
+    bound = tolerances_float32.float32_state_difference(scale, steps, growth)
     # |J dtheta| <= l1 |dtheta1| + l2 |dtheta1 + dtheta2| <= (l1 + 2 l2) max |dtheta_j|.
     lever = arm.l1 + 2 * arm.l2
     what = (
         f"exp(sqrt(g/l) T) = {growth:.3g} x {steps} steps x 2^-24 x the angles' scale "
         f"max |theta| + T max |omega| = {scale:.3g} rad"
     )
-    theta_tol = tolerances.float32_engines_tolerance(bound, "rad", f"{what} = {bound:.3g} rad")
-    ee_tol = tolerances.float32_engines_tolerance(
+    theta_tol = tolerances_float32.float32_engines_tolerance(
+        bound, "rad", f"{what} = {bound:.3g} rad"
+    )
+    ee_tol = tolerances_float32.float32_engines_tolerance(
         lever * bound, "m", f"(l1 + 2 l2) = {lever:.3g} m x ({what}) = {lever * bound:.3g} m"
     )
     return (

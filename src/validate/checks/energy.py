@@ -17,7 +17,7 @@ import numpy as np
 from validate.arm.energy import point_mass_energy, work_of_held_torques
 from validate.arm.params import Arm
 from validate.arrays import Decimation, FloatArray, decimation
-from validate.checks import tolerances, verification
+from validate.checks import tolerances, tolerances_float32, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
@@ -216,7 +216,7 @@ class EnergyStage(Stage):
         steps = len(evidence.reruns[1].ctrl)
         # MuJoCo Warp's states are float32: its runs differ by float32's noise, not float64's.
         floor = (
-            tolerances.float32_state_floor(scale, steps)
+            tolerances_float32.float32_state_floor(scale, steps)
             if evidence.float32
             else tolerances.roundoff_floor(scale, steps)
         )

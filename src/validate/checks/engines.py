@@ -69,7 +69,8 @@ def inverse_agreement(c: FloatArray, warp: FloatArray, t: FloatArray, *, tol: To
 
     Args:
         c, warp: The torques [N*m], shape (n, 2). t: The states' times [s], shape (n,).
-        tol: :func:`validate.checks.tolerances.float32_torque_tolerance` of the torque scale.
+        tol: :func:`validate.checks.tolerances_float32.float32_torque_tolerance` of the
+            torque scale.
     """
     diff = np.abs(warp - c)
     k, j = np.unravel_index(int(np.argmax(diff)), diff.shape)

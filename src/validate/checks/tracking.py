@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import tolerances, verification
+from validate.checks import tolerances, tolerances_float32, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
@@ -55,6 +55,9 @@ class TrackingError:
 # A second-order error falls 4-fold a halving of dt; one that falls by less than half
 # from dt/2 to dt/4 is no longer the integrator's but the precision's.
 FLOOR_SHRINK = 0.5
+# Independent float32 roundings grow like a random walk, by sqrt(2) when the steps double
+# (dt halved); an error of the physics stays the same, a truncation error shrinks.
+ROUNDOFF_GROWTH = math.sqrt(2.0)
 
 
 def float32_floor(r: Refinement) -> float | None:
@@ -150,18 +153,26 @@ class TrackingStage(Stage):
         steps = len(evidence.reruns[1].ctrl)
         # Below this the runs differ by round-off: float64's, or float32's on MuJoCo Warp.
         floor = (
-            tolerances.float32_state_floor(scale, steps)
+            tolerances_float32.float32_state_floor(scale, steps)
             if evidence.float32
             else tolerances.roundoff_floor(scale, steps)
         )
-        refinement = verification.refine(
-            (error, fine[0], fine[1]),
-            quantity="end-effector error",
-            unit="m",
-            dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
-            expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
-            floor=floor,
-        )
+
+        def refine(floor: float) -> Refinement:
+            return verification.refine(
+                (error, fine[0], fine[1]),
+                quantity="end-effector error",
+                unit="m",
+                dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
+                expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
+                floor=floor,
+            )
+
+        refinement = refine(floor)
+        if evidence.float32 and float32_floor(refinement) is not None:
+            # The reruns reached float32's floor: their differences are judged against the
+            # floor of a verification (10 floors), within which no order is observable.
+            refinement = refine(tolerances_float32.float32_verification_floor(scale, steps))
         summary = Tracking(
             max_error_m=float(norm.max()),
             rms_error_m=float(np.sqrt(np.mean(norm**2))),
@@ -179,22 +190,29 @@ class TrackingStage(Stage):
         order = verification.order_check(CheckId.TRACKING_ORDER, r)
         floor = float32_floor(r) if evidence.float32 else None
         if floor is not None:
-            # The finest reruns reached float32's floor: what looks like a wrong order or
-            # an error that does not vanish is the precision's, and the detail says so.
+            # The finest reruns reached float32's floor, and the runs were judged against
+            # the verification's float32 floor (TrackingStage.run): the detail says so.
             note = (
                 f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
-                "below it the error no longer shrinks with dt, whatever the physics; verify "
-                "at a coarser dt"
-            )
-            # Not the physics: verification's claim that it is is taken back.
-            claim = (
-                f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
-                "integrator's; the model's physics differs from the book's"
+                "below it the error no longer shrinks with dt, whatever the physics, so the "
+                f"runs are judged against 10 sqrt(N) u X = {r.floor:.3g} m, the floor within "
+                "which no order is observable; an error of the physics stays above it"
             )
             order = dataclasses.replace(order, detail=order.detail + note)
-            vanishes = dataclasses.replace(
-                vanishes, detail=vanishes.detail.replace(claim, "") + note
-            )
+            detail = vanishes.detail
+            if r.errors[2] > ROUNDOFF_GROWTH * r.errors[1]:
+                # Grown from dt/2 to dt/4 as float32's round-off does over twice the steps
+                # (an error of the physics stays, a truncation error shrinks): not the
+                # physics, so verification's claim that it is is taken back.
+                claim = (
+                    f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
+                    "integrator's; the model's physics differs from the book's"
+                )
+                detail = detail.replace(claim, "") + (
+                    f"; it grows from {r.errors[1]:.3g} to {r.errors[2]:.3g} m from dt/2 to "
+                    "dt/4, as float32's round-off does over twice the steps, not the physics"
+                )
+            vanishes = dataclasses.replace(vanishes, detail=detail + note)
         return (
             tracking(
                 result,
