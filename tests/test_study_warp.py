@@ -191,7 +191,7 @@ def test_mujoco_c_study_json_has_no_warp_keys(example3a) -> None:  # type: ignor
     from validate.results import jsonable
 
     doc = json.loads(json.dumps(jsonable(ConvergenceStudy((0.01,), (), 1e-11, 1.0))))
-    assert set(doc) == {"dts", "roundoff_floor_m", "explanation", "runs"}
+    assert set(doc) == {"dts", "unit_s", "roundoff_floor_m", "explanation", "runs"}
 
 
 def test_a_warp_study_says_what_it_did_not_run_and_where_its_floor_is(model_path) -> None:  # type: ignore[no-untyped-def]

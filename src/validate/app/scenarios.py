@@ -1,21 +1,19 @@
-"""One function per command: resolve the inputs, run, render, write the outputs, print.
+"""The commands that run a scenario: `example3a` and `run`, `engines`, `convergence`, `list`.
 
-The CLI (:mod:`validate.__main__`) parses arguments and calls these. Each returns the
-exit status, 0 when every check passes and 1 when any fails, and raises
-:class:`~validate.errors.ValidateError` for bad input before it writes anything.
-Heavy imports (MuJoCo, Pinocchio, matplotlib) happen inside, once the arguments are known
-to be sane, so refusals stay fast.
+They share one resolution of the options (:func:`_resolve`: the overrides, the model, the
+results file and its page) and one rule for a generated model (:func:`_model_kept`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
 from validate import outputs
+from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
 from validate.errors import ValidateError
 from validate.task.scenario import (
     Scenario,
@@ -24,8 +22,6 @@ from validate.task.scenario import (
     load_file,
     load_named,
 )
-
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def load_scenario(text: str) -> Scenario:
@@ -125,7 +121,7 @@ def run_scenario(
         print(f"warning: {warning}")
     if r.generated:
         print(f"\nwrote {model_path} (generated from the scenario's [arm])")
-    _print_written(json_path, page)
+    print_written(json_path, page)
     if series_path is not None:
         print(f"wrote {series_path} (every row of the time series)")
     return EXIT_PASS if results.passed else EXIT_FAIL
@@ -179,10 +175,7 @@ def _resolve(
             raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
     else:
         model_path = default_model_path()
-    outputs.refuse_foreign_results(json_path, inputs=[model_path])
-    page = outputs.page_path(json_path) if report else None
-    if page is not None:
-        outputs.refuse_foreign_page(page)
+    page = refuse_foreign(json_path, inputs=[model_path], report=report)
     return _Resolved(sc, model_path, json_path, page, generated)
 
 
@@ -254,12 +247,12 @@ def engines(
             page_text = html.engines_page(
                 found, r.page, json_path=r.json_path, command=command, date=started
             )
-        _write(r.json_path, found.to_json(), r.page, page_text)
+        write(r.json_path, found.to_json(), r.page, page_text)
         kept.results_written = True
     print(text.engines(found))
     if r.generated:
         print(f"\nwrote {r.model_path} (generated from the scenario's [arm])")
-    _print_written(r.json_path, r.page)
+    print_written(r.json_path, r.page)
     return EXIT_PASS if found.passed else EXIT_FAIL
 
 
@@ -277,8 +270,7 @@ def convergence(
         model, elbow, out, json_path: As for :func:`run_scenario`.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
     """
-    if engine == "warp":
-        # Refused first, before anything is read or written, with the install command.
+    if engine == "warp":  # refused first, before anything is read or written
         from validate.engines import mujoco_warp
 
         mujoco_warp.require()
@@ -297,108 +289,5 @@ def convergence(
 
     outputs.write_atomic(json_path, results.to_json())
     print(text.study(results))
-    _print_written(json_path, None)
+    print_written(json_path, None)
     return EXIT_PASS if results.passed else EXIT_FAIL
-
-
-def crosscheck(
-    model: Path | None,
-    *,
-    erd_name: str | None,
-    states: int,
-    seed: int,
-    qd_max: float,
-    qdd_max: float,
-    atol: float,
-    rtol: float | None,
-    allow: Sequence[str] | None,
-    package_dirs: Sequence[Path],
-    out: Path,
-    json_path: Path | None,
-    report: bool,
-    command: str,
-    against: Path | None = None,
-) -> int:
-    """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
-
-    Args:
-        model: The MJCF or URDF file; None with `erd_name`.
-        erd_name: A URDF of example-robot-data by name, instead of `model`.
-        against: The file Pinocchio loads instead (e.g. the URDF `model` came from).
-        allow: None to judge only what remains after the attribution; else the effects
-            the model means to have (also require agreement with only those off).
-        Others: as `validate.crosscheck.run` takes them; out, json_path, report and
-            command as for :func:`run_scenario`.
-    """
-    from validate import crosscheck as xc
-    from validate.crosscheck import erd
-    from validate.render import html, text
-
-    xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
-    if model is None and erd_name == "list":
-        print("\n".join(sorted(erd.models())))
-        return EXIT_PASS
-    if model is None and erd_name == "all":
-        from validate.crosscheck import sweep
-
-        json_path = json_path if json_path is not None else out / "crosscheck-erd-all.json"
-        outputs.refuse_foreign_results(json_path, inputs=[])
-        page = outputs.page_path(json_path) if report else None
-        if page is not None:
-            outputs.refuse_foreign_page(page)
-        outputs.ensure_writable_dir(json_path.parent)
-        started = datetime.now(UTC)
-        found = sweep.sweep(
-            n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
-            package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
-        )  # fmt: skip
-        page_text = None
-        if page is not None:
-            page_text = html.crosscheck_sweep_page(
-                found, page, json_path=json_path, command=command, date=started
-            )
-        _write(json_path, found.to_json(), page, page_text)
-        print(sweep.text(found))
-        _print_written(json_path, page)
-        return EXIT_PASS if found.passed else EXIT_FAIL
-    if model is None:
-        assert erd_name is not None, "give a model file or an example-robot-data name"
-        model = erd.find(erd_name)
-    json_path = json_path if json_path is not None else out / f"crosscheck-{model.stem}.json"
-    outputs.refuse_foreign_results(json_path, inputs=[model, *([against] if against else [])])
-    page = outputs.page_path(json_path) if report else None
-    if page is not None:
-        outputs.refuse_foreign_page(page)
-    xc.model_format(model)  # refuses a missing or foreign file before any output
-    if against is not None:
-        xc.model_format(against)
-    outputs.ensure_writable_dir(json_path.parent)
-    started = datetime.now(UTC)
-    result = xc.run(
-        model, n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
-        package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
-        against=against,
-    )  # fmt: skip
-    page_text = None
-    if page is not None:
-        page_text = html.crosscheck_page(
-            result, page, json_path=json_path, command=command, date=started
-        )
-    _write(json_path, result.to_json(), page, page_text)
-    print(text.crosscheck(result))
-    _print_written(json_path, page)
-    return EXIT_PASS if result.passed else EXIT_FAIL
-
-
-def _write(json_path: Path, json_text: str, page: Path | None, page_text: str | None) -> None:
-    """Writes the results, then the page. Both are made before this is called, so a failure
-    while drawing cannot leave a new JSON beside an old page."""
-    outputs.write_atomic(json_path, json_text)
-    if page is not None and page_text is not None:
-        outputs.write_atomic(page, page_text)
-
-
-def _print_written(json_path: Path, page: Path | None) -> None:
-    print(f"\nwrote {json_path}")
-    if page is not None:
-        print(f"wrote {page}")

@@ -1,0 +1,94 @@
+"""The `crosscheck` command: one model file (or `--against` a second), or every robot of
+example-robot-data (`--erd all`), mj_inverse against RNEA."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+
+from validate import outputs
+from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+
+
+def crosscheck(
+    model: Path | None,
+    *,
+    erd_name: str | None,
+    states: int,
+    seed: int,
+    qd_max: float,
+    qdd_max: float,
+    atol: float,
+    rtol: float | None,
+    allow: Sequence[str] | None,
+    package_dirs: Sequence[Path],
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+    command: str,
+    against: Path | None = None,
+) -> int:
+    """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
+
+    Args:
+        model: The MJCF or URDF file; None with `erd_name`.
+        erd_name: A URDF of example-robot-data by name, instead of `model`.
+        against: The file Pinocchio loads instead (e.g. the URDF `model` came from).
+        allow: None to judge only what remains after the attribution; else the effects
+            the model means to have (also require agreement with only those off).
+        Others: as `validate.crosscheck.run` takes them; out, json_path, report and
+            command as for :func:`validate.app.run_scenario`.
+    """
+    from validate import crosscheck as xc
+    from validate.crosscheck import erd
+    from validate.render import html, text
+
+    xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
+    if model is None and erd_name == "list":
+        print("\n".join(sorted(erd.models())))
+        return EXIT_PASS
+    if model is None and erd_name == "all":
+        from validate.crosscheck import sweep
+
+        json_path = json_path if json_path is not None else out / "crosscheck-erd-all.json"
+        page = refuse_foreign(json_path, inputs=[], report=report)
+        outputs.ensure_writable_dir(json_path.parent)
+        started = datetime.now(UTC)
+        found = sweep.sweep(
+            n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+            package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+        )  # fmt: skip
+        page_text = None
+        if page is not None:
+            page_text = html.crosscheck_sweep_page(
+                found, page, json_path=json_path, command=command, date=started
+            )
+        write(json_path, found.to_json(), page, page_text)
+        print(sweep.text(found))
+        print_written(json_path, page)
+        return EXIT_PASS if found.passed else EXIT_FAIL
+    if model is None:
+        assert erd_name is not None, "give a model file or an example-robot-data name"
+        model = erd.find(erd_name)
+    json_path = json_path if json_path is not None else out / f"crosscheck-{model.stem}.json"
+    page = refuse_foreign(json_path, inputs=[model, *([against] if against else [])], report=report)
+    xc.model_format(model)  # refuses a missing or foreign file before any output
+    if against is not None:
+        xc.model_format(against)
+    outputs.ensure_writable_dir(json_path.parent)
+    started = datetime.now(UTC)
+    result = xc.run(
+        model, n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+        package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+        against=against,
+    )  # fmt: skip
+    page_text = None
+    if page is not None:
+        page_text = html.crosscheck_page(
+            result, page, json_path=json_path, command=command, date=started
+        )
+    write(json_path, result.to_json(), page, page_text)
+    print(text.crosscheck(result))
+    print_written(json_path, page)
+    return EXIT_PASS if result.passed else EXIT_FAIL
