@@ -35,8 +35,8 @@ with `python benchmarks/bench.py`, then regenerate.
 
 ## How it is measured
 
-`python benchmarks/bench.py` (about 90 s on 2 cores, and 30 s more for the warp item where
-the warp extra is installed) measures the harness beside the engines it checks, in one
+`python benchmarks/bench.py` (about 3 min on 2 cores with the warp extra installed, its
+item included) measures the harness beside the engines it checks, in one
 run; it is a benchmark, not a timed test. Compared variants run in the same rounds, in
 alternating order, and every figure is the median over rounds (the machine is shared);
 ratios are ratios of medians. Each item also checks that the paths it compares
