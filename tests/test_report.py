@@ -607,3 +607,27 @@ def test_theta1_has_no_360_degree_jump_where_the_path_crosses_minus_x(tmp_path, 
     lines = printed[printed.index("Book-style table") :].splitlines()[3 : 3 + len(table)]
     printed_theta1 = [float(line.split()[2]) for line in lines]
     assert_close(printed_theta1, np.degrees(table), atol=5.1e-4, rtol=0, msg="printed theta1")
+
+
+def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
+    example3a_results, tmp_path
+) -> None:
+    # On MuJoCo Warp the quick study has the held variants only and no continuous-time
+    # check (checks/study.NOT_RUN_REASON): the page must draw what ran and say why.
+    from validate.checks.check import CheckId
+    from validate.checks.study import NOT_RUN_REASON
+
+    study = example3a_results.convergence
+    held = tuple(r for r in study.results if r.variant.controls != "stages")
+    warp_study = dataclasses.replace(
+        study, results=held, engine="warp", fit_floors_m=tuple(3e-6 for _ in study.dts),
+        not_run=(("rk4_mjcb_control", "MuJoCo RK4, stage torques by mjcb_control"),),
+        not_run_reason=NOT_RUN_REASON,
+    )  # fmt: skip
+    checks = tuple(c for c in example3a_results.checks if c.name != CheckId.CONTINUOUS_TIME)
+    results = dataclasses.replace(example3a_results, convergence=warp_study, checks=checks)
+    page, _ = write_page(results, tmp_path)
+    text = page.read_text("utf-8")
+    assert 'id="fig-convergence"' in text
+    assert "float32 floor of each run" in text and "stage-torque runs are not run" in text
+    assert "continuous time:" not in text

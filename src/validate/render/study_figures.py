@@ -75,13 +75,18 @@ def convergence_figure(results: Results) -> SvgFigure:
             ax.annotate(f"slope {order}", (span[0], ref[0]), xytext=(4, -2),
                         textcoords="offset points", fontsize=8.5, color="#777777",
                         va="top")  # fmt: skip
-        floor = study.roundoff_floor_m
-        ax.axhline(floor, **_FLOOR, label=f"round-off floor {sci(floor)} m")
-        accuracy = find(results.checks, CheckId.CONTINUOUS_TIME)
-        ax.plot([study.accuracy_dt * _MS], [accuracy.tolerance], "_", ms=22, mew=2,
-                color=TOLERANCE["color"],
-                label=f"{study.accuracy_dt * _MS:.4g} ms bound, continuous time: "
-                f"{sci(accuracy.tolerance)} m")  # fmt: skip
+        if study.fit_floors_m:  # MuJoCo Warp: each run's own float32 floor
+            ax.plot(dts, study.fit_floors_m, **_FLOOR, label="float32 floor of each run")
+        else:
+            floor = study.roundoff_floor_m
+            ax.axhline(floor, **_FLOOR, label=f"round-off floor {sci(floor)} m")
+        # Made only where the continuous-time runs ran (on MuJoCo C, not on Warp).
+        accuracy = next((c for c in results.checks if c.name == CheckId.CONTINUOUS_TIME), None)
+        if accuracy is not None:
+            ax.plot([study.accuracy_dt * _MS], [accuracy.tolerance], "_", ms=22, mew=2,
+                    color=TOLERANCE["color"],
+                    label=f"{study.accuracy_dt * _MS:.4g} ms bound, continuous time: "
+                    f"{sci(accuracy.tolerance)} m")  # fmt: skip
         ax.set_xscale("log")
         ax.set_xticks(dts, [f"{x:g}" for x in dts])
         ax.minorticks_off()
@@ -97,6 +102,7 @@ def convergence_figure(results: Results) -> SvgFigure:
             "below the round-off floor, or a coarse step that only the fourth-order fits "
             "use). Dashed: reference slopes 1, 2 and 4. "
             + _coincide_note(study)
+            + (f"The stage-torque runs are {study.not_run_reason}. " if study.not_run else "")
             + f"{study.explanation} The full study of Example 3A, down to 0.25 ms, is the command "
             "python -m validate convergence."
         )
