@@ -7,6 +7,8 @@ bounds are float32's, derived before the runs (validate.checks.tolerances).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -170,7 +172,12 @@ def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
     # The run at dt still above the floor, the finer two at it (Warp at dt = 4 ms).
     partial = _tracking_result((9.09e-6, 2.87e-6, 2.93e-6), dt=4e-3)
     detail = tr.tracking(partial, sc, tol=tol, vanishes=False, float32=True).detail
-    assert "about 2.9e-06 m" in detail and "use dt >= 0.0023 s" in detail
+    assert "about 2.9e-06 m" in detail
+    assert "no dt meets 1e-06 m on Warp and one below 0.0023 s buys nothing" in detail
+    # A tolerance above the floor can be met by a smaller dt: no floor is blamed.
+    looser = dataclasses.replace(tol, value=5e-6)
+    detail = tr.tracking(partial, sc, tol=looser, vanishes=True, float32=True).detail
+    assert "float32" not in detail and "use --dt" in detail
     shrinking = _tracking_result((8e-6, 2e-6, 5e-7))
     detail = tr.tracking(shrinking, sc, tol=tol, vanishes=True, float32=True).detail
     assert "float32" not in detail and "use --dt" in detail

@@ -101,18 +101,18 @@ def tracking(
     r = result.summary.refinement
     floor = float32_floor(r) if float32 else None
     if not error <= tol.value:
-        if floor is not None:
+        if floor is not None and floor > tol.value:
             # Where the second-order truncation error alone would be the floor: a smaller
             # dt buys nothing. From the coarsest run, by the integrator's order.
-            useful = r.dts[0] * (floor / r.errors[0]) ** (1.0 / r.expected_order)
+            useful = min(r.dts[0] * (floor / r.errors[0]) ** (1.0 / r.expected_order), r.dts[0])
             detail += (
                 f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
                 f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
                 f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
-                f"Warp's float32 state and arithmetic set it); use dt >= "
-                f"{min(useful, r.dts[0]):.2g} s (a smaller one buys nothing) or a looser "
-                f"tolerance (>= {floor:.2g} m), or --engine mujoco (float64); not a physics "
-                "mismatch"
+                f"Warp's float32 state and arithmetic set it), so no dt meets "
+                f"{tol.value:.3g} m on Warp and one below {useful:.2g} s buys nothing: use a "
+                f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); not a "
+                "physics mismatch"
             )
         elif not vanishes:
             detail += (
