@@ -100,13 +100,20 @@ def convergence_figure(results: Results) -> SvgFigure:
             "for each way of simulating the path, at each timestep; the observed order is "
             "the least-squares slope over the filled markers (open ones are not fitted: at or "
             "below the round-off floor, or a coarse step that only the fourth-order fits "
-            "use). Dashed: reference slopes 1, 2 and 4. "
+            "use). "
+            + (f"Dashed: reference slopes {_and(sorted(anchors))}. " if anchors else "")
             + _coincide_note(study)
             + (f"The stage-torque runs are {study.not_run_reason}. " if study.not_run else "")
             + f"{study.explanation} The full study of Example 3A, down to 0.25 ms, is the command "
             "python -m validate convergence."
         )
         return svg_figure(fig_id, fig, title="Convergence study", caption=caption)
+
+
+def _and(items: list[int]) -> str:
+    """[1, 2, 4] as '1, 2 and 4'."""
+    words = [str(x) for x in items]
+    return words[0] if len(words) == 1 else f"{', '.join(words[:-1])} and {words[-1]}"
 
 
 def energy_figure(results: Results) -> SvgFigure:
