@@ -323,8 +323,8 @@ def _reference_states(
     out = np.empty((len(tau_start) + 1, len(q)))
     out_qd = np.empty((len(tau_start) + 1, len(qd)))
     out[0], out_qd[0] = q, qd
-    # A diverging run overflows on its way to inf and NaN, which are cut off below.
-    with np.errstate(over="ignore", invalid="ignore"):
+    # A diverging run's inf and NaN are cut off below; no caller's mjcb_control sets ctrl.
+    with np.errstate(over="ignore", invalid="ignore"), control_callback(None):
         for k in range(len(tau_start)):
             a1 = forward(q, qd, tau_start[k])
             v2 = qd + 0.5 * h * a1
