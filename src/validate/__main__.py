@@ -20,6 +20,7 @@ from typing import Any, NoReturn
 from validate import app
 from validate.app import EXIT_BAD_INPUT
 from validate.arrays import MAX_ROWS
+from validate.checks import tolerances
 from validate.errors import ValidateError
 from validate.task.scenario import load_named
 
@@ -260,12 +261,14 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         help="joint accelerations uniform in [-RAD_S2, RAD_S2], RAD_S2 <= 1e+06 (20 rad/s^2)",
     )  # fmt: skip
     cmd.add_argument(
-        "--atol", type=_nonnegative_float, default=1e-9, help="absolute bound [N*m] (1e-9)"
-    )
+        "--atol", type=_nonnegative_float, default=tolerances.CROSSCHECK_ATOL,
+        help=f"absolute bound [N*m] ({tolerances.CROSSCHECK_ATOL:g})",
+    )  # fmt: skip
     cmd.add_argument(
         "--rtol", type=_nonnegative_float, default=None,
-        help="relative bound in [0, 1), times the largest torque (1e-9; with --against "
-        "2e-05, from the 6 significant digits a converter writes)",
+        help=f"relative bound in [0, 1), times the largest torque "
+        f"({tolerances.CROSSCHECK_RTOL:g}; with --against {tolerances.CROSSCHECK_RTOL_WRITTEN:g}, "
+        f"from the {tolerances.DIGITS_WRITTEN} significant digits a converter writes)",
     )  # fmt: skip
     cmd.add_argument("--strict", action="store_true", help="also fail unless they agree as loaded")
     cmd.add_argument(
