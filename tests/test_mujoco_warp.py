@@ -137,6 +137,20 @@ def test_warp_says_nothing_on_stderr_without_a_gpu() -> None:
     assert done.stdout.strip() == warp_engine.info().device
 
 
+def test_native_stderr_is_held_unless_the_call_fails(capfd) -> None:
+    # What Warp's native library writes on fd 2 is held back; if the call fails, the
+    # text is shown after all, on the restored stderr. No Warp needed: os.write is native.
+    import os
+
+    with warp_engine.native_stderr_held():
+        os.write(2, b"a note from native code\n")
+    assert capfd.readouterr().err == ""
+    with pytest.raises(RuntimeError), warp_engine.native_stderr_held():
+        os.write(2, b"why init failed\n")
+        raise RuntimeError("init failed")
+    assert capfd.readouterr().err == "why init failed\n"
+
+
 @pytest.mark.parametrize("command", ["example3a", "convergence"])
 def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys, command) -> None:  # type: ignore[no-untyped-def]
     monkeypatch.setattr(warp_engine, "available", lambda: False)

@@ -25,7 +25,7 @@ import io
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -117,32 +117,29 @@ def _import() -> tuple[Any, Any]:
     # Without a GPU Warp's native library also says on stderr that it found no CUDA
     # driver, which is expected here: the device used is recorded instead (`info`). The
     # line is written below Python, so file descriptor 2 itself is held for the call.
-    with contextlib.redirect_stdout(io.StringIO()), _native_stderr_held() as held:
-        try:
-            wp.init()
-        except BaseException:
-            sys.stderr.write(held())
-            raise
+    with contextlib.redirect_stdout(io.StringIO()), native_stderr_held():
+        wp.init()
     import mujoco_warp as mjw
 
     return wp, mjw
 
 
 @contextlib.contextmanager
-def _native_stderr_held() -> Iterator[Callable[[], str]]:
-    """Holds what is written to file descriptor 2 (by Python or native code) in a temporary
-    file; yields a function that returns it so far, for when it must be shown after all."""
+def native_stderr_held() -> Iterator[None]:
+    """Holds what is written to file descriptor 2 (by Python or native code) while the
+    block runs; shows it on stderr only if the block raises, once fd 2 is restored."""
     sys.stderr.flush()
     saved = os.dup(2)
     with tempfile.TemporaryFile() as held:
-
-        def text() -> str:
-            held.seek(0)
-            return held.read().decode(errors="replace")
-
         os.dup2(held.fileno(), 2)
         try:
-            yield text
+            yield
+        except BaseException:
+            os.dup2(saved, 2)
+            held.seek(0)
+            sys.stderr.write(held.read().decode(errors="replace"))
+            sys.stderr.flush()
+            raise
         finally:
             os.dup2(saved, 2)
             os.close(saved)
