@@ -104,7 +104,12 @@ def test_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # ty
 @needs_warp
 @pytest.mark.parametrize(
     "args",
-    [["no-such-scenario"], ["example3a", "--dt", "0.0007"], ["example3a", "--model", "nope.xml"]],
+    [
+        ["no-such-scenario"],
+        ["example3a", "--dt", "0.0007"],
+        ["example3a", "--model", "nope.xml"],
+        ["example3a", "--dt", "5e-7"],  # its sweep at dt/4 past plan.MAX_STEPS
+    ],  # fmt: skip
 )
 def test_bad_input_exits_2_and_writes_nothing(args, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     code = main(["engines", *args, "--out", str(tmp_path / "out")])
@@ -150,5 +155,9 @@ def test_the_command_writes_its_json_and_page(tmp_path, capsys) -> None:  # type
     assert sweep["floor_dt"] is not None and sweep["floor_dt"] < 0.004
     assert doc["series"]["decimation"]["of"] == 251
     assert PAGE_MARKER in page
+    # Its own generated model, beside and apart from `run example3a`'s example3a.xml.
+    assert sorted(p.name for p in out.iterdir()) == [
+        "engines-example3a.html", "engines-example3a.json", "engines-example3a.xml"
+    ]  # fmt: skip
     for fig in ("fig-engines-difference", "fig-engines-path", "fig-engines-sweep"):
         assert f'id="{fig}"' in page

@@ -181,7 +181,7 @@ def _add_engines(commands: argparse._SubParsersAction) -> None:
         "'.[warp]'. On Warp's CPU device Example 3A takes about 35 s.",
     )
     cmd.add_argument("scenario", metavar="SCENARIO", help="a .toml file, or a shipped name")
-    _add_scenario_options(cmd, default_model="generated from the scenario, DIR/NAME.xml")
+    _add_scenario_options(cmd, default_model="generated from the scenario, DIR/engines-NAME.xml")
     _add_output_options(cmd, default_json="engines-NAME.json", report=True)
     cmd.set_defaults(
         handler=lambda a: app.engines(app.load_scenario(a.scenario), **_scenario_options(a))

@@ -170,7 +170,7 @@ def _resolve(
     if model is not None:
         model_path = model
     elif generated:
-        model_path = json_path.parent / f"{sc.name}.xml"
+        model_path = json_path.parent / f"{name}.xml"
         if json_path.resolve() == model_path.resolve():
             raise ValidateError(f"--json {json_path} is where the generated model goes; use .json")
     else:
@@ -225,7 +225,7 @@ def engines(
     from validate.engines import mujoco_warp
 
     mujoco_warp.require(what="`engines`")  # first: before anything is read or written
-    from validate import sidebyside
+    from validate import pipeline, sidebyside
     from validate.checks import convergence
     from validate.render import html, text
     from validate.task import feasibility
@@ -238,6 +238,7 @@ def engines(
     sc = r.scenario
     feasibility.check(sc)
     convergence.require_quick_study(sc.path, sc.arm, sc.dt)  # the sweep's order needs its fit
+    pipeline.refuse_too_fine(sc)  # the sweep goes down to dt/4, as a run's reruns do
     outputs.ensure_writable_dir(r.json_path.parent)
     with _model_kept(r) as kept:
         started = datetime.now(UTC)
