@@ -109,7 +109,7 @@ def test_refused_without_the_extra(monkeypatch, tmp_path, capsys) -> None:  # ty
         ["example3a", "--dt", "0.0007"],
         ["example3a", "--model", "nope.xml"],
         ["example3a", "--dt", "5e-7"],  # its sweep at dt/4 past plan.MAX_STEPS
-    ],  # fmt: skip
+    ],
 )
 def test_bad_input_exits_2_and_writes_nothing(args, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     code = main(["engines", *args, "--out", str(tmp_path / "out")])
