@@ -66,3 +66,15 @@ def test_the_api_refuses_the_same(options) -> None:
 
 def test_the_parsers_effects_are_the_attributions() -> None:
     assert CROSSCHECK_EFFECTS == crosscheck.EFFECTS
+
+
+def test_the_packages_former_bound_names_are_the_tolerances() -> None:
+    # validate.crosscheck exported ATOL, RTOL and RTOL_WRITTEN before the bounds moved to
+    # checks/tolerances: a user's test suite importing them keeps the same values.
+    from validate import crosscheck
+    from validate.checks import tolerances
+
+    assert (crosscheck.ATOL, crosscheck.RTOL, crosscheck.RTOL_WRITTEN) == (
+        tolerances.CROSSCHECK_ATOL, tolerances.CROSSCHECK_RTOL,
+        tolerances.CROSSCHECK_RTOL_WRITTEN,
+    )  # fmt: skip

@@ -8,6 +8,7 @@ without the meshes MuJoCo cannot decode or refuses, :mod:`.refusals` says why a 
 refused and what to do; :mod:`.erd` finds the robots of example-robot-data.
 """
 
+from validate.checks import tolerances
 from validate.crosscheck.attribution import EFFECTS, Gap
 from validate.crosscheck.inverse import (
     QD_LIMIT,
@@ -19,12 +20,21 @@ from validate.crosscheck.inverse import (
 )
 from validate.crosscheck.states import QD_MAX, QDD_MAX, STATES, model_format, sample_states
 
+# The default bounds, kept under the names this package exported before they moved to
+# their one home, validate.checks.tolerances (a user's test suite may import them here).
+ATOL = tolerances.CROSSCHECK_ATOL
+RTOL = tolerances.CROSSCHECK_RTOL
+RTOL_WRITTEN = tolerances.CROSSCHECK_RTOL_WRITTEN
+
 __all__ = [
+    "ATOL",
     "EFFECTS",
     "QDD_LIMIT",
     "QDD_MAX",
     "QD_LIMIT",
     "QD_MAX",
+    "RTOL",
+    "RTOL_WRITTEN",
     "STATES",
     "STATES_MAX",
     "Crosscheck",
