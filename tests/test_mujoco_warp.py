@@ -8,6 +8,7 @@ bounds are float32's, derived before the runs (validate.checks.tolerances).
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -161,11 +162,11 @@ def test_warp_engine_refused_without_the_extra(monkeypatch, tmp_path, capsys, co
     assert list(tmp_path.iterdir()) == []
 
 
-def _tracking_result(errors: tuple[float, float, float], dt: float = 1e-3):  # type: ignore[no-untyped-def]
+def _tracking_result(errors: tuple[float, float, float], dt: float = 1e-3, order: int = 2):  # type: ignore[no-untyped-def]
     from validate.checks import tracking as tr
     from validate.checks.verification import Refinement
 
-    r = Refinement("end-effector error", "m", (dt, dt / 2, dt / 4), errors, 2, 0.0, 0.0, 6e-6)
+    r = Refinement("end-effector error", "m", (dt, dt / 2, dt / 4), errors, order, 0.0, 0.0, 6e-6)
     summary = tr.Tracking(errors[0], errors[0], errors[0], errors[0], errors[0], r)
     z = np.zeros(3)
     return tr.TrackingError(summary, z, z, z, 0.5)
@@ -180,7 +181,7 @@ def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
     check = tr.tracking(flat, sc, tol=tol, vanishes=True, float32=True)
     assert not check.passed
     assert "below what float32 reaches on this task: about 2.9e-06 m" in check.detail
-    assert "looser tolerance" in check.detail and "not a physics mismatch" in check.detail
+    assert "looser tolerance" in check.detail and "python -m validate engines" in check.detail
     # float64, or a float32 error that still shrinks: the usual advice, no floor named.
     assert "float32" not in tr.tracking(flat, sc, tol=tol, vanishes=True).detail
     # The run at dt still above the floor, the finer two at it (Warp at dt = 4 ms).
@@ -195,6 +196,29 @@ def test_a_float32_floor_is_named_not_a_physics_mismatch() -> None:
     shrinking = _tracking_result((8e-6, 2e-6, 5e-7))
     detail = tr.tracking(shrinking, sc, tol=tol, vanishes=True, float32=True).detail
     assert "float32" not in detail and "use --dt" in detail
+
+
+def test_a_floor_is_named_only_where_the_order_and_float32_allow_it() -> None:
+    from validate.checks import tracking as tr
+
+    sc = load_named("example3a")
+    tol = tr.tracking_tolerance(sc)
+    # First order halves a halving: no floor (Warp's Euler at 1 ms, 0.5 ms, 0.25 ms).
+    euler = _tracking_result((0.00112, 0.00056, 0.000281), order=1)
+    assert tr.float32_floor(euler.summary.refinement, sc) is None
+    detail = tr.tracking(euler, sc, tol=tol, vanishes=True, float32=True).detail
+    assert "float32" not in detail and "use --dt" in detail
+    # Flat, but above what float32 can leave on this task (3.3e-3 m): not its floor.
+    reach = tr.float32_reach(euler.summary.refinement, sc)
+    assert reach == pytest.approx(math.exp(math.sqrt(9.8 / 2.0)) * 4000 * 2.0**-24 * 1.5)
+    flat = _tracking_result((1.01 * reach, reach * 1.005, reach * 1.01))
+    assert tr.float32_floor(flat.summary.refinement, sc) is None
+    # Never more than the run's own error: the finer runs grew past it.
+    grown = _tracking_result((2.92e-6, 2.0e-5, 4.4e-5))
+    assert tr.float32_floor(grown.summary.refinement, sc) == 2.92e-6
+    # A diverged rerun is the stability check's.
+    nan = _tracking_result((2.95e-6, float("nan"), 2.89e-6))
+    assert tr.float32_floor(nan.summary.refinement, sc) is None
 
 
 def test_float32_tolerances_follow_from_the_unit_roundoff() -> None:

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.study import observed_order
 
@@ -26,8 +26,8 @@ def floor_index(dts: Sequence[float], errors: Sequence[float], *, order: int) ->
     of order p shrinks by (h_i / h_j)^p, an error at the precision's floor not at all.
     The rule splits the two halfway on the log scale: the error stops shrinking at h_i
     when it shrinks by less than (h_i / h_j)^(p/2), i.e. the local order is below p/2.
-    For a halving at p = 2 that is "the error at dt/2 is more than half the error at dt",
-    the rule of :func:`validate.checks.tracking.float32_floor`. At least a halving: over
+    (:func:`validate.checks.verification.stops_shrinking`, the rule of
+    :func:`validate.checks.tracking.float32_floor` too). At least a halving: over
     a smaller ratio (4 to 2.5 ms) the expected shrink is so small that the floor's noise
     alone can hide it. The rule is fixed by the order alone, before any run.
 
@@ -43,10 +43,7 @@ def floor_index(dts: Sequence[float], errors: Sequence[float], *, order: int) ->
         j = next((k for k in range(i + 1, len(dts)) if dts[k] <= dts[i] / 2), None)
         if j is None:
             break
-        e0, e1 = errors[i], errors[j]
-        if not (math.isfinite(e0) and math.isfinite(e1)) or e0 <= 0:
-            continue
-        if e1 > e0 * (dts[j] / dts[i]) ** (order / 2):
+        if verification.stops_shrinking((dts[i], errors[i]), (dts[j], errors[j]), order=order):
             return i
     return None
 
@@ -109,8 +106,7 @@ def state_difference(
 
 # A timestep enters the order's fit when its error is more than this many times the
 # floor: an error within twice the noise's size may be half noise, which bends the fit's
-# slope by a share of a decade, as much as ORDER accepts; the factor is FLOOR_SHRINK's
-# halving (checks/tracking.py) read the other way.
+# slope by a share of a decade, as much as ORDER accepts.
 FIT_ABOVE_FLOOR = 2.0
 
 

@@ -52,28 +52,45 @@ class TrackingError:
     t_worst: float
 
 
-# A second-order error falls 4-fold a halving of dt; one that falls by less than half
-# from dt/2 to dt/4 is no longer the integrator's but the precision's.
-FLOOR_SHRINK = 0.5
 # Independent float32 roundings grow like a random walk, by sqrt(2) when the steps double
 # (dt halved); an error of the physics stays the same, a truncation error shrinks.
 ROUNDOFF_GROWTH = math.sqrt(2.0)
+# Told apart from float32 by MuJoCo C at the same dt, which refining dt cannot do.
+ENGINES_HINT = "python -m validate engines compares Warp with MuJoCo C at the same dt"
 
 
-def float32_floor(r: Refinement) -> float | None:
+def float32_reach(r: Refinement, scenario: Scenario) -> float:
+    """The most float32's round-off can leave in the finest rerun's end-effector error [m].
+
+    The worst case :func:`validate.checks.tolerances_float32.float32_state_difference`:
+    the rerun's N roundings of 2^-24 of the path's largest coordinate X, added, grown open
+    loop by exp(sqrt(g / l) T). Fixed by the task alone; an error above it is not float32's.
+    """
+    path, arm = scenario.path, scenario.arm
+    scale = float(np.abs(np.stack([path.start, path.end])).max())
+    growth = tolerances_float32.open_loop_growth(path.duration, arm.l1 + arm.l2, arm.g)
+    steps = round(path.duration / r.dts[-1])
+    return tolerances_float32.float32_state_difference(scale, steps, growth)
+
+
+def float32_floor(r: Refinement, scenario: Scenario) -> float | None:
     """The error [m] a float32 engine stops at, when the reruns show it; else None.
 
-    The floor is found from the runs, not assumed: the error at dt/4 is more than
-    FLOOR_SHRINK of the error at dt/2, so halving dt no longer shrinks it (the run at dt
-    may still be above the floor). A float64 run whose order is off would show the same;
-    only float32 runs ask.
+    Found from the runs, not assumed: from dt/2 to dt/4 the error stops shrinking at the
+    integrator's order (:func:`validate.checks.verification.stops_shrinking`), and it is
+    within what float32 can leave (:func:`float32_reach`). A float64 run whose order is
+    off would show the same; only float32 runs ask. The floor is the larger of the two
+    finer runs' errors (the smaller may be a lucky dip, which a tolerance set to it would
+    not reliably meet again), but never more than the run's own error at dt.
     """
     e = r.errors
-    if all(math.isfinite(x) for x in e) and e[2] > FLOOR_SHRINK * e[1]:
-        # The noise's size: the larger of the two finer runs' errors (the smaller may be
-        # a lucky dip, which a tolerance set to it would not reliably meet again).
-        return max(e[1], e[2])
-    return None
+    if not all(math.isfinite(x) for x in e):
+        return None  # a diverged run is the stability check's, not a floor
+    order = r.expected_order
+    if not verification.stops_shrinking((r.dts[1], e[1]), (r.dts[2], e[2]), order=order):
+        return None
+    floor = max(e[1], e[2])
+    return min(floor, e[0]) if floor <= float32_reach(r, scenario) else None
 
 
 def tracking(
@@ -99,7 +116,7 @@ def tracking(
         f"{scenario.integrator} at dt = {scenario.dt:g} s; largest at t = {result.t_worst:.3f} s"
     )
     r = result.summary.refinement
-    floor = float32_floor(r) if float32 else None
+    floor = float32_floor(r, scenario) if float32 else None
     if not error <= tol.value:
         if floor is not None and floor > tol.value:
             # Where the second-order truncation error alone would be the floor: a smaller
@@ -111,8 +128,8 @@ def tracking(
                 f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
                 f"Warp's float32 state and arithmetic set it), so no dt meets "
                 f"{tol.value:.3g} m on Warp and one below {useful:.2g} s buys nothing: use a "
-                f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); not a "
-                "physics mismatch"
+                f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); refining "
+                f"dt cannot tell a physics error of that size from it ({ENGINES_HINT})"
             )
         elif not vanishes:
             detail += (
@@ -169,7 +186,7 @@ class TrackingStage(Stage):
             )
 
         refinement = refine(floor)
-        if evidence.float32 and float32_floor(refinement) is not None:
+        if evidence.float32 and float32_floor(refinement, evidence.scenario) is not None:
             # The reruns reached float32's floor: their differences are judged against the
             # floor of a verification (10 floors), within which no order is observable.
             refinement = refine(tolerances_float32.float32_verification_floor(scale, steps))
@@ -188,7 +205,7 @@ class TrackingStage(Stage):
         r = result.summary.refinement
         vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
         order = verification.order_check(CheckId.TRACKING_ORDER, r)
-        floor = float32_floor(r) if evidence.float32 else None
+        floor = float32_floor(r, sc) if evidence.float32 else None
         if floor is not None:
             # The finest reruns reached float32's floor, and the runs were judged against
             # the verification's float32 floor (TrackingStage.run): the detail says so.
@@ -196,7 +213,8 @@ class TrackingStage(Stage):
                 f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
                 "below it the error no longer shrinks with dt, whatever the physics, so the "
                 f"runs are judged against 10 sqrt(N) u X = {r.floor:.3g} m, the floor within "
-                "which no order is observable; an error of the physics stays above it"
+                "which no order is observable; an error of the physics within it would pass "
+                f"unseen ({ENGINES_HINT})"
             )
             order = dataclasses.replace(order, detail=order.detail + note)
             detail = vanishes.detail

@@ -73,6 +73,27 @@ class Refinement:
         return self.dts[0] * (tolerance / self.errors[0]) ** (1.0 / order)
 
 
+def stops_shrinking(
+    coarse: tuple[float, float], fine: tuple[float, float], *, order: int
+) -> bool:
+    """Whether an error stops shrinking from one timestep to a finer one, as an error at
+    the precision's floor does and an error of order p does not.
+
+    From h_c to h_f an error of order p shrinks by (h_c / h_f)^p, one at the floor not at
+    all; the rule splits the two halfway on the log scale: the local order is below p/2.
+    For one halving that is a shrink by less than 2^(p/2): 2 at second order (the error at
+    dt/2 more than half the error at dt), sqrt(2) at first. Fixed by the order alone.
+
+    Args:
+        coarse: (h_c [s], its error). fine: (h_f [s], its error), h_f < h_c.
+        order: The integrator's order p.
+    """
+    (h_c, e_c), (h_f, e_f) = coarse, fine
+    if not (math.isfinite(e_c) and math.isfinite(e_f)) or e_c <= 0:
+        return False
+    return e_f > e_c * (h_f / h_c) ** (order / 2)
+
+
 def refine(
     runs: tuple[FloatArray, FloatArray, FloatArray],
     *,
