@@ -42,7 +42,8 @@ def test_the_shipped_arm_passes_every_check(shipped: sidebyside.SideBySide) -> N
     assert shipped.passed, [c for c in shipped.checks if not c.passed]
     names = {c.name for c in shipped.checks}
     assert names == {
-        CheckId.ENGINES_INVERSE, CheckId.ENGINES_THETA, CheckId.ENGINES_EE, CheckId.ENGINES_ORDER
+        CheckId.ENGINES_INVERSE, CheckId.ENGINES_THETA, CheckId.ENGINES_EE, CheckId.ENGINES_ORDER,
+        CheckId.WARNINGS, CheckId.STABLE,
     }  # fmt: skip
     assert shipped.sweep.dts == DTS
     assert [e.precision for e in shipped.engines] == ["float64", "float32"]
@@ -65,6 +66,19 @@ def test_a_mass_off_by_1e_3_fails_on_warp(mutant: Callable[..., Path]) -> None:
     for name in (CheckId.ENGINES_THETA, CheckId.ENGINES_EE, CheckId.ENGINES_INVERSE):
         c = find(found.checks, name)
         assert not c.passed, c
+
+
+@pytest.mark.warp
+@needs_warp
+def test_a_warp_run_that_diverges_fails_stability(mutant: Callable[..., Path]) -> None:
+    # Joint 2 stiffness 1e5 N*m/rad: about 150 rad/s against link 2's inertia, beyond
+    # RK4's stability at the 25 and 20 ms steps (omega dt > 2.8); Warp runs it, C not.
+    stiff = mutant(('<joint name="joint2"/>', '<joint name="joint2" stiffness="1e5"/>'))
+    sc = load_named("example3a").with_options(dt=DT)
+    found = sidebyside.run(sc, model_path=default_model_path(), dts=DTS, warp_model_path=stiff)
+    stable = find(found.checks, CheckId.STABLE)
+    assert not stable.passed and "Warp at dt = 0.025 s" in stable.detail, stable.detail
+    assert "MuJoCo C at dt" not in stable.detail
 
 
 def test_the_floor_rule_is_the_local_order_below_half() -> None:
@@ -139,9 +153,10 @@ def test_the_command_writes_its_json_and_page(tmp_path, capsys) -> None:  # type
     page = (out / "engines-example3a.html").read_text()
     # The issue's 4 and 2 ms rows: Warp still second order above its floor, which the
     # sweep finds (1 ms is at it): every check passes.
-    assert code == 0 and doc["passed"] and "PASS: all 4 checks passed" in printed
+    assert code == 0 and doc["passed"] and "PASS: all 6 checks passed" in printed
     assert [c["name"] for c in doc["checks"]] == [
-        CheckId.ENGINES_INVERSE, CheckId.ENGINES_THETA, CheckId.ENGINES_EE, CheckId.ENGINES_ORDER
+        CheckId.ENGINES_INVERSE, CheckId.ENGINES_THETA, CheckId.ENGINES_EE, CheckId.ENGINES_ORDER,
+        CheckId.WARNINGS, CheckId.STABLE,
     ]  # fmt: skip
     for c in doc["checks"]:
         assert c["name"] in printed and f"{c['tolerance']:.3g}" in printed

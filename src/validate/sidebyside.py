@@ -29,8 +29,9 @@ from validate import provenance
 from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.arrays import Decimation, FloatArray, decimation
-from validate.checks import convergence, tolerances_float32, verification
+from validate.checks import convergence, stability, tolerances_float32, verification
 from validate.checks import engines as checks
+from validate.checks import warnings as warning_checks
 from validate.checks.check import Check, CheckId
 from validate.checks.torques import parts_scale
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp
@@ -250,8 +251,15 @@ def run(
         tuple(steps), errors(c_runs), errors(warp_runs), errors(c32_runs),
         expected=verification.TRACKING_ORDER[sc.integrator],
     )  # fmt: skip
-    tau_c = mujoco_model.inverse(model, s.theta, s.omega, s.alpha).tau
+    inverse_c = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
+    tau_c = inverse_c.tau
     tau_w = mujoco_warp.inverse(warp_model, s.theta, s.omega, s.alpha)
+    # Every simulation judged like a run's: MuJoCo C's warnings (Warp raises none; a
+    # diverging Warp run shows as non-finite or huge states, which its Rollout finds).
+    named = (("MuJoCo C", c_runs), ("MuJoCo C on float32 controls", c32_runs), ("Warp", warp_runs))
+    runs = [(f"{who} at dt = {h:g} s", r.divergence)
+            for who, rs in named for r, h in zip(rs, steps, strict=True)]  # fmt: skip
+    found_warnings = tuple(dict.fromkeys(w for _, rs in named for r in rs for w in r.warnings))
     scale = parts_scale(closed_form.torques(s.theta, s.omega, s.alpha, arm))
     found = (
         checks.inverse_agreement(
@@ -263,6 +271,8 @@ def run(
             index=None if sweep.floor_dt is None else sweep.dts.index(sweep.floor_dt),
             floor=sweep.floor_m,
         )[0],
+        warning_checks.mujoco_warnings(inverse_c.warnings + found_warnings),
+        stability.simulation_stable(runs),
     )  # fmt: skip
     return SideBySide(
         scenario=sc.name, title=sc.title, dt=sc.dt, integrator=sc.integrator, elbow=sc.elbow,

@@ -73,9 +73,7 @@ class Refinement:
         return self.dts[0] * (tolerance / self.errors[0]) ** (1.0 / order)
 
 
-def stops_shrinking(
-    coarse: tuple[float, float], fine: tuple[float, float], *, order: int
-) -> bool:
+def stops_shrinking(coarse: tuple[float, float], fine: tuple[float, float], *, order: int) -> bool:
     """Whether an error stops shrinking from one timestep to a finer one, as an error at
     the precision's floor does and an error of order p does not.
 
