@@ -154,3 +154,56 @@ def test_energy_json(example3a_results) -> None:
     assert all(len(v) == 1001 for v in series.values())
     assert series["work"][0] == 0.0
     assert doc["max_residual_mujoco_j"] == max(abs(x) for x in series["residual_mujoco"])
+
+
+def _float32_balance(residual_j: float, *, steps: int = 6400, work_j: float = 14.7):  # type: ignore[no-untyped-def]
+    """A balance whose residual peaks at `residual_j`, with its refinement as MuJoCo Warp
+    makes it (runs.horizontal at 0.25 ms: 4.2e-5 J at dt, dt/2 and dt/4 alike)."""
+    from validate.checks import tolerances_float32
+    from validate.checks.verification import Refinement
+
+    t = np.linspace(0.0, 1.6, steps + 1)
+    w = work_j * np.sin(0.5 * np.pi * t / 1.6)
+    residual = residual_j * np.sin(np.pi * t / 1.6)
+    # The energy stage's float32 floor: sqrt(4 N) u max|W| of the finest rerun.
+    floor = tolerances_float32.float32_state_floor(work_j, 4 * steps)
+    refined = Refinement(
+        quantity="energy residual", unit="J", dts=(0.00025, 0.000125, 0.0000625),
+        errors=(residual_j, 1.01 * residual_j, 0.99 * residual_j), expected_order=4,
+        observed_order=float("nan") if 0.02 * residual_j <= floor else 0.0,
+        extrapolated=0.97 * residual_j, floor=floor,
+    )  # fmt: skip
+    return energy.EnergyBalance(
+        t=t, work=w, kinetic=w + residual, potential=0 * t, mujoco_kinetic=w + residual,
+        mujoco_potential=0 * t, refinements=(refined, refined),
+    )  # fmt: skip
+
+
+def test_float32_balance_takes_float32s_floor_and_says_so() -> None:
+    """Warp's 4.2e-5 J on runs.horizontal (sqrt(N) u max|W| = 7e-5 J at N = 6400): at
+    float32's floor, within 10 sqrt(N) u max|W| + 1e-6 max|W|; float64's bound fails it."""
+    from validate.checks import tolerances_float32
+
+    b = _float32_balance(4.22e-5)
+    bound = 1e-6 * 14.7 + 10 * np.sqrt(6400) * 2.0**-24 * 14.7
+    tol = tolerances_float32.float32_energy_tolerance(14.7, 6400)
+    assert tol.value == pytest.approx(bound, rel=1e-12) and "float32" in tol.reason
+    for name in NAMES:
+        c = find(energy.checks_of(b, float32=True), name)
+        assert c.passed and c.tolerance == pytest.approx(bound, rel=1e-12), c.detail
+        assert "at float32's round-off floor (MuJoCo Warp's state is float32)" in c.detail
+        assert "integrator's (it vanishes" not in c.detail
+        # MuJoCo C's float64 bound on the same numbers fails; never "the integrator's".
+        c64 = find(energy.checks_of(b), name)
+        assert not c64.passed and "the integrator's (it vanishes" not in c64.detail
+
+
+def test_float32_balance_well_above_its_floor_fails() -> None:
+    """Ten times the float32 bound, not shrinking with dt: physics, not round-off."""
+    from validate.checks import tolerances_float32
+
+    bound = tolerances_float32.float32_energy_tolerance(14.7, 6400).value
+    for name in NAMES:
+        c = find(energy.checks_of(_float32_balance(10 * bound), float32=True), name)
+        assert not c.passed and c.value == pytest.approx(10 * bound)
+        assert "round-off floor" not in c.detail and "integrator's" not in c.detail

@@ -126,23 +126,25 @@ def balance(
     )
 
 
-def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
+def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, ...]:
     """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
     whether the residuals are the integrator's (they shrink at its order and vanish as
     dt -> 0).
 
     Args:
         result: The balance of the run, with its refinements.
+        float32: Whether the run is MuJoCo Warp's (float32 states): the balance then
+            takes float32's round-off floor.
     """
     scale = float(np.abs(result.work).max())
-    tol = tolerances.energy_tolerance(scale, len(result.t) - 1)
+    steps = len(result.t) - 1
+    tol = (
+        tolerances_float32.float32_energy_tolerance(scale, steps)
+        if float32
+        else tolerances.energy_tolerance(scale, steps)
+    )
     mujoco = np.abs(result.residual_mujoco)
     point_mass = np.abs(result.residual_point_mass)
-    # Whether each residual is the integrator's: it vanishes as dt -> 0 (refinements).
-    vanishing = [
-        r.extrapolated <= tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit).value
-        for r in result.refinements
-    ]
     found = []
     sources = (("MuJoCo's energy", mujoco), ("point-mass energy", point_mass))
     for k_source, (source, residual) in enumerate(sources):
@@ -150,8 +152,22 @@ def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
         detail = (
             f"|E(t) - E(0) - W(t)| largest at t = {result.t[k]:.3f} s, with W up to {scale:.4g} J"
         )
-        if residual[k] > tol.value:
-            if vanishing and vanishing[k_source]:
+        refined = result.refinements[k_source] if result.refinements else None
+        # Whether the residual is the integrator's: it vanishes as dt -> 0, and the runs
+        # differ by more than round-off (else there is no integrator's error to see).
+        vanishing = (
+            refined is not None
+            and refined.extrapolated
+            <= (
+                tolerances.extrapolation_tolerance(refined.errors[0], refined.floor, refined.unit)
+            ).value
+        )
+        at_floor = refined is not None and refined.at_roundoff
+        if vanishing and at_floor and (float32 or residual[k] > tol.value):
+            assert refined is not None
+            detail += "; " + _at_floor(refined.floor, float32, residual[k] > tol.value)
+        elif residual[k] > tol.value:
+            if vanishing:
                 detail += (
                     "; the residual is the integrator's (it vanishes as dt -> 0): a smaller dt "
                     "or a higher-order integrator meets the tolerance"
@@ -168,6 +184,24 @@ def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
         ]
         found.append(max(vanish, key=lambda c: c.value / c.tolerance if c.tolerance else math.inf))
     return tuple(found)
+
+
+def _at_floor(floor: float, float32: bool, fails: bool) -> str:
+    """What a residual at the round-off floor is: not the integrator's, and no dt helps."""
+    whose = (
+        "float32's round-off floor (MuJoCo Warp's state is float32)"
+        if float32
+        else ("float64's round-off floor")
+    )
+    said = (
+        f"the residual is at {whose}: the runs at dt, dt/2 and dt/4 differ by no more than "
+        f"{floor:.3g} J, so it no longer shrinks with dt and is not the integrator's"
+    )
+    if fails:
+        said += ": no dt meets the tolerance" + (
+            " on Warp; --engine mujoco (float64) may" if float32 else ""
+        )
+    return said
 
 
 def _why(source: str, mujoco_residual: float, bound: float) -> str:
@@ -237,4 +271,4 @@ class EnergyStage(Stage):
         return dataclasses.replace(coarse, refinements=refinements)
 
     def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result)
+        return checks_of(result, float32=evidence.float32)

@@ -247,12 +247,17 @@ ENERGY_RTOL = 1e-6
 def energy_tolerance(scale: float, steps: int) -> Tolerance:
     """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J."""
     floor = roundoff_floor(scale, steps)
-    bound = ENERGY_RTOL * scale + floor
+    return energy_bound(scale, floor, f"the round-off floor {floor:.3g} J of {steps} steps")
+
+
+def energy_bound(scale: float, floor: float, of_floor: str) -> Tolerance:
+    """ENERGY_RTOL of the largest work `scale` [J] plus a round-off `floor` [J], which
+    `of_floor` states for the reason (float64's here, float32's in tolerances_float32)."""
     return Tolerance(
-        bound,
+        ENERGY_RTOL * scale + floor,
         "J",
         f"what the harness accepts: {ENERGY_RTOL:g} of the largest work exchanged, max|W| = "
-        f"{scale:.4g} J, plus the round-off floor {floor:.3g} J of {steps} steps; the same at "
+        f"{scale:.4g} J, plus {of_floor}; the same at "
         "any dt (whether the residual is the integrator's is the solution verification's "
         "question)",
     )

@@ -10,7 +10,12 @@ from __future__ import annotations
 import math
 
 from validate.checks.check import Tolerance
-from validate.checks.tolerances import DYNAMICS_OPERATIONS, ROUNDOFF_STEPS_FACTOR, TORQUE_ATOL
+from validate.checks.tolerances import (
+    DYNAMICS_OPERATIONS,
+    ROUNDOFF_STEPS_FACTOR,
+    TORQUE_ATOL,
+    energy_bound,
+)
 
 # MuJoCo Warp computes in float32: unit round-off 2^-24 (about 6e-8), where MuJoCo C's
 # float64 has eps/2. The float32 bounds below are float64's with this unit in place of
@@ -139,3 +144,29 @@ def float32_verification_floor(scale: float, steps: int) -> float:
     the order observed over one halving by log2(1.1) = 0.14, the whole ORDER tolerance (as
     float64's roundoff_floor keeps 10 times its N eps X)."""
     return ROUNDOFF_STEPS_FACTOR * float32_state_floor(scale, steps)
+
+
+def float32_energy_tolerance(scale: float, steps: int) -> Tolerance:
+    """The energy-balance bound [J] of a MuJoCo Warp run of `steps` steps exchanging up to
+    `scale` J: float64's :func:`validate.checks.tolerances.energy_tolerance` with float32's
+    round-off floor in place of float64's.
+
+    Each step rounds the state to float32, which moves the energy by up to u = 2^-24 of
+    its scale (max |W|, the scale the energy's solution verification floors with too);
+    the roundings add up like a random walk, sqrt(N) u max|W| (as
+    :func:`float32_state_floor`), and the floor keeps ROUNDOFF_STEPS_FACTOR of it, as
+    float64's keeps 10 N eps max|W| (:func:`float32_verification_floor`). Dimensionless
+    but for max|W|: the same share of the work at every mass and length scale.
+
+    Args:
+        scale: The largest work exchanged, max |W| [J].
+        steps: The run's steps N.
+    """
+    floor = float32_verification_floor(scale, steps)
+    return energy_bound(
+        scale,
+        floor,
+        f"float32's round-off floor {ROUNDOFF_STEPS_FACTOR:g} sqrt(N) u max|W| = {floor:.3g} J "
+        f"of N = {steps} steps (MuJoCo Warp rounds the state to float32, u = 2^-24, every "
+        "step; the roundings add up like a random walk)",
+    )
