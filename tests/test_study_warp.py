@@ -219,3 +219,41 @@ def test_a_warp_study_says_what_it_did_not_run_and_where_its_floor_is(model_path
     assert doc["settings"]["engine"] == "warp" and doc["settings"]["precision"] == "float32"
     assert doc["convergence"]["not_run"] == [{"key": "reference_rk4", "label": "harness RK4"}]
     assert doc["convergence"]["runs"][0]["floor_from_dt_s"] == 0.0025
+
+
+def test_a_diverged_run_is_not_at_float32s_floor(model_path) -> None:  # type: ignore[no-untyped-def]
+    """A non-finite error (a diverged run) is the stability check's, never float32's floor:
+    no floor named from it, no MuJoCo-Warp-float32 note, no NaN printed."""
+    from validate import provenance
+    from validate.checks.study import ConvergenceStudy
+    from validate.render import text
+    from validate.results import StudyResults
+
+    dts = (0.025, 0.02, 0.01, 0.005, 0.0025, 0.001)
+    floors = tuple(tolerances_float32.float32_fit_floor(1.5, round(1.0 / dt)) for dt in dts)
+    coarse = (True, True, *[False] * 4)
+    rk4 = next(v for v in VARIANTS if v.key == "rk4_midpoint")
+    nan = float("nan")
+    # Every finer run diverged (min() over no finite error raised ValueError), the finest
+    # diverged below runs at the floor, or a diverged run between floor-level ones.
+    cases = {
+        (0.46 * 0.025**2, 0.46 * 0.02**2, nan, nan, nan, nan): None,
+        (*(0.46 * dt**2 + 3e-6 for dt in dts[:-1]), nan): None,
+        (*(0.46 * dt**2 + 3e-6 for dt in dts[:-2]), nan, 3e-6): 0.001,
+    }
+    for errors, floor_from in cases.items():
+        r = study_warp.fit(rk4, errors, dts, floors, coarse)
+        assert r.floor_from_dt == floor_from, errors
+        study = ConvergenceStudy(
+            dts, (r,), max(floors), 1.0, engine="warp", fit_floors_m=floors,
+        )  # fmt: skip
+        (check,) = convergence.checks_of(study, SimpleNamespace())  # type: ignore[arg-type]
+        assert ("float32's floor" in check.detail) is (floor_from is not None), check.detail
+        engine = {"engine": "warp", "engine_version": "v", "precision": "float32", "device": "c"}
+        env = provenance.environment(model_path)
+        shown = text.study(StudyResults("s", "S", "pos", study, (check,), env, engine))
+        notes = [line for line in shown.splitlines() if "at float32's floor from" in line]
+        assert len(notes) == (floor_from is not None) and "nan" not in "".join(notes), notes
+    # The floor the same errors show when finite is still named.
+    r = study_warp.fit(rk4, tuple(0.46 * dt**2 + 3e-6 for dt in dts), dts, floors, coarse)
+    assert r.floor_from_dt == 0.0025

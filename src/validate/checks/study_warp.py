@@ -168,19 +168,23 @@ def fit(
     use = finer if sum(finer) >= MIN_FIT_POINTS else above
     # The floors are applied through `use`; observed_order's own floor is then none.
     order, fitted, residual = observed_order(dts, errors, floor=0.0, use=use)
+    # A diverged run's error (non-finite) is not at float32's floor: the stability check's.
+    at_floor = tuple(bool(x) for x in np.isfinite(e) & (e <= np.asarray(floors)))
     return VariantResult(
         variant, errors, order, fitted, residual, (), divergences, floor_from_dt=floor_from(
-            dts, above
+            dts, at_floor
         ),
     )  # fmt: skip
 
 
-def floor_from(dts: tuple[float, ...], above: tuple[bool, ...]) -> float | None:
-    """The largest timestep [s] from which every finer run's error is at its float32 floor:
-    where the error stops shrinking with dt; None when the finest stands above it."""
+def floor_from(dts: tuple[float, ...], at_floor: tuple[bool, ...]) -> float | None:
+    """The largest timestep [s] from which every finer run's error is at its float32 floor
+    (finite and at most the floor): where the error stops shrinking with dt; None when the
+    finest stands above it or diverged (a non-finite error is no floor: the run is the
+    stability check's)."""
     found = None
-    for dt, a in reversed(tuple(zip(dts, above, strict=True))):
-        if a:
+    for dt, a in reversed(tuple(zip(dts, at_floor, strict=True))):
+        if not a:
             break
         found = dt
     return found
@@ -191,7 +195,7 @@ def floor_note(study: ConvergenceStudy, r: VariantResult) -> str:
     float32's floor, and how large it is there (where it stops shrinking)."""
     assert r.floor_from_dt is not None
     k = study.dts.index(r.floor_from_dt)
-    at = [e for e in r.errors[k:] if np.isfinite(e)]
+    at = r.errors[k:]  # finite: floor_from counts no diverged run
     return (
         f"; from dt = {r.floor_from_dt * 1e3:g} ms down its error is at float32's floor "
         f"({min(at):.2g} to {max(at):.2g} m, within "
