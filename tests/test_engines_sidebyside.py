@@ -152,3 +152,36 @@ def test_the_command_writes_its_json_and_page(tmp_path, capsys) -> None:  # type
     assert PAGE_MARKER in page
     for fig in ("fig-engines-difference", "fig-engines-path", "fig-engines-sweep"):
         assert f'id="{fig}"' in page
+
+
+def _sweep_caption(integrator: str, order: int, floor: bool) -> str:
+    from types import SimpleNamespace
+
+    from validate.render import engines_figures
+
+    dts = (0.01, 0.005, 0.0025, 0.00125)
+    c = tuple(0.3 * dt**order for dt in dts)
+    warp = (*c[:2], 3e-6, 3e-6) if floor else c
+    sweep = sidebyside.Sweep(
+        dts=dts, c=c, warp=warp, c_float32_controls=c, expected_order=order,
+        observed_order_c=float(order), observed_order_warp=float(order),
+        floor_m=3e-6 if floor else None, floor_dt=0.0025 if floor else None,
+        attribution=sidebyside._attribution(
+            dts, c, 2 if floor else None, 3e-6 if floor else None, order
+        ),
+    )  # fmt: skip
+    r = SimpleNamespace(sweep=sweep, integrator=integrator)
+    return engines_figures.sweep_figure(r).caption  # type: ignore[arg-type]
+
+
+def test_the_sweep_caption_says_the_integrators_order_and_its_floor() -> None:
+    # Euler's sweep (engines horizontal --integrator euler): first order, no floor.
+    euler = _sweep_caption("euler", 1, floor=False)
+    assert "(euler) with held controls is of order 1: its error falls as dt (" in euler
+    assert "dt²" not in euler and "second-order" not in euler
+    assert "What sets it" not in euler and "above its floor" not in euler
+    assert euler.endswith("Warp's error shrinks over the whole sweep: no float32 floor in it.")
+    # RK4's, with a floor: second order, and what sets the floor.
+    rk4 = _sweep_caption("rk4", 2, floor=True)
+    assert "of order 2: its error falls as dt² (" in rk4 and "above its floor" in rk4
+    assert "below dt = 2.5 ms" in rk4 and "What sets it: Warp's float32 state" in rk4

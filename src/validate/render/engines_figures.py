@@ -117,18 +117,29 @@ def sweep_figure(r: SideBySide) -> SvgFigure:
         ax.set_xlabel("dt [ms]")
         ax.set_ylabel("max |EE − path| [m]")
         ax.legend(loc="upper left")
-        floor = (
-            f"Warp's error stops shrinking below dt = {sw.floor_dt * 1e3:g} ms, at about "
-            f"{sci(sw.floor_m, 2)} m (dotted)"
-            if sw.floor_m is not None and sw.floor_dt is not None
-            else "Warp's error shrinks over the whole sweep"
-        )
+        # What sets the floor is said only where there is one (else "no floor" twice).
+        if sw.floor_m is not None and sw.floor_dt is not None:
+            above = " above its floor"
+            floor = (
+                f"Warp's error stops shrinking below dt = {sw.floor_dt * 1e3:g} ms, at about "
+                f"{sci(sw.floor_m, 2)} m (dotted). What sets it: {sw.attribution}"
+            )
+        else:
+            above, floor = "", "Warp's error shrinks over the whole sweep: no float32 floor in it"
         return svg_figure(
             "fig-engines-sweep",
             fig,
             title="Error against dt: where float32 stops Warp",
-            caption=f"The largest end-effector error of each run. A second-order method's "
-            f"falls as dt² (C's observed order {sw.observed_order_c:.2f}, Warp's "
-            f"{sw.observed_order_warp:.2f} above its floor). {floor}. What sets it: "
-            f"{sw.attribution}.",
+            caption=f"The largest end-effector error of each run. The integrator ({r.integrator}) "
+            f"with held controls is of order {sw.expected_order}: its error falls as "
+            f"{_power_of_dt(sw.expected_order)} (C's observed order {sw.observed_order_c:.2f}, "
+            f"Warp's {sw.observed_order_warp:.2f}{above}). "
+            f"{floor}.",
         )
+
+
+def _power_of_dt(order: int) -> str:
+    """dt to the power `order`, as the captions write it: dt, dt², dt⁴."""
+    return "dt" + (
+        "" if order == 1 else str(order).translate(str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹"))
+    )
