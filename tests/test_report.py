@@ -615,14 +615,15 @@ def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
     # On MuJoCo Warp the quick study has the held variants only and no continuous-time
     # check (checks/study.NOT_RUN_REASON): the page must draw what ran and say why.
     from validate.checks.check import CheckId
-    from validate.checks.study import NOT_RUN_REASON
+    from validate.checks.study import NOT_RUN_REASON, WARP_EXPLANATION
+    from validate.render import study_figures
 
     study = example3a_results.convergence
     held = tuple(r for r in study.results if r.variant.controls != "stages")
     warp_study = dataclasses.replace(
         study, results=held, engine="warp", fit_floors_m=tuple(3e-6 for _ in study.dts),
         not_run=(("rk4_mjcb_control", "MuJoCo RK4, stage torques by mjcb_control"),),
-        not_run_reason=NOT_RUN_REASON,
+        not_run_reason=NOT_RUN_REASON, explanation=WARP_EXPLANATION,
     )  # fmt: skip
     checks = tuple(c for c in example3a_results.checks if c.name != CheckId.CONTINUOUS_TIME)
     results = dataclasses.replace(example3a_results, convergence=warp_study, checks=checks)
@@ -631,3 +632,21 @@ def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
     assert 'id="fig-convergence"' in text
     assert "float32 floor of each run" in text and "stage-torque runs are not run" in text
     assert "continuous time:" not in text
+    # The caption is the drawn study's: no continuous-time runs, Warp's command for the
+    # full study; on another scenario's page, that the full study is Example 3A's.
+    caption = study_figures.convergence_figure(results).caption
+    assert "continuous-time runs" not in caption and "its run's float32 floor" in caption
+    assert caption.endswith(
+        "The full study of Example 3A, down to 0.25 ms, is the command "
+        "python -m validate convergence --engine warp."
+    )
+    other = dataclasses.replace(
+        results, settings=dataclasses.replace(results.settings, scenario="horizontal")
+    )
+    caption = study_figures.convergence_figure(other).caption
+    assert "quick study of horizontal" in caption and "Example 3A's alone" in caption
+    assert "The full study of Example 3A" not in caption
+    # MuJoCo C's page keeps its continuous-time runs and the float64 floor.
+    caption = study_figures.convergence_figure(example3a_results).caption
+    assert "(the two continuous-time runs)" in caption and "round-off floor" in caption
+    assert caption.endswith("python -m validate convergence.")

@@ -16,7 +16,7 @@ import pytest
 
 from validate.checks import convergence, study_warp, tolerances, tolerances_float32, tracking
 from validate.checks.check import CheckId, convergence_order_id, find
-from validate.checks.study import VARIANTS
+from validate.checks.study import VARIANTS, WARP_EXPLANATION
 from validate.engines import mujoco_arm
 from validate.engines import mujoco_warp as warp_engine
 from validate.task import plan
@@ -51,6 +51,8 @@ def test_held_variants_on_warp_have_their_orders(warp_study, example3a) -> None:
         v.key for v in HELD
     ]
     assert [k for k, _ in study.not_run] == ["rk4_mjcb_control", "reference_rk4"]
+    # Its explanation points at no continuous-time runs: it has none.
+    assert study.explanation == WARP_EXPLANATION and "continuous-time" not in study.explanation
     checks = convergence.checks_of(study, example3a.path)
     # One order check per variant run, and no continuous-time check: its runs are not made.
     assert [c.name for c in checks] == [convergence_order_id(v.label) for v in HELD]

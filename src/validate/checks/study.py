@@ -64,13 +64,23 @@ FOURTH_ORDER_FINEST_FRACTION = 0.0025
 # The timestep [share of the unit] at which the continuous-time runs must stay within 1e-9 m per
 # metre of path: 1 ms on Example 3A (tolerances.continuous_time_tolerance).
 ACCURACY_FRACTION = 0.001
-EXPLANATION = (
+_HELD_AT_START = (
     "Held at the step's start, the torque is off from its average over the step by "
     "τ′·Δt/2, an O(Δt) error in every step's impulse that always has the same sign, so the "
     "path error is O(Δt) whatever the integrator: RK4 falls from its fourth order to the "
     "first, one order below the midpoint hold, where the first-order term cancels and "
-    "O(Δt²) is left. Only a torque evaluated at each RK4 stage's own time (the two "
+    "O(Δt²) is left."
+)
+EXPLANATION = (
+    f"{_HELD_AT_START} Only a torque evaluated at each RK4 stage's own time (the two "
     "continuous-time runs) lets RK4 keep its fourth order."
+)
+# A study on MuJoCo Warp has the held variants alone (NOT_RUN_REASON): no continuous-time
+# runs to point at.
+WARP_EXPLANATION = (
+    f"{_HELD_AT_START} Only a torque evaluated at each RK4 stage's own time lets RK4 keep "
+    "its fourth order: MuJoCo C's study runs it (--engine mujoco); MuJoCo Warp holds each "
+    "step's control over the step."
 )
 
 # Why the stage-torque variants are not in a study on MuJoCo Warp (checks/study_warp.py).

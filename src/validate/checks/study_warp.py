@@ -31,6 +31,7 @@ from validate.checks.study import (
     MIN_FIT_POINTS,
     NOT_RUN_REASON,
     VARIANTS,
+    WARP_EXPLANATION,
     ConvergenceStudy,
     Variant,
     VariantResult,
@@ -136,6 +137,7 @@ def run(
         fit_floors_m=floors,
         not_run=tuple((v.key, v.label) for v in VARIANTS if v.controls == "stages"),
         not_run_reason=NOT_RUN_REASON,
+        explanation=WARP_EXPLANATION,
     )
 
 

@@ -95,19 +95,31 @@ def convergence_figure(results: Results) -> SvgFigure:
         ax.set_ylabel("max end-effector error [m]")
         ax.set_title("Error vs timestep, log–log; legend: observed order")
         ax.legend(**_LEGEND_RIGHT, fontsize=8.5)
+        floor_said = "its run's float32 floor" if study.fit_floors_m else "the round-off floor"
         caption = (
             "The largest distance of the simulated end effector from the commanded point, "
             "for each way of simulating the path, at each timestep; the observed order is "
             "the least-squares slope over the filled markers (open ones are not fitted: at or "
-            "below the round-off floor, or a coarse step that only the fourth-order fits "
-            "use). "
+            f"below {floor_said}, or a coarse step that only the fourth-order fits use). "
             + (f"Dashed: reference slopes {_and(sorted(anchors))}. " if anchors else "")
             + _coincide_note(study)
             + (f"The stage-torque runs are {study.not_run_reason}. " if study.not_run else "")
-            + f"{study.explanation} The full study of Example 3A, down to 0.25 ms, is the command "
-            "python -m validate convergence."
+            + f"{study.explanation} {_full_study(results, study)}"
         )
         return svg_figure(fig_id, fig, title="Convergence study", caption=caption)
+
+
+def _full_study(results: Results, study: ConvergenceStudy) -> str:
+    """Where the full study is: `convergence` studies Example 3A alone, on this engine too."""
+    command = "python -m validate convergence" + (
+        " --engine warp" if study.engine == "warp" else ""
+    )
+    if results.settings.scenario == "example3a":
+        return f"The full study of Example 3A, down to 0.25 ms, is the command {command}."
+    return (
+        f"This is the run's own quick study of {results.settings.scenario}, at the timesteps "
+        f"drawn; the full study, down to 0.25 ms, is Example 3A's alone: {command}."
+    )
 
 
 def _and(items: list[int]) -> str:
