@@ -187,20 +187,20 @@ def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, .
 
 
 def _at_floor(floor: float, float32: bool, fails: bool) -> str:
-    """What a residual at the round-off floor is: not the integrator's, and no dt helps."""
-    whose = (
-        "float32's round-off floor (MuJoCo Warp's state is float32)"
-        if float32
-        else ("float64's round-off floor")
-    )
+    """What a residual whose reruns differ by round-off is: on Warp float32's floor (its
+    errors stop shrinking there); on float64 too small a change to call it anyone's."""
+    differ = f"the runs at dt, dt/2 and dt/4 differ by no more than {floor:.3g} J"
+    if not float32:
+        return (
+            f"{differ}, the round-off floor: too little to tell the integrator's error from "
+            "round-off"
+        )
     said = (
-        f"the residual is at {whose}: the runs at dt, dt/2 and dt/4 differ by no more than "
-        f"{floor:.3g} J, so it no longer shrinks with dt and is not the integrator's"
+        "the residual is at float32's round-off floor (MuJoCo Warp's state is float32): "
+        f"{differ}, so it no longer shrinks with dt and is not the integrator's"
     )
     if fails:
-        said += ": no dt meets the tolerance" + (
-            " on Warp; --engine mujoco (float64) may" if float32 else ""
-        )
+        said += ": no dt meets the tolerance on Warp; --engine mujoco (float64) may"
     return said
 
 
