@@ -650,3 +650,12 @@ def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
     caption = study_figures.convergence_figure(example3a_results).caption
     assert "(the two continuous-time runs)" in caption and "round-off floor" in caption
     assert caption.endswith("python -m validate convergence.")
+    # The energy figure: a Warp balance whose reruns differ by round-off is float32's
+    # floor, not "RK4's fourth-order error" (MuJoCo C's caption keeps that).
+    warp_settings = dataclasses.replace(results.settings, engine="warp", precision="float32")
+    on_warp = dataclasses.replace(results, settings=warp_settings)
+    assert example3a_results.energy.refinements[0].at_roundoff
+    caption = study_figures.energy_figure(on_warp).caption
+    assert "float32's round-off" in caption and "fourth-order" not in caption
+    caption = study_figures.energy_figure(example3a_results).caption
+    assert "for RK4, its fourth-order error" in caption and "float32" not in caption

@@ -174,7 +174,7 @@ def energy_figure(results: Results) -> SvgFigure:
             "parameters) and by MuJoCo: the three must coincide. Bottom, on a log scale: "
             f"what is left (max {sci(float(np.abs(balance.residual_mujoco).max()))} J), "
             + (
-                "under the tolerance (red dashed): for RK4, its fourth-order error. "
+                f"under the tolerance (red dashed): {_residual_is(results)}. "
                 if bound is not None and bound.passed
                 else "above the tolerance (red dashed): energy is not conserved in this run. "
             )
@@ -183,6 +183,19 @@ def energy_figure(results: Results) -> SvgFigure:
             "curve alone means the model's masses, lengths or g are not the scenario's."
         )
         return svg_figure(fig_id, fig, title="Energy balance", caption=caption)
+
+
+def _residual_is(results: Results) -> str:
+    """What a residual under its tolerance is: on MuJoCo Warp, float32's floor when its
+    reruns differ by no more than it (MuJoCo's residual's solution verification)."""
+    refinements = results.energy.refinements if results.energy else ()
+    if results.settings.precision == "float32" and refinements and refinements[0].at_roundoff:
+        return (
+            "float32's round-off (the runs at dt, dt/2 and dt/4 differ by no more than its "
+            f"floor, {sci(refinements[0].floor)} J: MuJoCo Warp's state is float32), not the "
+            "integrator's"
+        )
+    return "for RK4, its fourth-order error"
 
 
 def _coincide_note(study: ConvergenceStudy) -> str:
