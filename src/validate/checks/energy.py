@@ -153,20 +153,13 @@ def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, .
             f"|E(t) - E(0) - W(t)| largest at t = {result.t[k]:.3f} s, with W up to {scale:.4g} J"
         )
         refined = result.refinements[k_source] if result.refinements else None
-        # Whether the residual is the integrator's: it vanishes as dt -> 0, and the runs
-        # differ by more than round-off (else there is no integrator's error to see).
-        vanishing = (
-            refined is not None
-            and refined.extrapolated
-            <= (
-                tolerances.extrapolation_tolerance(refined.errors[0], refined.floor, refined.unit)
-            ).value
-        )
-        at_floor = refined is not None and refined.at_roundoff
-        if vanishing and at_floor and (float32 or residual[k] > tol.value):
-            assert refined is not None
-            detail += "; " + _at_floor(refined.floor, float32, residual[k] > tol.value)
-        elif residual[k] > tol.value:
+        # The integrator's residual vanishes as dt -> 0 and its reruns differ by more than
+        # round-off (runs within it show no integrator's error).
+        vanishing = refined is not None and _vanishes(refined)
+        fails = bool(residual[k] > tol.value)
+        if refined is not None and vanishing and refined.at_roundoff and (float32 or fails):
+            detail += "; " + _at_floor(refined.floor, float32, fails)
+        elif fails:
             if vanishing:
                 detail += (
                     "; the residual is the integrator's (it vanishes as dt -> 0): a smaller dt "
@@ -184,6 +177,12 @@ def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, .
         ]
         found.append(max(vanish, key=lambda c: c.value / c.tolerance if c.tolerance else math.inf))
     return tuple(found)
+
+
+def _vanishes(r: Refinement) -> bool:
+    """Whether what remains of `r` extrapolated to dt -> 0 is within its bound."""
+    bound = tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit)
+    return r.extrapolated <= bound.value
 
 
 def _at_floor(floor: float, float32: bool, fails: bool) -> str:
