@@ -154,10 +154,10 @@ def test_the_command_writes_its_json_and_page(tmp_path, capsys) -> None:  # type
         assert f'id="{fig}"' in page
 
 
-def _sweep_caption(integrator: str, order: int, floor: bool) -> str:
+def _side_by_side(integrator: str, order: int, floor: bool):  # type: ignore[no-untyped-def]
+    """What the sweep's figure and text read of a SideBySide: an order-`order` sweep,
+    with Warp at a 3e-6 m floor from 2.5 ms or shrinking throughout."""
     from types import SimpleNamespace
-
-    from validate.render import engines_figures
 
     dts = (0.01, 0.005, 0.0025, 0.00125)
     c = tuple(0.3 * dt**order for dt in dts)
@@ -170,8 +170,24 @@ def _sweep_caption(integrator: str, order: int, floor: bool) -> str:
             dts, c, 2 if floor else None, 3e-6 if floor else None, order
         ),
     )  # fmt: skip
-    r = SimpleNamespace(sweep=sweep, integrator=integrator)
-    return engines_figures.sweep_figure(r).caption  # type: ignore[arg-type]
+    from validate.checks import tolerances
+    from validate.checks.check import make_check
+
+    engine = SimpleNamespace(version="v", precision="float32", device="cpu")
+    order_check = make_check(CheckId.ENGINES_ORDER, 0.0, tolerances.ORDER, meaning="", detail="")
+    return SimpleNamespace(
+        sweep=sweep, integrator=integrator, title="T", dt=0.005, elbow="pos",
+        checks=(order_check,),
+        engines=(engine, engine),
+        environment=SimpleNamespace(model_path="m.xml", model_sha256="0" * 64),
+    )  # fmt: skip
+
+
+def _sweep_caption(integrator: str, order: int, floor: bool) -> str:
+    from validate.render import engines_figures
+
+    r = _side_by_side(integrator, order, floor)
+    return engines_figures.sweep_figure(r).caption
 
 
 def test_the_sweep_caption_says_the_integrators_order_and_its_floor() -> None:
@@ -185,3 +201,14 @@ def test_the_sweep_caption_says_the_integrators_order_and_its_floor() -> None:
     rk4 = _sweep_caption("rk4", 2, floor=True)
     assert "of order 2: its error falls as dt² (" in rk4 and "above its floor" in rk4
     assert "below dt = 2.5 ms" in rk4 and "What sets it: Warp's float32 state" in rk4
+
+
+def test_the_sweep_text_names_a_floor_only_where_there_is_one() -> None:
+    from validate.render import text
+
+    euler = text.engines(_side_by_side("euler", 1, floor=False))
+    assert "Warp 1.000, expected 1" in euler and "above its floor" not in euler
+    assert "floor set by" not in euler and "No float32 floor in this sweep" in euler
+    rk4 = text.engines(_side_by_side("rk4", 2, floor=True))
+    assert "Warp 2.000 (above its floor), expected 2" in rk4
+    assert "floor set by: Warp's float32 state" in rk4

@@ -287,20 +287,24 @@ def engines(r: SideBySide) -> str:
     for h, ec, ew, e32 in zip(sw.dts, sw.c, sw.warp, sw.c_float32_controls, strict=True):
         mark = "  <- dt" if abs(h - r.dt) <= 1e-12 * r.dt else ""
         lines.append(f"  {1e3 * h:>9g}  {ec:>10.3g}  {ew:>10.3g}  {e32:>11.3g}{mark}")
+    floored = sw.floor_m is not None and sw.floor_dt is not None
     lines.append(
-        f"  observed order: C {sw.observed_order_c:.3f}, Warp {sw.observed_order_warp:.3f} "
-        f"(above its floor), expected {sw.expected_order}"
+        f"  observed order: C {sw.observed_order_c:.3f}, Warp {sw.observed_order_warp:.3f}"
+        f"{' (above its floor)' if floored else ''}, expected {sw.expected_order}"
     )
     if sw.floor_m is not None and sw.floor_dt is not None:
         lines.append(
             f"  float32 floor: about {sw.floor_m:.2g} m; Warp's error stops shrinking below "
             f"dt = {1e3 * sw.floor_dt:g} ms"
         )
+    # What sets the floor only where there is one; else the attribution says there is none.
+    said = (
+        f"floor set by: {sw.attribution}"
+        if floored
+        else f"{sw.attribution[0].upper()}{sw.attribution[1:]}"
+    )
     lines += [
-        textwrap.fill(
-            f"floor set by: {sw.attribution}", width=96, initial_indent="  ",
-            subsequent_indent="  ",
-        ),
+        textwrap.fill(said, width=96, initial_indent="  ", subsequent_indent="  "),
         "",
         verdict_line(r.checks),
     ]  # fmt: skip
