@@ -79,8 +79,7 @@ EXPLANATION = (
 # runs to point at.
 WARP_EXPLANATION = (
     f"{_HELD_AT_START} Only a torque evaluated at each RK4 stage's own time lets RK4 keep "
-    "its fourth order: MuJoCo C's study runs it (--engine mujoco); MuJoCo Warp holds each "
-    "step's control over the step."
+    "its fourth order, and only MuJoCo C's study runs it (--engine mujoco)."
 )
 
 # Why the stage-torque variants are not in a study on MuJoCo Warp (checks/study_warp.py).
