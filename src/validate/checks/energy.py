@@ -126,23 +126,25 @@ def balance(
     )
 
 
-def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
+def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, ...]:
     """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
     whether the residuals are the integrator's (they shrink at its order and vanish as
     dt -> 0).
 
     Args:
         result: The balance of the run, with its refinements.
+        float32: Whether the run is MuJoCo Warp's (float32 states): the balance then
+            takes float32's round-off floor.
     """
     scale = float(np.abs(result.work).max())
-    tol = tolerances.energy_tolerance(scale, len(result.t) - 1)
+    steps = len(result.t) - 1
+    tol = (
+        tolerances_float32.float32_energy_tolerance(scale, steps)
+        if float32
+        else tolerances.energy_tolerance(scale, steps)
+    )
     mujoco = np.abs(result.residual_mujoco)
     point_mass = np.abs(result.residual_point_mass)
-    # Whether each residual is the integrator's: it vanishes as dt -> 0 (refinements).
-    vanishing = [
-        r.extrapolated <= tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit).value
-        for r in result.refinements
-    ]
     found = []
     sources = (("MuJoCo's energy", mujoco), ("point-mass energy", point_mass))
     for k_source, (source, residual) in enumerate(sources):
@@ -150,8 +152,15 @@ def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
         detail = (
             f"|E(t) - E(0) - W(t)| largest at t = {result.t[k]:.3f} s, with W up to {scale:.4g} J"
         )
-        if residual[k] > tol.value:
-            if vanishing and vanishing[k_source]:
+        refined = result.refinements[k_source] if result.refinements else None
+        # The integrator's residual vanishes as dt -> 0 and its reruns differ by more than
+        # round-off (runs within it show no integrator's error).
+        vanishing = refined is not None and _vanishes(refined)
+        fails = bool(residual[k] > tol.value)
+        if refined is not None and vanishing and refined.at_roundoff and (float32 or fails):
+            detail += "; " + _at_floor(refined.floor, float32, fails)
+        elif fails:
+            if vanishing:
                 detail += (
                     "; the residual is the integrator's (it vanishes as dt -> 0): a smaller dt "
                     "or a higher-order integrator meets the tolerance"
@@ -168,6 +177,30 @@ def checks_of(result: EnergyBalance) -> tuple[Check, ...]:
         ]
         found.append(max(vanish, key=lambda c: c.value / c.tolerance if c.tolerance else math.inf))
     return tuple(found)
+
+
+def _vanishes(r: Refinement) -> bool:
+    """Whether what remains of `r` extrapolated to dt -> 0 is within its bound."""
+    bound = tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit)
+    return r.extrapolated <= bound.value
+
+
+def _at_floor(floor: float, float32: bool, fails: bool) -> str:
+    """What a residual whose reruns differ by round-off is: on Warp float32's floor (its
+    errors stop shrinking there); on float64 too small a change to call it anyone's."""
+    differ = f"the runs at dt, dt/2 and dt/4 differ by no more than {floor:.3g} J"
+    if not float32:
+        return (
+            f"{differ}, the round-off floor: too little to tell the integrator's error from "
+            "round-off"
+        )
+    said = (
+        "the residual is at float32's round-off floor (MuJoCo Warp's state is float32): "
+        f"{differ}, so it no longer shrinks with dt and is not the integrator's"
+    )
+    if fails:
+        said += ": no dt meets the tolerance on Warp; --engine mujoco (float64) may"
+    return said
 
 
 def _why(source: str, mujoco_residual: float, bound: float) -> str:
@@ -237,4 +270,4 @@ class EnergyStage(Stage):
         return dataclasses.replace(coarse, refinements=refinements)
 
     def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result)
+        return checks_of(result, float32=evidence.float32)
