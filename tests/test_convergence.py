@@ -13,7 +13,7 @@ from validate import pipeline
 from validate.__main__ import main
 from validate.checks import convergence, tolerances
 from validate.checks.check import CheckId, convergence_order_id, find
-from validate.engines import mujoco_arm, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_sim, reference_rk4
 from validate.task import plan, trajectory
 
 ORDER_CHECKS = [convergence_order_id(v.label) for v in convergence.VARIANTS]
@@ -79,7 +79,7 @@ def test_mujoco_rk4_with_callback_is_the_reference_rk4(setup, assert_close) -> N
     dt = 0.005
     stages = plan.stage_torques(path, arm, elbow="pos", t_grid=plan.step_grid(path, dt))
     by_callback = mujoco_sim.simulate_stage_torques(model, q0, qd0, *stages, dt=dt)
-    by_harness = mujoco_sim.reference_rk4(mujoco_sim.ForwardDynamics(model), q0, qd0,
+    by_harness = reference_rk4.reference_rk4(reference_rk4.ForwardDynamics(model), q0, qd0,
                                            *stages, dt=dt)  # fmt: skip
     assert_close(by_callback.qpos, by_harness, atol=1e-13, rtol=0, msg="two RK4s")
     assert mujoco.get_mjcb_control() is None, "mjcb_control left installed"

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from mujoco import rollout as mj_rollout
 
-from validate.engines import mujoco_arm, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_sim, reference_rk4
 
 
 def _reference_sites(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
@@ -125,12 +125,12 @@ def test_a_callers_control_callback_is_kept_and_does_not_drive_held_runs(model_p
     mujoco.set_mjcb_control(users_callback)
     try:
         held = mujoco_sim.simulate(model, *zero, ctrl, dt=0.001, integrator="rk4")
-        reference = mujoco_sim.reference_rollout(model, *zero, ctrl, ctrl, ctrl, dt=0.001)
+        reference = reference_rk4.reference_rollout(model, *zero, ctrl, ctrl, ctrl, dt=0.001)
         assert mujoco.get_mjcb_control() is users_callback
     finally:
         mujoco.set_mjcb_control(None)
     free = mujoco_sim.simulate(model, *zero, ctrl, dt=0.001, integrator="rk4")
-    free_reference = mujoco_sim.reference_rollout(model, *zero, ctrl, ctrl, ctrl, dt=0.001)
+    free_reference = reference_rk4.reference_rollout(model, *zero, ctrl, ctrl, ctrl, dt=0.001)
     assert calls == [], "the user's callback ran inside the harness's runs"
     np.testing.assert_array_equal(held.qpos, free.qpos, err_msg="same run with and without it")
     np.testing.assert_array_equal(reference.qpos, free_reference.qpos, err_msg="reference RK4")

@@ -24,7 +24,7 @@ from validate import app, pipeline
 from validate.__main__ import main
 from validate.checks import stability, tolerances, verification
 from validate.checks.check import CheckId, find
-from validate.engines import mujoco_arm, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_sim, reference_rk4
 from validate.engines.runs import MAX_STATE_VALUE, Divergence, Rollout, find_divergence
 from validate.task import plan, scenario
 
@@ -246,7 +246,7 @@ def test_reference_rk4_stops_at_its_first_unusable_state(setup) -> None:
     model, (tau_start, tau_mid, tau_end), q0, qd0, dt = setup
     tau_mid = tau_mid.copy()
     tau_mid[5] = KICK
-    run = mujoco_sim.reference_rollout(model, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
+    run = reference_rk4.reference_rollout(model, q0, qd0, tau_start, tau_mid, tau_end, dt=dt)
     assert run.divergence is not None and run.divergence.step == 6
     assert np.isnan(run.qpos[6:]).all() and np.isfinite(run.qpos[:6]).all()
 

@@ -12,7 +12,7 @@ from validate import pipeline
 from validate.checks import warnings as warning_checks
 from validate.checks.check import CheckId, find
 from validate.checks.study import VARIANTS
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, reference_rk4
 
 Q0 = np.array([-0.72273425, 1.4454685])  # Example 3A's start, theta2 >= 0 [rad]
 
@@ -73,8 +73,8 @@ def test_reference_rk4_catches_mj_forward_warnings(
     assert data.warning[mujoco.mjtWarning.mjWARN_CNSTRFULL].number == 1, "mj_forward warns"
     tau = np.zeros((10, 2))
     monkeypatch.chdir(tmp_path)  # where MuJoCo's own handler would write MUJOCO_LOG.TXT
-    run = mujoco_sim.reference_rollout(model, Q0, np.zeros(2), tau, tau, tau, dt=0.01)
-    quiet = mujoco_sim.reference_rollout(
+    run = reference_rk4.reference_rollout(model, Q0, np.zeros(2), tau, tau, tau, dt=0.01)
+    quiet = reference_rk4.reference_rollout(
         mujoco_arm.load(model_path), Q0, np.zeros(2), tau, tau, tau, dt=0.01
     )
     assert run.warnings[0] == "mjWARN_CNSTRFULL (40x)", run.warnings  # 4 stages, 10 steps

@@ -47,7 +47,7 @@ from validate.checks.study import (
     VariantResult,
     observed_order,
 )
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, reference_rk4
 from validate.engines.runs import Divergence, Rollout
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
@@ -116,7 +116,7 @@ def run(
         sites["rk4_mjcb_control"] = mujoco_sim.simulate_stage_torques(
             model, q0, qd0, *stages, dt=dt
         )
-        sites["reference_rk4"] = mujoco_sim.reference_rollout(model, q0, qd0, *stages, dt=dt)
+        sites["reference_rk4"] = reference_rk4.reference_rollout(model, q0, qd0, *stages, dt=dt)
         for key, r in sites.items():
             # A diverged run holds NaN from its divergence on: its error is NaN.
             errors[key].append(float(np.linalg.norm(r.site - p_cmd, axis=1).max()))
