@@ -208,11 +208,16 @@ def test_a_floor_is_named_only_where_the_order_and_float32_allow_it() -> None:
     assert tr.float32_floor(euler.summary.refinement, sc) is None
     detail = tr.tracking(euler, sc, tol=tol, vanishes=True, float32=True).detail
     assert "float32" not in detail and "use --dt" in detail
-    # Flat, but above what float32 can leave on this task (3.3e-3 m): not its floor.
-    reach = tr.float32_reach(euler.summary.refinement, sc)
-    assert reach == pytest.approx(math.exp(math.sqrt(9.8 / 2.0)) * 4000 * 2.0**-24 * 1.5)
-    flat = _tracking_result((1.01 * reach, reach * 1.005, reach * 1.01))
+    # Flat, but above what the harness attributes to float32 (10 sqrt(N) u X, 5.65e-5 m
+    # at dt/4 = 0.25 ms): not its floor, whatever the shape (0.5 mm flat is physics).
+    ceiling = tr.float32_ceiling(euler.summary.refinement, sc)
+    assert ceiling == pytest.approx(10 * math.sqrt(4000) * 2.0**-24 * 1.5)
+    flat = _tracking_result((1.01 * ceiling, ceiling * 1.005, ceiling * 1.01))
     assert tr.float32_floor(flat.summary.refinement, sc) is None
+    at_it = _tracking_result((0.99 * ceiling, ceiling * 0.98, ceiling * 0.99))
+    assert tr.float32_floor(at_it.summary.refinement, sc) == pytest.approx(0.99 * ceiling)
+    offset = _tracking_result((5e-4, 4.9e-4, 5e-4))
+    assert "float32" not in tr.tracking(offset, sc, tol=tol, vanishes=False, float32=True).detail
     # Never more than the run's own error: the finer runs grew past it.
     grown = _tracking_result((2.92e-6, 2.0e-5, 4.4e-5))
     assert tr.float32_floor(grown.summary.refinement, sc) == 2.92e-6

@@ -59,18 +59,17 @@ ROUNDOFF_GROWTH = math.sqrt(2.0)
 ENGINES_HINT = "python -m validate engines compares Warp with MuJoCo C at the same dt"
 
 
-def float32_reach(r: Refinement, scenario: Scenario) -> float:
-    """The most float32's round-off can leave in the finest rerun's end-effector error [m].
-
-    The worst case :func:`validate.checks.tolerances_float32.float32_state_difference`:
-    the rerun's N roundings of 2^-24 of the path's largest coordinate X, added, grown open
-    loop by exp(sqrt(g / l) T). Fixed by the task alone; an error above it is not float32's.
+def float32_ceiling(r: Refinement, scenario: Scenario) -> float:
+    """The largest end-effector error [m] the harness attributes to float32's round-off:
+    the verification's float32 floor, 10 sqrt(N) 2^-24 X (N the finest rerun's steps, X
+    the path's largest coordinate; :func:`validate.checks.tolerances_float32.
+    float32_verification_floor`). Fixed by the task alone; within it refining dt cannot
+    tell float32 from a physics error, above it the error is not called float32's.
     """
-    path, arm = scenario.path, scenario.arm
+    path = scenario.path
     scale = float(np.abs(np.stack([path.start, path.end])).max())
-    growth = tolerances_float32.open_loop_growth(path.duration, arm.l1 + arm.l2, arm.g)
     steps = round(path.duration / r.dts[-1])
-    return tolerances_float32.float32_state_difference(scale, steps, growth)
+    return tolerances_float32.float32_verification_floor(scale, steps)
 
 
 def float32_floor(r: Refinement, scenario: Scenario) -> float | None:
@@ -78,10 +77,10 @@ def float32_floor(r: Refinement, scenario: Scenario) -> float | None:
 
     Found from the runs, not assumed: from dt/2 to dt/4 the error stops shrinking at the
     integrator's order (:func:`validate.checks.verification.stops_shrinking`), and it is
-    within what float32 can leave (:func:`float32_reach`). A float64 run whose order is
-    off would show the same; only float32 runs ask. The floor is the larger of the two
-    finer runs' errors (the smaller may be a lucky dip, which a tolerance set to it would
-    not reliably meet again), but never more than the run's own error at dt.
+    within what the harness attributes to float32 (:func:`float32_ceiling`). A float64 run
+    whose order is off would show the same; only float32 runs ask. The floor is the larger
+    of the two finer runs' errors (the smaller may be a lucky dip, which a tolerance set to
+    it would not reliably meet again), but never more than the run's own error at dt.
     """
     e = r.errors
     if not all(math.isfinite(x) for x in e):
@@ -90,7 +89,7 @@ def float32_floor(r: Refinement, scenario: Scenario) -> float | None:
     if not verification.stops_shrinking((r.dts[1], e[1]), (r.dts[2], e[2]), order=order):
         return None
     floor = max(e[1], e[2])
-    return min(floor, e[0]) if floor <= float32_reach(r, scenario) else None
+    return min(floor, e[0]) if floor <= float32_ceiling(r, scenario) else None
 
 
 def tracking(
@@ -126,7 +125,7 @@ def tracking(
                 f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
                 f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
                 f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
-                f"Warp's float32 state and arithmetic set it), so no dt meets "
+                f"within the size float32's round-off leaves), so no dt meets "
                 f"{tol.value:.3g} m on Warp and one below {useful:.2g} s buys nothing: use a "
                 f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); refining "
                 f"dt cannot tell a physics error of that size from it ({ENGINES_HINT})"
@@ -205,6 +204,21 @@ class TrackingStage(Stage):
         r = result.summary.refinement
         vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
         order = verification.order_check(CheckId.TRACKING_ORDER, r)
+        if evidence.float32 and r.errors[2] > ROUNDOFF_GROWTH * r.errors[1]:
+            # Grown from dt/2 to dt/4 as float32's round-off does over twice the steps
+            # (an error of the physics stays, a truncation error shrinks): too noisy to
+            # blame the physics, so verification's claim that it is is taken back.
+            claim = (
+                f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
+                "integrator's; the model's physics differs from the book's"
+            )
+            vanishes = dataclasses.replace(
+                vanishes,
+                detail=vanishes.detail.replace(claim, "")
+                + f"; it grows from {r.errors[1]:.3g} to {r.errors[2]:.3g} m from dt/2 to "
+                "dt/4, as float32's round-off does over twice the steps: too noisy to "
+                f"attribute to the physics ({ENGINES_HINT})",
+            )
         floor = float32_floor(r, sc) if evidence.float32 else None
         if floor is not None:
             # The finest reruns reached float32's floor, and the runs were judged against
@@ -217,20 +231,7 @@ class TrackingStage(Stage):
                 f"unseen ({ENGINES_HINT})"
             )
             order = dataclasses.replace(order, detail=order.detail + note)
-            detail = vanishes.detail
-            if r.errors[2] > ROUNDOFF_GROWTH * r.errors[1]:
-                # Grown from dt/2 to dt/4 as float32's round-off does over twice the steps
-                # (an error of the physics stays, a truncation error shrinks): not the
-                # physics, so verification's claim that it is is taken back.
-                claim = (
-                    f": the {r.quantity} does not vanish as dt -> 0, so it is not the "
-                    "integrator's; the model's physics differs from the book's"
-                )
-                detail = detail.replace(claim, "") + (
-                    f"; it grows from {r.errors[1]:.3g} to {r.errors[2]:.3g} m from dt/2 to "
-                    "dt/4, as float32's round-off does over twice the steps, not the physics"
-                )
-            vanishes = dataclasses.replace(vanishes, detail=detail + note)
+            vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
         return (
             tracking(
                 result,
