@@ -203,6 +203,7 @@ def floor_note(study: ConvergenceStudy, r: VariantResult) -> str:
         f"({min(at):.2g} to {max(at):.2g} m, within "
         f"{tolerances_float32.FLOAT32_FIT_MARGIN:g} sqrt(N) "
         f"u X = {study.fit_floors_m[k]:.2g} to {study.fit_floors_m[-1]:.2g} m of each run's "
-        "float32 round-off): it stops shrinking there and is left out of the fit, MuJoCo "
-        "Warp's float32 state, not a physics mismatch"
+        "float32 round-off), so those runs are left out of the fit: refining dt cannot tell "
+        "float32's round-off from an error of that size (python -m validate engines "
+        "compares Warp with MuJoCo C at the same dt)"
     )

@@ -176,7 +176,7 @@ def _warp_study_notes(results: StudyResults) -> list[str]:
             k = s.dts.index(r.floor_from_dt)
             lines.append(
                 f"  {r.variant.label}: at float32's floor from dt = {r.floor_from_dt * 1e3:g} ms"
-                f" down (about {max(r.errors[k:]):.2g} m): its error stops shrinking there"
+                f" down (about {max(r.errors[k:]):.2g} m): left out of the fit"
             )
     for _, label in s.not_run:
         lines.append(f"  {label}: not run")
