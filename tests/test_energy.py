@@ -4,6 +4,8 @@ that must fail it."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -191,7 +193,7 @@ def test_float32_balance_takes_float32s_floor_and_says_so() -> None:
     for name in NAMES:
         c = find(energy.checks_of(b, float32=True), name)
         assert c.passed and c.tolerance == pytest.approx(bound, rel=1e-12), c.detail
-        assert "at float32's round-off floor (MuJoCo Warp's state is float32)" in c.detail
+        assert "within float32's round-off floor (MuJoCo Warp's state is float32)" in c.detail
         assert "integrator's (it vanishes" not in c.detail
         # MuJoCo C's float64 bound on the same numbers fails; never "the integrator's".
         c64 = find(energy.checks_of(b), name)
@@ -207,3 +209,18 @@ def test_float32_balance_well_above_its_floor_fails() -> None:
         c = find(energy.checks_of(_float32_balance(10 * bound), float32=True), name)
         assert not c.passed and c.value == pytest.approx(10 * bound)
         assert "round-off floor" not in c.detail and "integrator's" not in c.detail
+
+
+def test_a_coarse_run_above_the_floor_is_not_called_at_it() -> None:
+    # The run at dt above round-off, its two reruns at it: the residual is the integrator's
+    # (dt/2 meets the tolerance), not round-off's, on float64 as on Warp.
+    from validate.checks.verification import Refinement
+
+    b = _float32_balance(4.22e-5)
+    # verification.refine gives no order (NaN) when one pair of runs is within the floor.
+    coarse = Refinement("energy residual", "J", (1e-3, 5e-4, 2.5e-4), (1e-3, 1e-12, 1e-12),
+                        4, float("nan"), 0.0, 1e-10)  # fmt: skip
+    b = dataclasses.replace(b, refinements=(coarse, coarse))
+    for float32 in (False, True):
+        c = find(energy.checks_of(b, float32=float32), CheckId.ENERGY_MUJOCO)
+        assert "round-off" not in c.detail and "float32's" not in c.detail, c.detail

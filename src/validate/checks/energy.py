@@ -157,7 +157,7 @@ def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, .
         # round-off (runs within it show no integrator's error).
         vanishing = refined is not None and _vanishes(refined)
         fails = bool(residual[k] > tol.value)
-        if refined is not None and vanishing and refined.at_roundoff and (float32 or fails):
+        if refined is not None and vanishing and _all_within_floor(refined) and (float32 or fails):
             detail += "; " + _at_floor(refined.floor, float32, fails)
         elif fails:
             if vanishing:
@@ -185,6 +185,13 @@ def _vanishes(r: Refinement) -> bool:
     return r.extrapolated <= bound.value
 
 
+def _all_within_floor(r: Refinement) -> bool:
+    """Whether all three runs differ by no more than the round-off floor: only then is the
+    residual at it (one close pair may be a coarse run above it and two at it)."""
+    e = r.errors
+    return max(abs(e[0] - e[1]), abs(e[1] - e[2])) <= r.floor
+
+
 def _at_floor(floor: float, float32: bool, fails: bool) -> str:
     """What a residual whose reruns differ by round-off is: on Warp float32's floor (its
     errors stop shrinking there); on float64 too small a change to call it anyone's."""
@@ -195,11 +202,11 @@ def _at_floor(floor: float, float32: bool, fails: bool) -> str:
             "round-off"
         )
     said = (
-        "the residual is at float32's round-off floor (MuJoCo Warp's state is float32): "
-        f"{differ}, so it no longer shrinks with dt and is not the integrator's"
+        "the residual is within float32's round-off floor (MuJoCo Warp's state is float32): "
+        f"{differ}, so the integrator's error cannot be told from round-off"
     )
     if fails:
-        said += ": no dt meets the tolerance on Warp; --engine mujoco (float64) may"
+        said += ": refining dt does not shrink it on Warp; --engine mujoco (float64) may"
     return said
 
 

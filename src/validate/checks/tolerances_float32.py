@@ -151,12 +151,16 @@ def float32_energy_tolerance(scale: float, steps: int) -> Tolerance:
     `scale` J: float64's :func:`validate.checks.tolerances.energy_tolerance` with float32's
     round-off floor in place of float64's.
 
-    Each step rounds the state to float32, which moves the energy by up to u = 2^-24 of
-    its scale (max |W|, the scale the energy's solution verification floors with too);
-    the roundings add up like a random walk, sqrt(N) u max|W| (as
-    :func:`float32_state_floor`), and the floor keeps ROUNDOFF_STEPS_FACTOR of it, as
-    float64's keeps 10 N eps max|W| (:func:`float32_verification_floor`). Dimensionless
-    but for max|W|: the same share of the work at every mass and length scale.
+    Each step rounds the state to float32 (u = 2^-24), which moves the energy without
+    work by u |theta| |dE/dtheta| + u |omega| |dE/domega|; the roundings add up like a
+    random walk (as :func:`float32_state_floor`), and the floor keeps
+    ROUNDOFF_STEPS_FACTOR of it, as float64's keeps 10 N eps max|W|
+    (:func:`float32_verification_floor`). The scale is max |W|, the scale the energy's
+    solution verification floors with too, not the energy's own derivatives: on the
+    shipped tasks these are within a few times max |W| (the horizontal move's potential
+    energy reaches 5.8 times it), which the factor 10 holds, but a task whose angles or
+    gravity torques dwarf its work would need them. Dimensionless but for max|W|: the same
+    share of the work at every mass and length scale.
 
     Args:
         scale: The largest work exchanged, max |W| [J].
