@@ -135,12 +135,14 @@ def native_stderr_held() -> Iterator[None]:
         try:
             yield
         except BaseException:
+            sys.stderr.flush()  # Python's buffered text belongs to the held file too
             os.dup2(saved, 2)
             held.seek(0)
             sys.stderr.write(held.read().decode(errors="replace"))
             sys.stderr.flush()
             raise
         finally:
+            sys.stderr.flush()
             os.dup2(saved, 2)
             os.close(saved)
 
