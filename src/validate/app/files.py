@@ -5,7 +5,7 @@ The exit status too: 0 when every check passes, 1 when any fails, 2 for bad inpu
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from validate import outputs
@@ -23,10 +23,20 @@ def refuse_foreign(json_path: Path, *, inputs: Sequence[Path], report: bool) -> 
     return page
 
 
-def write(json_path: Path, json_text: str, page: Path | None, page_text: str | None) -> None:
+def write(
+    json_path: Path,
+    json_text: str,
+    page: Path | None,
+    page_text: str | None,
+    *,
+    then: Callable[[], None] | None = None,
+) -> None:
     """Writes the results, then the page. Both are made before this is called, so a failure
-    while drawing cannot leave a new JSON beside an old page."""
+    while drawing cannot leave a new JSON beside an old page; `then` is called once the
+    results are written, before the page (from then on they name what they ran)."""
     outputs.write_atomic(json_path, json_text)
+    if then is not None:
+        then()
     if page is not None and page_text is not None:
         outputs.write_atomic(page, page_text)
 

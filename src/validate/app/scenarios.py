@@ -112,10 +112,7 @@ def run_scenario(
             )
         if series_path is not None:  # first: the largest, so the likeliest to fail
             outputs.write_series(series_path, results.series_arrays())
-        outputs.write_atomic(json_path, json_text)
-        kept.results_written = True
-        if page is not None and page_text is not None:
-            outputs.write_atomic(page, page_text)
+        write(json_path, json_text, page, page_text, then=kept.written)
     print(text.run(results))
     for warning in results.warnings:
         print(f"warning: {warning}")
@@ -185,6 +182,9 @@ class _Kept:
 
     results_written: bool = False
 
+    def written(self) -> None:
+        self.results_written = True
+
 
 @contextmanager
 def _model_kept(r: _Resolved) -> Iterator[_Kept]:
@@ -248,8 +248,7 @@ def engines(
             page_text = html.engines_page(
                 found, r.page, json_path=r.json_path, command=command, date=started
             )
-        write(r.json_path, found.to_json(), r.page, page_text)
-        kept.results_written = True
+        write(r.json_path, found.to_json(), r.page, page_text, then=kept.written)
     print(text.engines(found))
     if r.generated:
         print(f"\nwrote {r.model_path} (generated from the scenario's [arm])")
