@@ -287,7 +287,7 @@ def convergence(
 
     results = pipeline.convergence_study(sc, model_path=model_path, engine=engine)
 
-    outputs.write_atomic(json_path, results.to_json())
+    write(json_path, results.to_json(), None, None)
     print(text.study(results))
     print_written(json_path, None)
     return EXIT_PASS if results.passed else EXIT_FAIL
