@@ -199,8 +199,6 @@ def simulate_batch(
         One Rollout per world. Warp raises no MuJoCo warnings (it does not reset a bad
         state): a diverging run shows as NaN or huge rows, which the Rollout finds.
     """
-    if integrator not in _INTEGRATORS:
-        raise ValueError(f"integrator must be one of {_INTEGRATORS}, got {integrator!r}")
     if ctrl.ndim != 3 or ctrl.shape[2] != model.nu:
         raise ValueError(f"ctrl must have shape (b, n, {model.nu}), got {ctrl.shape}")
     return _run(model, qpos0, qvel0, list(ctrl), [dt] * len(ctrl), integrator)
