@@ -33,7 +33,7 @@ HELD = [v for v in VARIANTS if v.controls != "stages"]
 def _study(model, path, arm):  # type: ignore[no-untyped-def]
     return study_warp.run(
         model, path, arm, elbow="pos", dts=DTS, coarse_steps=COARSE,
-        scale=convergence.position_scale(path), unit=path.duration,
+        scale=path.position_scale, unit=path.duration,
     )  # fmt: skip
 
 
@@ -81,14 +81,14 @@ def test_study_worlds_in_another_launch_give_the_same_study(warp_study, example3
     )
     again = study_warp.run(
         model, example3a.path, arm, elbow="pos", dts=DTS, coarse_steps=COARSE,
-        scale=convergence.position_scale(example3a.path), unit=example3a.path.duration,
+        scale=example3a.path.position_scale, unit=example3a.path.duration,
         ran={"rk4": runs[1:]},
     )  # fmt: skip
     assert again.results == study.results
     # The runs handed in are the ones used: the two holdings swapped give another study.
     shuffled = study_warp.run(
         model, example3a.path, arm, elbow="pos", dts=DTS, coarse_steps=COARSE,
-        scale=convergence.position_scale(example3a.path), unit=example3a.path.duration,
+        scale=example3a.path.position_scale, unit=example3a.path.duration,
         ran={"rk4": [*runs[1 + len(DTS) :], *runs[1 : 1 + len(DTS)]]},
     )  # fmt: skip
     assert shuffled.result("rk4_midpoint") != study.result("rk4_midpoint")

@@ -90,7 +90,7 @@ def run(
     if engine == "warp":
         return study_warp.run(
             model, path, arm, elbow=elbow, dts=dts, coarse_steps=coarse_steps,
-            scale=position_scale(path), unit=unit, ran=ran,
+            scale=path.position_scale, unit=unit, ran=ran,
         )  # fmt: skip
     floor = study_floor(path, dts)
     start = trajectory.sample(path, arm, elbow=elbow, t=[0.0])
@@ -180,16 +180,11 @@ def _of(unit: float, fractions: tuple[float, ...]) -> tuple[float, ...]:
     return tuple(unit * f for f in fractions)
 
 
-def position_scale(path: StraightLinePath) -> float:
-    """The path's largest coordinate [m]: a straight line's is at one of its ends."""
-    return float(np.abs(np.stack([path.start, path.end])).max())
-
-
 def study_floor(path: StraightLinePath, dts: tuple[float, ...]) -> float:
     """The round-off floor [m] of a study at `dts` [s]: 10 N eps X, X the path's largest
     coordinate [m] and N the steps of the finest run, the most any run of it takes (see
     study.py beside MIN_FIT_POINTS); 3.3e-12 m for Example 3A's quick study."""
-    return tolerances.roundoff_floor(position_scale(path), round(path.duration / min(dts)))
+    return tolerances.roundoff_floor(path.position_scale, round(path.duration / min(dts)))
 
 
 def require_fit(
@@ -289,7 +284,7 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
     else:  # the check's name says 1 ms; any other unit/1000 is named
         where = "" if near == 0.001 else f" (at dt = unit/1000 = {near * 1e3:.4g} ms)"
     n_near = round(path.duration / near)
-    tol = tolerances.continuous_time_tolerance(path.length, position_scale(path), n_near)
+    tol = tolerances.continuous_time_tolerance(path.length, path.position_scale, n_near)
     found.append(
         continuous_time_accuracy(
             float(np.max(list(at_1ms.values()))),  # NaN (a diverged run) must not be skipped

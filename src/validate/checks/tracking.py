@@ -67,9 +67,8 @@ def float32_ceiling(r: Refinement, scenario: Scenario) -> float:
     tell float32 from a physics error, above it the error is not called float32's.
     """
     path = scenario.path
-    scale = float(np.abs(np.stack([path.start, path.end])).max())
     steps = round(path.duration / r.dts[-1])
-    return tolerances_float32.float32_verification_floor(scale, steps)
+    return tolerances_float32.float32_verification_floor(path.position_scale, steps)
 
 
 def float32_floor(r: Refinement, scenario: Scenario) -> float | None:

@@ -148,6 +148,12 @@ class StraightLinePath:
         return float(np.linalg.norm(self.end - self.start))
 
     @property
+    def position_scale(self) -> float:
+        """The path's largest coordinate [m]: a straight line's is at one of its ends (the
+        scale of its positions' round-off)."""
+        return float(np.abs(np.stack([self.start, self.end])).max())
+
+    @property
     def direction(self) -> FloatArray:
         """Unit vector from A to B, shape (2,)."""
         return (self.end - self.start) / self.length
