@@ -157,9 +157,9 @@ class SideBySide:
             "settings": {
                 "scenario": self.scenario, "title": self.title, "dt": self.dt,
                 "integrator": self.integrator, "elbow": self.elbow,
-                "controls": "analytic torque at each step's midpoint, held over the step",
+                "controls": plan.HELD_CONTROLS,
             },
-            "engines": [e.to_dict() for e in self.engines],
+            "engines": self.engines,
             "checks": self.checks,
             "inverse": {"max_diff_Nm": self.inverse_max_diff, "torque_scale_Nm": self.torque_scale},
             "sweep": self.sweep,

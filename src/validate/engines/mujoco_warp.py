@@ -81,14 +81,6 @@ class EngineInfo:
     precision: str
     device: str
 
-    def to_dict(self) -> dict[str, str]:
-        return {
-            "engine": self.engine,
-            "version": self.version,
-            "precision": self.precision,
-            "device": self.device,
-        }
-
 
 def mujoco_c_info() -> EngineInfo:
     """MuJoCo C's record: float64 on the CPU."""

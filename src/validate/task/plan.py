@@ -215,6 +215,10 @@ class ControlPlan:
     ctrl: FloatArray
 
 
+# What every run's controls are, as the results' settings say it.
+HELD_CONTROLS = "analytic torque at each step's midpoint, held over the step"
+
+
 def midpoint_controls(path: StraightLinePath, arm: Arm, *, elbow: str, dt: float) -> ControlPlan:
     """Analytic torques sampled at each step's midpoint, one row per step."""
     return _held_at_midpoints(path, arm, elbow=elbow, t_grid=step_grid(path, dt))
