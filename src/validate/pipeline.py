@@ -108,10 +108,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
             controls=plan.HELD_CONTROLS,
             profile=scenario.profile,
             switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
-            engine=info.engine,
-            engine_version=info.version,
-            precision=info.precision,
-            device=info.device,
+            **_engine_settings(info),
         ),
         checks=tuple(checks),
         table=book_table(scenario.path, evidence.facts.arm, elbow=scenario.elbow),
@@ -350,6 +347,7 @@ def convergence_study(
 
 
 def _engine_settings(info: mujoco_warp.EngineInfo) -> dict[str, str]:
+    """Which engine ran, under the keys of a run's settings (and a Warp study's JSON)."""
     return {
         "engine": info.engine,
         "engine_version": info.version,
