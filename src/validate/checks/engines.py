@@ -17,6 +17,7 @@ from validate.arrays import FloatArray
 from validate.checks import tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.study import observed_order
+from validate.checks.torques import largest_gap
 
 
 def floor_index(dts: Sequence[float], errors: Sequence[float], *, order: int) -> int | None:
@@ -69,14 +70,13 @@ def inverse_agreement(c: FloatArray, warp: FloatArray, t: FloatArray, *, tol: To
         tol: :func:`validate.checks.tolerances_float32.float32_torque_tolerance` of the
             torque scale.
     """
-    diff = np.abs(warp - c)
-    k, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    value, where = largest_gap(c, warp, t)
     return make_check(
         CheckId.ENGINES_INVERSE,
-        float(diff[k, j]),
+        value,
         tol,
         meaning="MuJoCo Warp's inverse dynamics give MuJoCo C's torques on every state",
-        detail=f"largest at tau{j + 1}, t = {t[k]:.3f} s, over {len(t)} states",
+        detail=where,
     )
 
 

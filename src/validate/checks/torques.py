@@ -41,15 +41,21 @@ def torque_agreement(
         t: State times [s], shape (n,).
         tol: The bound, :func:`validate.checks.tolerances.torque_tolerance` of the scale.
     """
-    diff = np.abs(reference - other)
-    k, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    value, where = largest_gap(reference, other, t)
     return make_check(
         CheckId.TORQUE_RNEA if name == "RNEA" else CheckId.TORQUE_MJ_INVERSE,
-        float(diff[k, j]),
+        value,
         tol,
         meaning=f"(3.14)/(3.21) and {name} give the same joint torques on every state",
-        detail=f"largest at tau{j + 1}, t = {t[k]:.3f} s, over {len(t)} states",
+        detail=where,
     )
+
+
+def largest_gap(a: FloatArray, b: FloatArray, t: FloatArray) -> tuple[float, str]:
+    """max |a - b| [N*m] over states and joints (shape (n, 2) each, t (n,) [s]), and where."""
+    diff = np.abs(a - b)
+    k, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    return float(diff[k, j]), f"largest at tau{j + 1}, t = {t[k]:.3f} s, over {len(t)} states"
 
 
 class TorqueStage(Stage):
