@@ -118,14 +118,23 @@ def test_shared_passes_are_the_plain_passes_bit_for_bit(variant) -> None:
 
 
 def test_a_pass_that_warns_is_made_on_its_own_with_its_own_warnings() -> None:
-    # 4 KiB of arena holds the contacts of the box on the floor but not their rows.
+    # 100 spheres pressed into the floor need about 100 KB for their contacts and rows;
+    # an arena of 24 KB holds the model and the stack but not them, so the as-loaded pass
+    # warns (too many contacts, or too many constraint rows) and the contacts-off pass
+    # does not. MuJoCo 4.0 and 4.2 both warn anywhere from about 12 KB to 64 KB here
+    # (4.2 sizes its arena more tightly: 4 KB and one box, this test's first form, stopped
+    # warning), so the test does not rest on one release's exact sizes.
+    spheres = "".join(
+        f'<geom type="sphere" pos="{0.05 * (i % 10)} {0.05 * (i // 10)} 0" size=".03" mass="0.01"/>'
+        for i in range(100)
+    )
     model = mujoco.MjModel.from_xml_string(
-        '<mujoco><size memory="4K"/><worldbody><geom type="plane" size="5 5 .1"/>'
+        '<mujoco><size memory="24K"/><worldbody><geom type="plane" size="5 5 .1"/>'
         '<body pos="0 0 0.1"><joint name="s" type="slide" axis="0 0 1" damping="1"/>'
-        '<geom type="box" size=".3 .3 .3" mass="1"/></body></worldbody></mujoco>'
+        f"{spheres}</body></worldbody></mujoco>"
     )
     q, qd, qdd = _states(model, 20)
-    q[:] = -0.1  # every state presses the box into the floor
+    q[:] = -0.1  # every state presses the spheres into the floor
     offs = [("contacts",), ("damping",)]
     found = mujoco_passes.inverses(model, q, qd, qdd, offs)
     plain = {off: mujoco_model.inverse(model, q, qd, qdd, off=off) for off in [(), *offs]}
