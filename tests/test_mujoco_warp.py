@@ -8,6 +8,7 @@ bounds are float32's, derived before the runs (validate.checks.tolerances).
 from __future__ import annotations
 
 import dataclasses
+import importlib.metadata
 import math
 
 import numpy as np
@@ -119,7 +120,9 @@ def test_info_names_float32_and_the_device() -> None:
     found = warp_engine.info()
     assert (found.engine, found.precision) == ("warp", "float32")
     assert found.device == "cpu" or found.device.startswith("cuda")
-    assert "mujoco-warp 4.0.0" in found.version
+    # The installed pair, as the provenance of every Warp run records it.
+    installed = importlib.metadata.version("mujoco-warp"), importlib.metadata.version("warp-lang")
+    assert found.version == "mujoco-warp {}, warp-lang {}".format(*installed)
 
 
 @pytest.mark.warp

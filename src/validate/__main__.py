@@ -339,6 +339,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValidateError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except ImportError as exc:
+        # An engine library that will not load (missing, or a binary that does not fit this
+        # machine) is an install to mend, not a failed check; the harness's own modules are
+        # never this case, so their import errors stay tracebacks.
+        if (exc.name or "").partition(".")[0] == "validate":
+            raise
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        print(
+            f"error: {exc.name or 'a library'} could not be imported ({first}): reinstall in "
+            "a fresh venv as the README's Quickstart says",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ import copy
 import importlib.metadata
 import io
 import os
+import re
 import sys
 import tempfile
 from collections.abc import Iterator, Sequence
@@ -56,13 +57,57 @@ def available() -> bool:
 
 def require(*, what: str = "--engine warp") -> None:
     """Refuses `what` (a command or option that needs Warp) without the extra, with the
-    command that installs it.
+    command that installs it, and beside a MuJoCo of another release.
 
     Raises:
-        ValidateError: one line naming the install command.
+        ValidateError: one line naming the install command, or both versions and the
+            command that installs a matched pair.
     """
     if not available():
         raise ValidateError(f"{what} needs MuJoCo Warp, which is not installed: run {INSTALL}")
+    mismatch = version_mismatch(mujoco.__version__, importlib.metadata.version("mujoco-warp"))
+    if mismatch is not None:
+        raise ValidateError(f"{what}: {mismatch}")
+
+
+def _release(version: str) -> tuple[str, ...]:
+    """A version's release, major and minor: "4.2.0" -> ("4", "2")."""
+    return tuple(version.split("+")[0].split(".")[:2])
+
+
+def version_mismatch(mujoco_version: str, warp_version: str) -> str | None:
+    """Why this mujoco and mujoco-warp cannot run together, or None when they can.
+
+    MuJoCo Warp reads the compiled MjModel's fields as they are in its own release of
+    MuJoCo: mujoco-warp 4.0.0 beside mujoco 4.2.0 dies in `put_model` on a field 4.2 has
+    renamed. Each mujoco-warp release is made with the MuJoCo of the same major.minor
+    (4.0.0 with 4.0.x, 4.2.0 with 4.2.x), so that is the pair accepted here.
+    """
+    if _release(mujoco_version) == _release(warp_version):
+        return None
+    return (
+        f"mujoco {mujoco_version} and mujoco-warp {warp_version} are not a matched pair "
+        f"(MuJoCo Warp runs on the MuJoCo of its own release): run {tested_pair_install()}"
+    )
+
+
+def tested_pair_install() -> str:
+    """The pip command that installs the warp extra's pinned mujoco, mujoco-warp and
+    warp-lang, read from this package's own metadata (pyproject.toml's `warp` extra)."""
+    try:
+        requires = importlib.metadata.requires("validate") or []
+    except importlib.metadata.PackageNotFoundError:  # run from a source tree
+        return INSTALL
+    pins = sorted(
+        r.split(";")[0].replace(" ", "")
+        for r in requires
+        if _WARP_EXTRA.search(r) and "==" in r.split(";")[0]
+    )
+    return "pip install " + " ".join(f"'{p}'" for p in pins) if pins else INSTALL
+
+
+# The marker of a requirement of the warp extra, as metadata writes it: extra == 'warp'.
+_WARP_EXTRA = re.compile(r"""extra\s*==\s*["']warp["']""")
 
 
 @dataclass(frozen=True)
@@ -100,20 +145,40 @@ def info() -> EngineInfo:
 def _import() -> tuple[Any, Any]:
     """(warp, mujoco_warp), initialised quietly; ValidateError without the extra."""
     require()
-    import warp as wp
+    try:
+        import warp as wp
 
-    # Warp prints a banner and each kernel module it compiles or loads; the harness's
-    # output is its verdict, so Warp is kept quiet.
-    config: Any = wp.config  # typed loosely: warp's stubs do not list every setting
-    config.quiet = True
-    # Without a GPU Warp's native library also says on stderr that it found no CUDA
-    # driver, which is expected here: the device used is recorded instead (`info`). The
-    # line is written below Python, so file descriptor 2 itself is held for the call.
-    with contextlib.redirect_stdout(io.StringIO()), native_stderr_held():
-        wp.init()
-    import mujoco_warp as mjw
-
+        # Warp prints a banner and each kernel module it compiles or loads; the harness's
+        # output is its verdict, so Warp is kept quiet.
+        config: Any = wp.config  # typed loosely: warp's stubs do not list every setting
+        config.quiet = True
+        # Without a GPU Warp's native library also says on stderr that it found no CUDA
+        # driver, which is expected here: the device used is recorded instead (`info`).
+        # The line is written below Python, so file descriptor 2 itself is held.
+        with contextlib.redirect_stdout(io.StringIO()), native_stderr_held():
+            wp.init()
+        import mujoco_warp as mjw
+    except Exception as exc:  # an engine that cannot start is bad input, not a FAIL
+        raise ValidateError(f"MuJoCo Warp could not start ({_reason(exc)}): {_REINSTALL}") from exc
     return wp, mjw
+
+
+_REINSTALL = f"reinstall it with {INSTALL} in a fresh venv"
+
+
+def _reason(exc: BaseException) -> str:
+    """An exception as one line: its type and the first line of its message."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def _put_model(mjw: Any, model: mujoco.MjModel) -> Any:
+    """`mjw.put_model`, its failures (a feature Warp lacks, a field it cannot read) as one
+    line: the engine could not be set up for this model, which no check can judge."""
+    try:
+        return mjw.put_model(model)
+    except Exception as exc:
+        raise ValidateError(f"MuJoCo Warp cannot run this model ({_reason(exc)})") from exc
 
 
 @contextlib.contextmanager
@@ -251,7 +316,7 @@ def _run(
     qpos = np.empty((nworld, n + 1, run_model.nq))
     qvel = np.empty((nworld, n + 1, run_model.nv))
     with wp.ScopedDevice(_device(wp)), contextlib.redirect_stdout(io.StringIO()):
-        m = mjw.put_model(run_model)
+        m = _put_model(mjw, run_model)
         if len(set(dts)) > 1:
             m.opt.timestep = wp.array(np.asarray(dts), dtype=wp.float32)
         d = mjw.put_data(run_model, data, nworld=nworld)
@@ -295,7 +360,7 @@ def inverse(
     wp, mjw = _import()
     n = len(qpos)
     with wp.ScopedDevice(_device(wp)), contextlib.redirect_stdout(io.StringIO()):
-        m = mjw.put_model(model)
+        m = _put_model(mjw, model)
         d = mjw.make_data(model, nworld=n)
         d.qpos.assign(np.asarray(qpos, dtype=np.float32))
         d.qvel.assign(np.asarray(qvel, dtype=np.float32))
