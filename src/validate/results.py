@@ -12,6 +12,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,6 +31,20 @@ if TYPE_CHECKING:
     from validate.checks.equations import EquationResult
     from validate.checks.study import ConvergenceStudy
     from validate.checks.terms import TermsComparison
+
+
+class Command(StrEnum):
+    """Which command wrote a results file: the top-level `command` of its JSON.
+
+    `python -m validate compare` refuses two files of different commands; `example3a` is
+    `run` of the shipped scenario of that name and writes the same JSON.
+    """
+
+    RUN = "run"
+    CONVERGENCE = "convergence"
+    ENGINES = "engines"
+    CROSSCHECK = "crosscheck"
+    CROSSCHECK_SWEEP = "crosscheck-sweep"  # crosscheck --erd all
 
 
 @dataclass(frozen=True)
@@ -202,6 +217,7 @@ class Results:
     def json_fields(self) -> dict[str, Any]:
         """The JSON form (see :func:`jsonable`), in the order the README documents."""
         return {
+            "command": Command.RUN,
             "passed": self.passed,
             "settings": self.settings,
             "identified_arm": self.identified,
@@ -265,6 +281,7 @@ class StudyResults:
     def json_fields(self) -> dict[str, Any]:
         """The JSON form (see :func:`jsonable`)."""
         return {
+            "command": Command.CONVERGENCE,
             "passed": self.passed,
             "settings": {
                 "scenario": self.scenario,

@@ -37,7 +37,7 @@ from validate.checks.torques import parts_scale
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp
 from validate.engines.mujoco_warp import EngineInfo
 from validate.provenance import Environment
-from validate.results import to_json
+from validate.results import Command, to_json
 from validate.task import plan
 from validate.task.scenario import Scenario
 from validate.task.trajectory import JointTrajectory
@@ -153,6 +153,7 @@ class SideBySide:
 
     def json_fields(self) -> dict[str, Any]:
         return {
+            "command": Command.ENGINES,
             "passed": self.passed,
             "settings": {
                 "scenario": self.scenario, "title": self.title, "dt": self.dt,

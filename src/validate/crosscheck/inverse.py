@@ -41,7 +41,7 @@ from validate.crosscheck.states import (
 from validate.engines import inertial, mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
-from validate.results import to_json
+from validate.results import Command, to_json
 
 # Ranges of the options, refused outside them (bad input, exit 2). Beyond these no robot
 # joint moves, and the torques (quadratic in qd) leave the range float64 keeps exact
@@ -138,7 +138,8 @@ class Crosscheck:
     def json_fields(self) -> dict[str, Any]:
         """The JSON form: every field, `passed` and the verdict line."""
         fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        return {**fields, "passed": self.passed, "verdict": self.verdict()}
+        return {"command": Command.CROSSCHECK, **fields, "passed": self.passed,
+                "verdict": self.verdict()}  # fmt: skip
 
     def to_json(self) -> str:
         return to_json(self)

@@ -19,7 +19,7 @@ from validate.crosscheck import erd
 from validate.crosscheck.inverse import run
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
-from validate.results import to_json
+from validate.results import Command, to_json
 
 
 @dataclass(frozen=True)
@@ -73,8 +73,9 @@ class Sweep:
     def json_fields(self) -> dict[str, Any]:
         # "checks" marks the file as validate results (outputs.refuse_foreign_results);
         # each robot's checks are its own cross-check's.
-        return {"n_states": self.n_states, "seed": self.seed, "passed": self.passed,
-                "rows": self.rows, "checks": [], "environment": self.environment}  # fmt: skip
+        return {"command": Command.CROSSCHECK_SWEEP, "n_states": self.n_states,
+                "seed": self.seed, "passed": self.passed, "rows": self.rows, "checks": [],
+                "environment": self.environment}  # fmt: skip
 
     def to_json(self) -> str:
         return to_json(self)
