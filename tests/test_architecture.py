@@ -22,7 +22,7 @@ LAYERS = (
     ("task",),
     ("engines",),
     ("checks",),
-    ("results",),
+    ("results", "compare"),
     ("pipeline", "crosscheck", "sidebyside"),
     ("render",),
     ("app", "testing"),

@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_list(commands)
     _add_crosscheck(commands)
     _add_engines(commands)
+    _add_compare(commands)
     return parser
 
 
@@ -314,6 +315,25 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
             model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine
         )
     )
+
+
+def _add_compare(commands: argparse._SubParsersAction) -> None:
+    cmd = commands.add_parser(
+        "compare",
+        help="two results files of one command, check by check: what changed and what moved",
+        description="Compare two results files of the same command (e.g. a run under two "
+        "MuJoCo releases): every check's verdict, value and tolerance, and the headline "
+        "numbers, each number against its own round-off bound; the versions and model "
+        "hashes side by side. Exit 0 when the evidence is the same, 1 when a verdict changed "
+        "or a number moved beyond its bound, 2 when the files cannot be compared.",
+    )
+    cmd.add_argument("a", type=Path, metavar="A.json", help="a results file")
+    cmd.add_argument("b", type=Path, metavar="B.json", help="a results file of the same command")
+    cmd.add_argument(
+        "--json", type=Path, metavar="PATH",
+        help="also write the comparison as JSON to PATH; '-' prints it instead of the text",
+    )  # fmt: skip
+    cmd.set_defaults(handler=lambda a: app.compare(a.a, a.b, json_path=a.json))
 
 
 def _scenario_options(args: argparse.Namespace) -> dict[str, Any]:

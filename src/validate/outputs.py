@@ -59,12 +59,22 @@ def ensure_writable_dir(folder: Path) -> None:
         ) from None
 
 
-def refuse_foreign_results(target: Path, *, inputs: Iterable[Path]) -> None:
+def refuse_foreign_results(
+    target: Path,
+    *,
+    inputs: Iterable[Path],
+    ours: Callable[[Any], bool] | None = None,
+    what: str = "a validate results file",
+) -> None:
     """Results may replace an earlier results file, never anything else of the user's.
+
+    Args:
+        ours: Whether an existing file's JSON is of the kind written here (default: a
+            results file, with `checks` and `passed`); `what` names that kind.
 
     Raises:
         ValidateError: `target` is a directory, one of the `inputs`, or a file that is
-            not a validate results file.
+            not `what`.
     """
     if target.is_dir():
         raise ValidateError(f"--json {target} is a directory; give a file path")
@@ -74,14 +84,18 @@ def refuse_foreign_results(target: Path, *, inputs: Iterable[Path]) -> None:
     if target.exists():
         try:
             old = json.loads(target.read_text("utf-8"))
-            ours = isinstance(old, dict) and "checks" in old and "passed" in old
+            kept = ours(old) if ours is not None else _is_results(old)
         except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-            ours = False
-        if not ours:
+            kept = False
+        if not kept:
             raise ValidateError(
-                f"refusing to overwrite {target}: it is not a validate results file; "
+                f"refusing to overwrite {target}: it is not {what}; "
                 "choose another --json path or move it away"
             )
+
+
+def _is_results(doc: Any) -> bool:
+    return isinstance(doc, dict) and "checks" in doc and "passed" in doc
 
 
 def page_path(json_path: Path) -> Path:

@@ -7,6 +7,7 @@ Heavy imports (MuJoCo, Pinocchio, matplotlib) happen inside, once the arguments 
 to be sane, so refusals stay fast.
 """
 
+from validate.app.compare import compare
 from validate.app.crosscheck import crosscheck
 from validate.app.files import EXIT_BAD_INPUT, EXIT_FAIL, EXIT_PASS
 from validate.app.scenarios import (
@@ -21,6 +22,7 @@ __all__ = [
     "EXIT_BAD_INPUT",
     "EXIT_FAIL",
     "EXIT_PASS",
+    "compare",
     "convergence",
     "crosscheck",
     "engines",
