@@ -4,10 +4,12 @@ floor, the batched and continuous-time runs, and the `convergence` command."""
 from __future__ import annotations
 
 import json
+import tomllib
 
 import mujoco
 import numpy as np
 import pytest
+from helpers import ROOT
 
 from validate import pipeline
 from validate.__main__ import main
@@ -178,6 +180,29 @@ def test_convergence_command(tmp_path, capsys) -> None:
     foreign.write_text("mine")
     assert main(["convergence", "--json", str(foreign)]) == 2
     assert foreign.read_text() == "mine"
+
+
+@pytest.mark.slow
+def test_convergence_command_fails_a_damped_model(mutant, tmp_path, capsys) -> None:
+    """tests/mutants/mutants.toml's joint damping, through `convergence --model`: every
+    variant's errors stop shrinking, so the order checks fail while MuJoCo's warnings and
+    the runs' stability pass; one failing check fails the study, and the exit status
+    and the FAIL line say so."""
+    mutants = tomllib.loads((ROOT / "tests" / "mutants" / "mutants.toml").read_text("utf-8"))
+    (damping,) = [m for m in mutants["mutant"] if m["name"] == "joint damping"]
+    model = mutant(*(tuple(r) for r in damping["replace"]))
+    out = tmp_path / "out"
+    assert main(["convergence", "--model", str(model), "--out", str(out)]) == 1
+    printed = capsys.readouterr().out
+    doc = json.loads((out / "convergence.json").read_text())
+    failed = [c["name"] for c in doc["checks"] if not c["passed"]]
+    passed = [c["name"] for c in doc["checks"] if c["passed"]]
+    assert doc["passed"] is False
+    assert set(ORDER_CHECKS) | {CheckId.CONTINUOUS_TIME} <= set(failed)
+    assert {CheckId.WARNINGS, CheckId.STABLE} <= set(passed), "some checks still pass"
+    verdict = next(line for line in printed.splitlines() if line.startswith(("PASS", "FAIL")))
+    assert verdict.startswith(f"FAIL: {len(failed)} of {len(doc['checks'])} checks failed")
+    assert all(name in verdict for name in failed), verdict
 
 
 def test_study_steps_divide_an_oddly_timed_task(example3a) -> None:
