@@ -174,6 +174,7 @@ def _float32_balance(residual_j: float, *, steps: int = 6400, work_j: float = 14
         errors=(residual_j, 1.01 * residual_j, 0.99 * residual_j), expected_order=4,
         observed_order=float("nan") if 0.02 * residual_j <= floor else 0.0,
         extrapolated=0.97 * residual_j, floor=floor,
+        differences=(0.01 * residual_j, 0.02 * residual_j),
     )  # fmt: skip
     return energy.EnergyBalance(
         t=t, work=w, kinetic=w + residual, potential=0 * t, mujoco_kinetic=w + residual,
@@ -219,7 +220,7 @@ def test_a_coarse_run_above_the_floor_is_not_called_at_it() -> None:
     b = _float32_balance(4.22e-5)
     # verification.refine gives no order (NaN) when one pair of runs is within the floor.
     coarse = Refinement("energy residual", "J", (1e-3, 5e-4, 2.5e-4), (1e-3, 1e-12, 1e-12),
-                        4, float("nan"), 0.0, 1e-10)  # fmt: skip
+                        4, float("nan"), 0.0, 1e-10, (1e-3, 0.0))  # fmt: skip
     b = dataclasses.replace(b, refinements=(coarse, coarse))
     for float32 in (False, True):
         c = find(energy.checks_of(b, float32=float32), CheckId.ENERGY_MUJOCO)

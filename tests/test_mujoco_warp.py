@@ -166,7 +166,9 @@ def _tracking_result(errors: tuple[float, float, float], dt: float = 1e-3, order
     from validate.checks import tracking as tr
     from validate.checks.verification import Refinement
 
-    r = Refinement("end-effector error", "m", (dt, dt / 2, dt / 4), errors, order, 0.0, 0.0, 6e-6)
+    differences = (abs(errors[0] - errors[1]), abs(errors[1] - errors[2]))
+    r = Refinement("end-effector error", "m", (dt, dt / 2, dt / 4), errors, order, 0.0, 0.0, 6e-6,
+                   differences)  # fmt: skip
     summary = tr.Tracking(errors[0], errors[0], errors[0], errors[0], errors[0], r)
     z = np.zeros(3)
     return tr.TrackingError(summary, z, z, z, 0.5)

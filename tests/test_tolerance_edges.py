@@ -203,7 +203,8 @@ def test_rnea_is_what_the_equations_bound_holds(example3a, book_arm, model_path)
 
 def _tracking_error(error: float) -> TrackingError:
     refinement = Refinement("end-effector error", "m", (1e-3, 5e-4, 2.5e-4),
-                            (error, error / 4, error / 16), 2, 2.0, 0.0, 1e-15)  # fmt: skip
+                            (error, error / 4, error / 16), 2, 2.0, 0.0, 1e-15,
+                            (0.75 * error, 0.1875 * error))  # fmt: skip
     summary = Tracking(error, error / 2, error, error / 2, error, refinement)
     norm = np.array([0.0, error])
     return TrackingError(summary, norm, 0 * norm, norm, 1.0)
@@ -229,7 +230,7 @@ def _refinement(*, observed: float, expected: int = 2, error: float = 1e-6,
                 extrapolated: float = 0.0, floor: float = 1e-15) -> Refinement:  # fmt: skip
     return Refinement("end-effector error", "m", (1e-3, 5e-4, 2.5e-4),
                       (error, error / 4, error / 16), expected, observed, extrapolated,
-                      floor)  # fmt: skip
+                      floor, (0.75 * error, 0.1875 * error))  # fmt: skip
 
 
 @pytest.mark.parametrize("expected", [1, 2, 4])

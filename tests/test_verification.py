@@ -50,3 +50,50 @@ def test_a_pure_discretization_error_extrapolates_to_zero(order: int) -> None:
     r = _refined(order, np.zeros_like(LIMIT))
     assert r.extrapolated <= ROUNDOFF, (order, r.extrapolated)
     assert r.errors[0] > 1e6 * ROUNDOFF
+
+
+def _runs(d12: float, d23: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Three runs whose largest differences are d12 (dt vs dt/2) and d23 (dt/2 vs dt/4)."""
+    e3 = LIMIT
+    e2 = e3 + np.array([d23, 0.0])
+    return e2 + np.array([0.0, d12]), e2, e3
+
+
+FLOOR = 1e-10
+
+
+@pytest.mark.parametrize(
+    ("d12", "d23", "said"),
+    [
+        (
+            6.6e-10,
+            4.1e-11,
+            "at dt/2 and dt/4 differ by 4.1e-11 J, those at dt and dt/2 by 6.6e-10 J",
+        ),
+        (
+            4.1e-11,
+            6.6e-10,
+            "at dt and dt/2 differ by 4.1e-11 J, those at dt/2 and dt/4 by 6.6e-10 J",
+        ),
+    ],
+)
+def test_one_pair_at_round_off_is_not_called_all_three(d12: float, d23: float, said: str) -> None:
+    """Example 3A at --dt 0.0025: the energy residual's reruns at dt/2 and dt/4 are within
+    the floor, the run at dt is not. No order is observed, and the detail says which pair
+    is at round-off, not that all three runs are."""
+    r = verification.refine(_runs(d12, d23), quantity="energy residual", unit="J", dts=DTS,
+                            expected_order=4, floor=FLOOR)  # type: ignore[arg-type]  # fmt: skip
+    assert r.at_roundoff and r.differences == pytest.approx((d12, d23), rel=1e-5)
+    c = verification.order_check("order", r)
+    assert c.passed and c.value == 0.0
+    assert said in c.detail and "round-off floor 1e-10 J" in c.detail, c.detail
+    assert "three runs" not in c.detail and "nothing is left to converge" not in c.detail
+
+
+def test_all_three_runs_at_round_off_are_said_to_be() -> None:
+    r = verification.refine(_runs(5e-11, 4e-11), quantity="energy residual", unit="J", dts=DTS,
+                            expected_order=4, floor=FLOOR)  # type: ignore[arg-type]  # fmt: skip
+    c = verification.order_check("order", r)
+    assert r.at_roundoff and c.passed and c.value == 0.0
+    assert c.detail.startswith("the three runs (dt = 0.1, 0.05, 0.025 s) differ by no more than")
+    assert "nothing is left to converge" in c.detail

@@ -188,8 +188,7 @@ def _vanishes(r: Refinement) -> bool:
 def _all_within_floor(r: Refinement) -> bool:
     """Whether all three runs differ by no more than the round-off floor: only then is the
     residual at it (one close pair may be a coarse run above it and two at it)."""
-    e = r.errors
-    return max(abs(e[0] - e[1]), abs(e[1] - e[2])) <= r.floor
+    return max(r.differences) <= r.floor
 
 
 def _at_floor(floor: float, float32: bool, fails: bool) -> str:

@@ -46,6 +46,8 @@ class Refinement:
         observed_order: From the three runs; NaN when their differences are at round-off.
         extrapolated: The largest magnitude of its Richardson extrapolation to dt -> 0.
         floor: The round-off floor, in `unit`, below which differences are noise.
+        differences: The largest difference between the runs at dt and dt/2, and at dt/2
+            and dt/4, in `unit`: the order is observed only when both exceed `floor`.
     """
 
     quantity: str
@@ -56,6 +58,7 @@ class Refinement:
     observed_order: float
     extrapolated: float
     floor: float
+    differences: tuple[float, float]
 
     @property
     def at_roundoff(self) -> bool:
@@ -128,6 +131,7 @@ def refine(
         observed_order=observed,
         extrapolated=size(extrapolated),
         floor=floor,
+        differences=(d12, d23),
     )
 
 
@@ -136,10 +140,7 @@ def order_check(name: str, r: Refinement) -> Check:
     span = f"dt = {r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s"
     if r.at_roundoff:
         value = 0.0
-        detail = (
-            f"the three runs ({span}) differ by no more than the round-off floor "
-            f"{r.floor:.3g} {r.unit}: nothing is left to converge"
-        )
+        detail = _at_roundoff(r, span)
     else:
         value = abs(r.observed_order - r.expected_order)
         detail = (
@@ -159,6 +160,24 @@ def order_check(name: str, r: Refinement) -> Check:
         tolerances.ORDER,
         meaning=f"the {r.quantity} shrinks at the integrator's order as dt is halved",
         detail=detail,
+    )
+
+
+def _at_roundoff(r: Refinement, span: str) -> str:
+    """Which runs differ by no more than the floor: all three, or one pair of them (one
+    pair within it is enough to leave no order to observe)."""
+    (d12, d23), unit = r.differences, r.unit
+    floor = f"the round-off floor {r.floor:.3g} {unit}"
+    if max(d12, d23) <= r.floor:
+        return (
+            f"the three runs ({span}) differ by no more than {floor}: nothing is left to converge"
+        )
+    if d23 <= r.floor:
+        pairs = f"dt/2 and dt/4 differ by {d23:.3g} {unit}, those at dt and dt/2 by {d12:.3g}"
+    else:
+        pairs = f"dt and dt/2 differ by {d12:.3g} {unit}, those at dt/2 and dt/4 by {d23:.3g}"
+    return (
+        f"the runs ({span}) at {pairs} {unit}: one pair within {floor} leaves no order to observe"
     )
 
 
