@@ -22,8 +22,9 @@ import pytest
 from validate.arm import closed_form
 from validate.arm.params import Arm
 from validate.checks import audit, tolerances
-from validate.checks.check import CheckId
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.checks.check import Check, CheckId
+from validate.checks.torques import parts_scale
+from validate.engines import mujoco_arm, mujoco_effects, mujoco_model, mujoco_sim
 from validate.errors import ValidateError
 from validate.task import modelgen, scenario
 
@@ -36,6 +37,19 @@ M2_INERTIAL = '<inertial pos="1.0 0 0" mass="4.535" diaginertia="1e-12 1e-12 1e-
 
 def _replacements(name: str) -> tuple[tuple[str, str], ...]:
     return tuple((old, new) for old, new in LOOKALIKES[name]["replace"])
+
+
+def _assumptions(model: mujoco.MjModel) -> Check:
+    """The assumptions check of `model`, its effects taken at the identification
+    configurations with rates and accelerations of order one (seeded)."""
+    f = mujoco_arm.facts(model)
+    theta = np.array(audit.IDENTIFICATION_THETA)
+    rng = np.random.default_rng(3)
+    omega, alpha = rng.uniform(-1, 1, theta.shape), rng.uniform(-1, 1, theta.shape)
+    parts = closed_form.torques(theta, omega, alpha, f.arm)
+    gap = mujoco_effects.forward(model, theta, omega, parts.total).actuator_gap
+    effects = audit.task_effects(model, (theta, omega, alpha), gap, parts_scale(parts))
+    return audit.audit_assumptions(f, effects)
 
 
 def _facts(path: Path) -> mujoco_arm.ArmFacts:
@@ -102,8 +116,7 @@ def test_controls_go_to_the_actuator_of_each_joint(mutant, model_path) -> None:
 
 def test_a_mass_1_cm_off_joint_2_fails_naming_body_and_offset(mutant) -> None:
     path = mutant(('<inertial pos="1.0 0 0" mass="2.268"', '<inertial pos="0.99 0 0" mass="2.268"'))
-    f = _facts(path)
-    check = audit.audit_assumptions(f)
+    check = _assumptions(mujoco_arm.load(path))
     assert not check.passed and check.value == 1
     assert "body 'link1' (link 1) holds 2.268 kg 0.01 m from joint 2" in check.detail
 
@@ -131,22 +144,38 @@ def test_mass_position_edge(mutant, share, passes) -> None:
 
 @pytest.mark.parametrize(("share", "passes"), [(0.9, True), (1.1, False)])
 def test_point_mass_inertia_edge(mutant, share, passes) -> None:
-    """I <= PSEUDO_INERTIA_MAX m l^2 is a point mass; 10 % more is not."""
-    inertia = share * tolerances.PSEUDO_INERTIA_MAX * 4.535 * 1.0**2
+    """I <= PSEUDO_INERTIA_MAX (m1 + m2) l^2 is a point mass; 10 % more is not."""
+    inertia = share * tolerances.PSEUDO_INERTIA_MAX * (2.268 + 4.535) * 1.0**2
     text = f'diaginertia="{inertia!r} {inertia!r} {inertia!r}"'
     f = _facts(mutant((M2_INERTIAL, M2_INERTIAL.replace('diaginertia="1e-12 1e-12 1e-12"', text))))
     spread = audit.spread_masses(f)
     assert (spread == []) is passes
     if not passes:
-        assert spread[0].startswith("body 'link2' has inertia") and "m l^2" in spread[0]
+        assert spread[0].startswith("body 'link2' has inertia") and "(m1 + m2) l^2" in spread[0]
+
+
+def _rotor(mass: str, inertia: str) -> tuple[str, str]:
+    body = (
+        f'<body name="rotor"><inertial pos="0.3 0.2 0" mass="{mass}" '
+        f'diaginertia="{inertia} {inertia} {inertia}"/></body>'
+    )
+    return ('<joint name="joint2"/>', '<joint name="joint2"/>' + body)
 
 
 def test_a_massless_body_with_inertia_is_no_point_mass(mutant) -> None:
-    rotor = (
-        '<body name="rotor"><inertial pos="0 0 0" mass="0" diaginertia="1e-12 1e-12 1e-12"/></body>'
-    )
-    f = _facts(mutant(('<joint name="joint2"/>', '<joint name="joint2"/>' + rotor)))
-    assert audit.spread_masses(f) == ["body 'rotor' has inertia 1e-12 kg*m^2 (and no mass)"]
+    f = _facts(mutant(_rotor("0", "1e-9")))
+    assert audit.spread_masses(f) == [
+        "body 'rotor' has inertia 1e-09 kg*m^2 (1.47e-10 (m1 + m2) l^2)"
+    ]
+
+
+def test_a_near_massless_body_is_judged_against_the_arm(mutant) -> None:
+    """1e-14 kg with 1e-12 kg*m^2, 0.36 m from any point of the arm: 1e-12 of the arm's
+    (m1 + m2) l^2, which it cannot move; judged against its own mass it would be a rotor."""
+    f = _facts(mutant(_rotor("1e-14", "1e-12")))
+    assert audit.spread_masses(f) == [] and audit.stray_masses(f) == []
+    heavier = _facts(mutant(_rotor("1e-6", "1e-12")))
+    assert [s.split(" holds ")[0] for s in audit.stray_masses(heavier)] == ["body 'rotor' (link 2)"]
 
 
 def _terms_at_identification_states(arm: Arm) -> closed_form.DynamicsTerms:
@@ -221,7 +250,8 @@ def test_generated_model_passes_the_audit_at_every_scale(tmp_path, example3a, ma
     sc = _scaled(example3a, mass=mass, length=length)
     model = mujoco_arm.load(modelgen.write(sc, tmp_path / "arm.xml"))
     f = mujoco_arm.facts(model)
-    assert audit.audit_assumptions(f).passed, audit.audit_assumptions(f).detail
+    assumptions = _assumptions(model)
+    assert assumptions.passed, assumptions.detail
     theta = np.array(audit.IDENTIFICATION_THETA)
     engine, _ = mujoco_model.dynamics_terms(model, theta, np.zeros_like(theta))
     check = audit.audit_identification(_terms_at_identification_states(f.arm), engine)

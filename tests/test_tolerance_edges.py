@@ -34,7 +34,7 @@ from validate.checks.check import CheckId, find
 from validate.checks.terms import TermGap, TermsComparison
 from validate.checks.tracking import Tracking, TrackingError
 from validate.checks.verification import Refinement
-from validate.engines import mujoco_arm, pinocchio_model
+from validate.engines import mujoco_arm, mujoco_effects, pinocchio_model
 from validate.task import plan, scenario, trajectory
 
 EPS = 2.220446049250313e-16  # float64 machine epsilon
@@ -70,9 +70,27 @@ def test_arm_parameters_at_1e12_relative(book_arm, m1) -> None:
 
 
 def test_assumptions_allow_no_violation(facts) -> None:
-    assert audit.audit_assumptions(facts).passed
-    broken = audit.audit_assumptions(dataclasses.replace(facts, damping=(0.05, 0.0)))
+    inert = audit.TaskEffects(
+        settings=dict.fromkeys(mujoco_effects.SETTINGS, 0.0),
+        actuator=0.0,
+        tolerance=tolerances.effect_tolerance(125.0),
+    )
+    assert audit.audit_assumptions(facts, inert).passed
+    damped = dataclasses.replace(inert, settings={**inert.settings, "damping": 1e-6})
+    broken = audit.audit_assumptions(dataclasses.replace(facts, damping=(0.05, 0.0)), damped)
     assert (broken.value, broken.passed) == (1.0, False)
+    assert "no joint damping" in broken.detail and "adds up to 1e-06 N*m" in broken.detail
+
+
+@pytest.mark.parametrize(("share", "passes"), [(0.9, True), (1.1, False)])
+def test_a_setting_is_inert_up_to_its_tolerance(facts, share, passes) -> None:
+    tol = tolerances.effect_tolerance(125.0)
+    effects = audit.TaskEffects(
+        settings={**dict.fromkeys(mujoco_effects.SETTINGS, 0.0), "limits": share * tol.value},
+        actuator=0.0,
+        tolerance=tol,
+    )
+    assert audit.audit_assumptions(facts, effects).passed is passes
 
 
 def test_warnings_allow_none() -> None:

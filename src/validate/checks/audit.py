@@ -8,14 +8,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arm import closed_form
-from validate.arm.closed_form import DynamicsTerms
+from validate.arm.closed_form import DynamicsTerms, TorqueParts
 from validate.arm.params import UNITS, Arm
 from validate.arrays import FloatArray
 from validate.checks import tolerances
-from validate.checks.check import Check, CheckId, make_check
+from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
-from validate.engines import mujoco_model
+from validate.checks.torques import parts_scale
+from validate.engines import mujoco_effects, mujoco_model
 from validate.engines.mujoco_arm import ArmFacts
+from validate.task.plan import Plan
 
 # The arm configurations (theta1, theta2) [rad] at which the identified arm's M and G are
 # held to MuJoCo's, fixed before any run: theta2 over a whole turn, so cos theta2 (in M11
@@ -55,47 +57,99 @@ def position_atol(arm: Arm) -> float:
 
 def stray_masses(f: ArmFacts) -> list[str]:
     """The bodies whose mass sits neither on joint 2's axis nor at the end effector (nor,
-    on link 1, on joint 1's axis, where it never moves), one clause each naming the body."""
+    on link 1, on joint 1's axis, where it never moves), one clause each naming the body.
+
+    A mass m anywhere within the arm's reach adds at most m (l1 + l2)^2 to an entry of M
+    (and less, relative, to G): one that adds no more than the point-mass limit admits of
+    a pseudo-inertia, PSEUDO_INERTIA_MAX (m1 + m2) l^2, does nothing on the arm, however
+    far from a point it sits (a 1e-14 kg speck of a welded frame).
+    """
     atol = position_atol(f.arm)
+    reach = f.arm.l1 + f.arm.l2
+    inert = tolerances.PSEUDO_INERTIA_MAX * _arm_inertia(f.arm) / reach**2
     return [
         f"body '{b.body}' (link {b.joint}) holds {b.mass:.6g} kg {b.offset:.3g} m from {b.at}"
         for b in f.masses
-        if b.mass > 0 and b.offset > atol
+        if b.mass > inert and b.offset > atol
     ]
+
+
+def _arm_inertia(arm: Arm) -> float:
+    """(m1 + m2) l^2 [kg*m^2], l the shorter link: the scale of the arm's inertial torques
+    per unit acceleration, against which a body's own inertia or a stray mass is judged."""
+    return (arm.m1 + arm.m2) * min(arm.l1, arm.l2) ** 2
 
 
 def spread_masses(f: ArmFacts) -> list[str]:
     """The bodies whose own inertia is too large for a point mass, one clause each.
 
     The book's masses are points: a body's inertia I about its own centre adds I alpha to
-    the torques beside the point masses' m l^2 alpha, so it is judged relative to m l^2
-    for its mass m and the arm's shorter link l (its smallest lever).
+    the torques beside the point masses' m l^2 alpha. It is judged against the arm's
+    (m1 + m2) l^2, l the shorter link (the smallest lever): the torques it is added to,
+    so a near-massless body with a near-zero inertia (1e-14 kg, 1e-12 kg*m^2) is as inert
+    as it is, whatever its own mass.
     """
-    scale = min(f.arm.l1, f.arm.l2) ** 2
+    scale = _arm_inertia(f.arm)
     found = []
     for b in f.masses:
-        if b.inertia <= tolerances.PSEUDO_INERTIA_MAX * b.mass * scale:
+        if b.inertia <= tolerances.PSEUDO_INERTIA_MAX * scale:
             continue
-        # A massless body with an inertia is a rotor the book does not have.
-        share = f"{b.inertia / (b.mass * scale):.3g} m l^2" if b.mass > 0 else "and no mass"
-        found.append(f"body '{b.body}' has inertia {b.inertia:.3g} kg*m^2 ({share})")
+        found.append(
+            f"body '{b.body}' has inertia {b.inertia:.3g} kg*m^2 "
+            f"({b.inertia / scale:.3g} (m1 + m2) l^2)"
+        )
     return found
 
 
-def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
-    """(assumption, holds, what the model has) for each of the book's "off" switches."""
+@dataclass(frozen=True)
+class TaskEffects:
+    """What the model's settings do over the task's states (engines/mujoco_effects).
 
-    def zeros(values: tuple[float, ...]) -> bool:
-        return all(abs(v) <= tolerances.EXACT_ATOL for v in values)
+    Attributes:
+        settings: Setting of mujoco_effects.SETTINGS -> the largest joint force it adds
+            at the task's states [N*m].
+        actuator: The largest |qfrc_actuator - tau| for the task's torques [N*m].
+        tolerance: The bound under which an effect is none (tolerances.effect_tolerance).
+    """
 
-    gx, gy, gz = f.gravity
+    settings: dict[str, float]
+    actuator: float
+    tolerance: Tolerance
+
+    def inert(self, setting: str) -> bool:
+        return self.settings[setting] <= self.tolerance.value
+
+    def size(self, setting: str) -> str:
+        """The effect as a clause: what it adds on the task."""
+        return f"adds up to {self.settings[setting]:.3g} N*m on the task"
+
+
+def _assumptions(f: ArmFacts, e: TaskEffects) -> list[tuple[str, bool, str]]:
+    """(assumption, holds, what the model has) for each of the book's "off" switches.
+
+    A switch that MuJoCo computes a force for holds when that force is none over the
+    task's states (`e`): a damping its flag switches off, a limit the arm never reaches,
+    gravity along the hinge axes, a `ctrlrange` wider than every torque of the task. The
+    geometry (where masses sit, the axes, the zero angles) is read at theta = 0.
+    """
     stray, spread = stray_masses(f), spread_masses(f)
+    motors_apply = e.actuator <= e.tolerance.value
+    off = f"the motors apply up to {e.actuator:.3g} N*m off the task's torques"
+
+    def motor(name: str, plain: bool, have: str) -> tuple[str, bool, str]:
+        # An actuator setting holds when the motors apply the task's torques, or when it
+        # is the book's (the gap is then another setting's).
+        return (name, motors_apply or plain, f"{have}: {off}")
+
+    def effect(name: str, setting: str, have: str) -> tuple[str, bool, str]:
+        return (name, e.inert(setting), f"{have} {e.size(setting)}")
+
+    n = np.array(f.hinge_axes[0]) / np.linalg.norm(f.hinge_axes[0])
+    base = np.array(f.base)
+    base_in_plane = float(np.linalg.norm(base - (base @ n) * n))
+    other_motor = not (f.motor_settings or f.actuator_dynamics or f.bias)
     return [
-        (
-            "gravity along -y",
-            abs(gx) <= tolerances.EXACT_ATOL and abs(gz) <= tolerances.EXACT_ATOL and gy < 0,
-            f"gravity = {f.gravity}",
-        ),
+        effect("gravity along -y", "gravity direction", f"gravity = {f.gravity} m/s^2,"),
         (
             "hinge axes along +z",
             all(
@@ -109,34 +163,35 @@ def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
             "; ".join(stray),
         ),
         (
-            f"point masses (inertia <= {tolerances.PSEUDO_INERTIA_MAX:g} m l^2 for a body of "
-            "mass m, l the shorter link)",
+            f"point masses (inertia <= {tolerances.PSEUDO_INERTIA_MAX:g} (m1 + m2) l^2, l the "
+            "shorter link)",
             not spread,
             "; ".join(spread),
         ),
-        ("no joint damping", zeros(f.damping), f"damping = {f.damping} N*m*s/rad"),
-        ("no armature", zeros(f.armature), f"armature = {f.armature} kg*m^2"),
-        ("no friction loss", zeros(f.frictionloss), f"frictionloss = {f.frictionloss} N*m"),
-        ("no joint springs", zeros(f.stiffness), f"stiffness = {f.stiffness} N*m/rad"),
-        ("no joint limits", not any(f.limited), f"limited = {f.limited}"),
-        ("no contacts", not f.contact_pairs, "contacts are enabled and geoms can collide"),
-        (
+        effect("no joint damping", "damping", f"damping = {f.damping} N*m*s/rad"),
+        effect("no armature", "armature", f"armature = {f.armature} kg*m^2"),
+        effect("no friction loss", "frictionloss", f"frictionloss = {f.frictionloss} N*m"),
+        effect("no joint springs", "springs", f"stiffness = {f.stiffness} N*m/rad"),
+        effect("no joint limits", "limits", f"limited = {f.limited}:"),
+        effect("no contacts", "contacts", "contacts"),
+        motor(
             "motor gear 1",
-            zeros(tuple(g - 1 for g in f.gear)) and f.gear_extra <= tolerances.EXACT_ATOL,
+            all(abs(g - 1) <= tolerances.EXACT_ATOL for g in f.gear)
+            and f.gear_extra <= tolerances.EXACT_ATOL,
             f"gear = {f.gear}",
         ),
-        (
+        motor(
             "plain torque motors",
-            zeros(tuple(g - 1 for g in f.gain)) and not f.bias,
-            f"gain = {f.gain}, bias = {f.bias}",
+            all(abs(g - 1) <= tolerances.EXACT_ATOL for g in f.gain) and other_motor,
+            "; ".join([f"gain = {f.gain}, bias = {f.bias}", *f.motor_settings]),
         ),
-        ("no control limits", not any(f.ctrl_limited), f"ctrllimited = {f.ctrl_limited}"),
-        ("no force limits", not any(f.force_limited), f"forcelimited = {f.force_limited}"),
-        ("no fluid forces", f.fluid <= tolerances.EXACT_ATOL, f"density/viscosity up to {f.fluid}"),
+        motor("no control limits", not any(f.ctrl_limited), f"ctrllimited = {f.ctrl_limited}"),
+        motor("no force limits", not any(f.force_limited), f"forcelimited = {f.force_limited}"),
+        effect("no fluid forces", "fluid", f"density/viscosity up to {f.fluid}"),
         (
             "joint 1 at the origin",
-            max(abs(x) for x in f.base) <= position_atol(f.arm),
-            f"joint 1 at {f.base} m",
+            base_in_plane <= position_atol(f.arm),
+            f"joint 1 at {f.base} m, {base_in_plane:.3g} m from the hinge axis through the origin",
         ),
         (
             "angles from +x (both links along +x at theta = 0)",
@@ -144,38 +199,68 @@ def _assumptions(f: ArmFacts) -> list[tuple[str, bool, str]]:
             f"at theta = 0 link 1 points {f.zero_angles[0]:.6g} rad from +x and link 2 "
             f"{f.zero_angles[1]:.6g} rad from link 1",
         ),
-        ("gravity and actuation enabled", not f.disabled, f"disabled: {', '.join(f.disabled)}"),
         (
-            "no gravity compensation",
-            f.gravcomp <= tolerances.EXACT_ATOL,
-            f"gravcomp up to {f.gravcomp}",
+            "gravity and actuation enabled",
+            "mjDSBL_GRAVITY" not in f.disabled
+            and ("mjDSBL_ACTUATION" not in f.disabled or motors_apply),
+            f"disabled: {', '.join(f.disabled)}",
         ),
-        (
+        effect("no gravity compensation", "gravcomp", f"gravcomp up to {f.gravcomp}"),
+        motor(
             "motors without dynamics",
             not f.actuator_dynamics,
             "an actuator has activation dynamics or a non-fixed gain",
         ),
-        (
+        effect(
             "no equality constraints, tendons or contact pairs",
-            f.constraints == 0,
-            f"{f.constraints} equality constraints, tendons and contact pairs",
+            "equality",
+            f"{f.constraints} equality constraints, tendons and contact pairs; equality",
         ),
     ]
 
 
-def audit_assumptions(f: ArmFacts) -> Check:
-    """The book's modelling assumptions, each of which the model must keep."""
-    items = _assumptions(f)
+def audit_assumptions(f: ArmFacts, effects: TaskEffects) -> Check:
+    """The book's modelling assumptions, each of which the model must keep on the task."""
+    items = _assumptions(f, effects)
     broken = [f"{name}: {have}" for name, holds, have in items if not holds]
-    detail = "; ".join(broken) if broken else f"all {len(items)} assumptions hold"
+    detail = "; ".join(broken) if broken else f"all {len(items)} assumptions hold on the task"
     return make_check(
         CheckId.ASSUMPTIONS,
         len(broken),
         tolerances.ASSUMPTIONS,
         meaning="the arm is placed and driven as the book's: base at the origin, angles from "
         "+x, point masses at joint 2 and the end effector only, gravity acting, plain torque "
-        "motors, and no contacts, limits, damping, armature, friction, springs or constraints",
+        "motors, and no contacts, limits, damping, armature, friction, springs or constraints "
+        "acting on the task (a setting that does nothing on the task's states keeps them)",
         detail=detail,
+    )
+
+
+def audit_forward(
+    book: DynamicsTerms, qacc: FloatArray, tau: FloatArray, t: FloatArray, scale: float
+) -> Check:
+    """MuJoCo's forward dynamics for the task's torques against the identified arm's.
+
+    Args:
+        book: closed_form.terms of the identified arm at the states, shape (n, 2[, 2]).
+        qacc: MuJoCo's qacc for the controls of `tau` at the same states [rad/s^2].
+        tau: The torques applied [N*m], shape (n, 2).
+        t: Each state's time on the task [s], shape (n,).
+        scale: The task's largest torque or torque part [N*m].
+    """
+    residual = np.einsum("nij,nj->ni", book.mass, qacc) + book.velocity + book.gravity - tau
+    worst = np.abs(residual)
+    k, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
+    value = float(worst.max()) / scale
+    return make_check(
+        CheckId.FORWARD_DYNAMICS,
+        value,
+        tolerances.FORWARD_DYNAMICS,
+        meaning="MuJoCo, given the controls of the task's torques, accelerates the arm as the "
+        "book's arm: M qacc + c + G = tau over the task's states and a neighbourhood of them "
+        "(whatever the file writes, this is what it does)",
+        detail=f"largest at joint {j + 1}, t = {t[k]:.3f} s: {worst[k, j]:.3g} N*m of "
+        f"{scale:.4g} N*m",
     )
 
 
@@ -218,28 +303,84 @@ def audit_identification(book: DynamicsTerms, engine: DynamicsTerms) -> Check:
 
 @dataclass(frozen=True)
 class Audit:
-    """The model audit's three checks."""
+    """The model audit's four checks."""
 
     parameters: Check
     identification: Check
+    forward: Check
     assumptions: Check
 
 
+# The neighbourhood of the task's states the forward dynamics are held on: each state
+# moved by up to NEIGHBOURHOOD rad in angle and NEIGHBOURHOOD of the largest rate in rate
+# (a fixed seed), so a setting that acts only off the exact path (a limit grazed, a
+# dead band) shows, while one the task never comes near does not.
+NEIGHBOURHOOD = 1e-3
+_SEED = 0
+
+
+def _neighbourhood(q: FloatArray, qd: FloatArray) -> tuple[FloatArray, FloatArray]:
+    rng = np.random.default_rng(_SEED)
+    rate = max(float(np.abs(qd).max()), 1.0)
+    dq = rng.uniform(-NEIGHBOURHOOD, NEIGHBOURHOOD, q.shape)
+    dqd = rng.uniform(-NEIGHBOURHOOD, NEIGHBOURHOOD, qd.shape) * rate
+    return np.concatenate([q, q + dq]), np.concatenate([qd, qd + dqd])
+
+
+def task_effects(
+    model: mujoco_model.Model,
+    states: tuple[FloatArray, FloatArray, FloatArray],
+    actuator_gap: FloatArray,
+    scale: float,
+) -> TaskEffects:
+    """What the model's settings do on the task.
+
+    Args:
+        model: The compiled arm.
+        states: The task's (theta, omega, alpha) [rad], [rad/s], [rad/s^2], each (n, 2).
+        actuator_gap: What the motors apply beyond the task's torques [N*m], shape (m, 2)
+            (mujoco_effects.forward).
+        scale: The task's largest torque or torque part [N*m].
+    """
+    settings = mujoco_effects.setting_effects(model, *states)
+    return TaskEffects(
+        settings={name: float(np.abs(f).max()) for name, f in settings.items()},
+        actuator=float(np.abs(actuator_gap).max()),
+        tolerance=tolerances.effect_tolerance(scale),
+    )
+
+
+def audit_model(
+    model: mujoco_model.Model, facts: ArmFacts, plan: Plan, parts: TorqueParts, scenario: Arm
+) -> Audit:
+    """The model audit of `model` on the task `plan`, whose states' book torques are
+    `parts`, against the `scenario`'s arm."""
+    theta = np.array(IDENTIFICATION_THETA)
+    still = np.zeros_like(theta)
+    engine, _ = mujoco_model.dynamics_terms(model, theta, still)
+    s, arm = plan.states, facts.arm
+    q, qd = _neighbourhood(s.theta, s.omega)
+    tau = np.concatenate([parts.total, parts.total])
+    motion = mujoco_effects.forward(model, q, qd, tau)
+    times = np.concatenate([s.t, s.t])
+    scale = parts_scale(parts)
+    return Audit(
+        parameters=audit_parameters(arm, scenario),
+        identification=audit_identification(closed_form.terms(theta, still, arm), engine),
+        forward=audit_forward(closed_form.terms(q, qd, arm), motion.qacc, tau, times, scale),
+        assumptions=audit_assumptions(
+            facts, task_effects(model, (s.theta, s.omega, s.alpha), motion.actuator_gap, scale)
+        ),
+    )
+
+
 class AuditStage(Stage):
-    """The model file encodes the scenario's arm, is that arm to MuJoCo, and keeps the
-    book's assumptions."""
+    """The model file encodes the scenario's arm, is that arm to MuJoCo, does on the task
+    what the book's arm does, and keeps the book's assumptions there."""
 
     def run(self, evidence: Evidence) -> Audit:
-        theta = np.array(IDENTIFICATION_THETA)
-        still = np.zeros_like(theta)
-        engine, _ = mujoco_model.dynamics_terms(evidence.model, theta, still)
-        return Audit(
-            parameters=audit_parameters(evidence.facts.arm, evidence.scenario.arm),
-            identification=audit_identification(
-                closed_form.terms(theta, still, evidence.facts.arm), engine
-            ),
-            assumptions=audit_assumptions(evidence.facts),
-        )
+        e = evidence
+        return audit_model(e.model, e.facts, e.plan, e.parts, e.scenario.arm)
 
     def checks(self, result: Audit, evidence: Evidence) -> tuple[Check, ...]:
-        return (result.parameters, result.identification, result.assumptions)
+        return (result.parameters, result.identification, result.forward, result.assumptions)

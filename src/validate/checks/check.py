@@ -18,6 +18,7 @@ class CheckId(StrEnum):
     ARM_PARAMETERS = "model audit: arm parameters"
     ASSUMPTIONS = "model audit: book assumptions"
     IDENTIFICATION = "model audit: identified arm is MuJoCo's (M, G)"
+    FORWARD_DYNAMICS = "model audit: MuJoCo's forward dynamics over the task"
     TORQUE_RNEA = "torque: analytic vs RNEA"
     TORQUE_MJ_INVERSE = "torque: analytic vs mj_inverse"
     TRACKING = "tracking: max end-effector error"

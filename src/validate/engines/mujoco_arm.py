@@ -127,6 +127,8 @@ class ArmFacts:
         gravcomp: Largest |gravcomp| of a moving body (gravity compensation).
         actuator_dynamics: Whether any actuator has activation dynamics or a non-fixed gain.
         constraints: Equality constraints plus tendons plus explicit contact pairs.
+        motor_settings: Other settings that can change what a motor applies
+            (actuatorfrcrange, disabled actuator groups, delay), one clause each.
     """
 
     arm: Arm
@@ -152,11 +154,17 @@ class ArmFacts:
     gravcomp: float
     actuator_dynamics: bool
     constraints: int
+    motor_settings: tuple[str, ...]
 
 
 def facts(model: mujoco.MjModel) -> ArmFacts:
-    """Identifies the arm's parameters and reads the model's "off" switches at q = 0."""
+    """Identifies the arm's parameters and reads the model's "off" switches at q = 0.
+
+    At the book's theta = 0, which is qpos = 0 (the harness commands qpos = theta), not at
+    the file's reference pose qpos0: a joint `ref` moves qpos0, not the book's zero.
+    """
     data = mujoco.MjData(model)
+    data.qpos[:] = 0.0
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
     body1, body2 = (int(b) for b in model.jnt_bodyid)
@@ -206,7 +214,25 @@ def facts(model: mujoco.MjModel) -> ArmFacts:
             or np.any(model.actuator_gainprm[:, 1:] != 0)
         ),
         constraints=int(model.neq + model.ntendon + model.npair),
+        motor_settings=_motor_settings(model),
     )
+
+
+def _motor_settings(model: mujoco.MjModel) -> tuple[str, ...]:
+    """MuJoCo's settings beyond gear, gain, bias, ranges and dynamics that can change what
+    a motor applies, one clause each: the audit names them when the motors are off."""
+    found = []
+    for j in range(model.njnt):
+        if model.jnt_actfrclimited[j]:
+            low, high = model.jnt_actfrcrange[j]
+            found.append(f"joint {j + 1} actuatorfrcrange [{low:g}, {high:g}] N*m")
+    for a in range(model.nu):
+        if model.opt.disableactuator & (1 << int(model.actuator_group[a])):
+            found.append(f"actuator {a + 1}'s group {int(model.actuator_group[a])} is disabled")
+        delay = float(getattr(model, "actuator_delay", np.zeros(model.nu))[a])
+        if delay > 0:
+            found.append(f"actuator {a + 1} delays its control by {delay:g} s")
+    return tuple(found)
 
 
 def _body_masses(
