@@ -54,7 +54,7 @@ def _models() -> tuple[mujoco.MjModel, pin.Model, closed_form.Arm]:
     path = scenario.default_model_path()
     model = mujoco_arm.load(path)
     facts = mujoco_arm.facts(model)
-    return model, pinocchio_model.load_arm(path, gravity=np.array(facts.gravity)), facts.arm
+    return model, pinocchio_model.from_mujoco(model), facts.arm
 
 
 def torques(*, n: int, rounds: int) -> Record:

@@ -13,7 +13,7 @@ import pytest
 from validate import pipeline
 from validate.arm import closed_form
 from validate.arm.params import Arm
-from validate.engines import pinocchio_model
+from validate.engines import mujoco_arm, pinocchio_model
 
 SEED = 1
 # Torques reach ~1e2 N*m and both sides are a few dozen float64 operations.
@@ -73,7 +73,7 @@ def test_named_parts_are_the_book_terms(book_arm, assert_close) -> None:
 @pytest.mark.parametrize("seed", [SEED, SEED + 1])
 def test_book_torques_equal_rnea_at_random_states(seed, book_arm, model_path, assert_close):
     theta, omega, alpha = random_states(1000, seed)
-    model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+    model = pinocchio_model.from_mujoco(mujoco_arm.load(model_path))
     assert_close(closed_form.torques(theta, omega, alpha, book_arm).total,
                  pinocchio_model.rnea(model, theta, omega, alpha), atol=RNEA_ATOL, rtol=0,
                  msg="(3.14)/(3.21) vs Pinocchio RNEA")  # fmt: skip

@@ -9,7 +9,7 @@ import pytest
 from validate.arm import closed_form, kinematics
 from validate.checks import equations, tolerances, torques
 from validate.checks.check import CheckId, find
-from validate.engines import pinocchio_model
+from validate.engines import mujoco_arm, pinocchio_model
 from validate.task import plan, trajectory
 
 MISPRINTED = {"(3.13)", "(3.19)", "(3.20)"}
@@ -31,7 +31,7 @@ def tol(motion, book_arm):
 
 @pytest.fixture(scope="module")
 def evaluated(motion, book_arm, model_path, tol):
-    model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+    model = pinocchio_model.from_mujoco(mujoco_arm.load(model_path))
     tau = pinocchio_model.rnea(model, motion.theta, motion.omega, motion.alpha)
     return equations.evaluate(motion.theta, motion.omega, motion.alpha, book_arm, tau_rnea=tau,
                               tolerance=tol.value)  # fmt: skip

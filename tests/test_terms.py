@@ -47,8 +47,8 @@ def lagrange_terms(theta, omega, arm: Arm):
 
 @pytest.fixture(scope="module")
 def pinocchio_arm(model_path, book_arm):
-    """The shipped model in Pinocchio, with the book's gravity (it does not read the MJCF's)."""
-    return pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+    """The shipped model in Pinocchio, built from MuJoCo's compiled model (its gravity too)."""
+    return pinocchio_model.from_mujoco(mujoco_arm.load(model_path))
 
 
 @pytest.fixture(scope="module")

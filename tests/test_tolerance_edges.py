@@ -188,7 +188,7 @@ def test_rnea_is_what_the_equations_bound_holds(example3a, book_arm, model_path)
     """Not only synthetic: RNEA of the shipped model (with its pseudo-inertias) passes."""
     s = trajectory.sample(example3a.path, book_arm, elbow="pos",
                           t=plan.step_grid(example3a.path, 0.01))  # fmt: skip
-    model = pinocchio_model.load_arm(model_path, gravity=np.array([0.0, -book_arm.g, 0.0]))
+    model = pinocchio_model.from_mujoco(mujoco_arm.load(model_path))
     tau = pinocchio_model.rnea(model, s.theta, s.omega, s.alpha)
     tol = tolerances.equations_tolerance(
         torques.parts_scale(closed_form.torques(s.theta, s.omega, s.alpha, book_arm))

@@ -225,7 +225,8 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
             f"({audit.detail}): {exc}"
         ) from None
     s = run_plan.states
-    pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
+    # Pinocchio's RNEA on MuJoCo's compiled parameters: no quirk of a parser can change them.
+    pin_model = pinocchio_model.from_mujoco(model)
     if engine == "warp":
         # All states in one launch, one per Warp world; Warp raises no MuJoCo warnings.
         tau_engine = mujoco_warp.inverse(model, s.theta, s.omega, s.alpha)

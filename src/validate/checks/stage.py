@@ -55,7 +55,7 @@ class Evidence:
         facts: What the compiled model says (its arm drives the torques and the plan).
         plan: Step grid, cross-check states and held controls.
         model: MuJoCo's compiled arm.
-        pin_model: Pinocchio's model of the same file, with MuJoCo's gravity.
+        pin_model: Pinocchio's model of MuJoCo's compiled arm (its gravity and armature).
         parts: The book's torques (3.14)/(3.21) on the plan's states, by named part.
         tau_rnea: Pinocchio's RNEA on the same states [N*m], shape (n, 2).
         tau_mujoco: MuJoCo's `mj_inverse` on the same states [N*m], shape (n, 2).

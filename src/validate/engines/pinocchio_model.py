@@ -1,6 +1,10 @@
-"""Pinocchio adapter: URDF or MJCF as a Pinocchio model; RNEA, M, c and G over many states.
+"""Pinocchio adapter: a Pinocchio model from MuJoCo's compiled model, or from a URDF or MJCF
+file by Pinocchio's own parsers; RNEA, M, c and G over many states.
 
-Every `pin.rnea` call of the harness is in this module. Joints are matched to MuJoCo's
+Every `pin.rnea` call of the harness is in this module. :func:`from_mujoco` builds the
+model from what MuJoCo compiled (the run's RNEA: Pinocchio's algorithm on MuJoCo's
+parameters, so no parser quirk can change them); :func:`load` parses the file (the
+cross-check's, which compares the two libraries' readings of it). Joints are matched to MuJoCo's
 by name where the two libraries may order them differently (:func:`rnea_by_name`); a
 URDF `continuous` joint is a Pinocchio joint with two coordinates (cos q, sin q) and
 one velocity, and is fed from the angle q.
@@ -12,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 
@@ -37,6 +42,8 @@ def load(path: Path, *, fmt: str) -> pin.Model:
 
     The model keeps the gravity Pinocchio gives it: URDF has no gravity and
     `buildModelFromMJCF` ignores `<option gravity>`, so both start at (0, 0, -9.81).
+    The cross-check's (which compares the two libraries' readings) and the run's finding
+    on Pinocchio's reading of its file; the run's own RNEA is :func:`from_mujoco`'s.
 
     Raises:
         ValidateError: Pinocchio cannot read the file.
@@ -50,27 +57,88 @@ def load(path: Path, *, fmt: str) -> pin.Model:
         ) from None
 
 
-def load_arm(path: str | Path, *, gravity: FloatArray) -> pin.Model:
-    """Builds the two-hinge arm from its MJCF file, with MuJoCo's gravity copied in.
+def from_mujoco(mj: mujoco.MjModel) -> pin.Model:
+    """Pinocchio's model of MuJoCo's compiled model: the same bodies, joints and numbers.
 
-    `buildModelFromMJCF` does not read `<option gravity>` (the model keeps
-    (0, 0, -9.81)), so the caller passes MuJoCo's `opt.gravity`.
-
-    Args:
-        path: MJCF file, already compiled by MuJoCo.
-        gravity: Gravity vector in [m/s^2], shape (3,).
+    Each body is placed in its parent by body_pos and body_quat; each hinge is a revolute
+    joint about jnt_axis (RX, RY or RZ when the axis is one of the body's), each slide a
+    prismatic one, at jnt_pos in the body; MuJoCo turns a joint by qpos - qpos0 (its
+    `ref`), so the joint's placement is turned back by qpos0 and q is MuJoCo's qpos. A
+    body without joints is welded to its parent's joint, its inertia appended there with
+    the composed placement; bodies welded to the world are static and carry nothing.
+    Inertias are body_mass at body_ipos with diag(body_inertia) on the axes body_iquat
+    turns to; armature is dof_armature; gravity is opt.gravity, zero when MuJoCo's
+    gravity is disabled (mjDSBL_GRAVITY). Joints keep MuJoCo's names ("#j" for an unnamed
+    one) and order, so q, v and tau are in MuJoCo's qpos, qvel and dof order.
 
     Raises:
-        ValidateError: if Pinocchio cannot parse the file or finds other than 2 joints.
+        ValidateError: a free or ball joint (one line; the run takes hinges and slides).
     """
-    model = load(Path(path), fmt="mjcf")
-    if model.nq != 2 or model.nv != 2:
-        raise ValidateError(
-            f"Pinocchio reads model file {path} as nq = {model.nq}, nv = {model.nv}, not a "
-            "two-hinge arm; it reads only the first top-level body"
+    model = pin.Model()
+    name = lambda obj, i: mujoco.mj_id2name(mj, obj, i) or f"#{i}"  # noqa: E731
+    # Per body: the Pinocchio joint it moves with and its frame's placement in that joint.
+    joint_of, placed = [0] * mj.nbody, [pin.SE3.Identity()] * mj.nbody
+    frame_of = [0] * mj.nbody  # the world is Pinocchio's frame 0, the universe
+    for b in range(1, mj.nbody):
+        parent = int(mj.body_parentid[b])
+        jid = joint_of[parent]
+        here = placed[parent] * _se3(mj.body_quat[b], mj.body_pos[b])
+        for j in range(int(mj.body_jntadr[b]), int(mj.body_jntadr[b] + mj.body_jntnum[b])):
+            joint, at = _joint(mj, j)
+            jid = model.addJoint(jid, joint, here * at, name(mujoco.mjtObj.mjOBJ_JOINT, j))
+            # The body (and its next joint) in this joint's frame: MuJoCo turns a body
+            # about each joint's anchor in turn (by qpos - ref, which `at` holds).
+            here = pin.SE3(np.eye(3), -np.array(mj.jnt_pos[j], dtype=float))
+        joint_of[b], placed[b] = jid, here
+        if jid == 0:
+            continue  # welded to the world: static, no dynamics
+        R = _se3(mj.body_iquat[b], np.zeros(3)).rotation
+        inertia = pin.Inertia(
+            float(mj.body_mass[b]), mj.body_ipos[b].copy(), R @ np.diag(mj.body_inertia[b]) @ R.T
         )
-    model.gravity.linear = np.asarray(gravity, dtype=float)
+        model.appendBodyToJoint(jid, inertia, here)
+        frame_of[b] = model.addBodyFrame(
+            name(mujoco.mjtObj.mjOBJ_BODY, b), jid, here, frame_of[parent]
+        )
+    model.armature[:] = mj.dof_armature
+    off = mj.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    model.gravity.linear = np.zeros(3) if off else np.array(mj.opt.gravity, dtype=float)
     return model
+
+
+def _se3(quat_wxyz: FloatArray, pos: FloatArray) -> pin.SE3:
+    """A placement from MuJoCo's (w, x, y, z) quaternion (normalized) and a position."""
+    w, x, y, z = (float(c) for c in quat_wxyz)
+    rotation = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+    return pin.SE3(rotation, np.array(pos, dtype=float))
+
+
+def _joint(mj: mujoco.MjModel, j: int) -> tuple[pin.JointModel, pin.SE3]:
+    """Joint j of MuJoCo as a Pinocchio joint model and its placement in the body frame."""
+    kind, axis = int(mj.jnt_type[j]), np.array(mj.jnt_axis[j], dtype=float)
+    axis /= np.linalg.norm(axis)
+    ref = float(mj.qpos0[mj.jnt_qposadr[j]])
+    aligned = [k for k in range(3) if abs(axis[k]) == 1.0]
+    if kind == mujoco.mjtJoint.mjJNT_HINGE:
+        if aligned and axis[aligned[0]] > 0:
+            joint = (pin.JointModelRX, pin.JointModelRY, pin.JointModelRZ)[aligned[0]]()
+        else:
+            joint = pin.JointModelRevoluteUnaligned(axis)
+        # Turned back by ref about the axis: Pinocchio's q turns it by qpos - ref too.
+        back = pin.SE3(pin.exp3(-ref * axis), np.zeros(3))
+    elif kind == mujoco.mjtJoint.mjJNT_SLIDE:
+        if aligned and axis[aligned[0]] > 0:
+            joint = (pin.JointModelPX, pin.JointModelPY, pin.JointModelPZ)[aligned[0]]()
+        else:
+            joint = pin.JointModelPrismaticUnaligned(axis)
+        back = pin.SE3(np.eye(3), -ref * axis)
+    else:
+        kind_name = mujoco.mjtJoint(kind).name.removeprefix("mjJNT_").lower()
+        raise ValidateError(
+            f"joint {mujoco.mj_id2name(mj, mujoco.mjtObj.mjOBJ_JOINT, j) or j!r} is a "
+            f"{kind_name} joint; the harness's RNEA takes hinge and slide joints only"
+        )
+    return joint, pin.SE3(np.eye(3), np.array(mj.jnt_pos[j], dtype=float)) * back
 
 
 def error_message(exc: Exception) -> str:
