@@ -30,6 +30,7 @@ from validate.checks.stage import Evidence, Rerun, Stage
 from validate.checks.terms import TermsStage
 from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
+from validate.crosscheck import parser_finding
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
 from validate.errors import ValidateError
 from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
@@ -116,7 +117,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         environment=provenance.environment(model_path),
         series=_series(evidence, tracking),
         identified=IdentifiedArm(arm=evidence.facts.arm, masses=evidence.facts.masses),
-        warnings=feasible.warnings,
+        warnings=feasible.warnings + parser_finding.of_run(evidence, model_path),
         **{stage.field: results[stage] for stage in DEPTH_STAGES if stage.field is not None},
     )
 

@@ -140,6 +140,15 @@ def pinocchio_bodies(model: pin.Model) -> dict[str, JointBody]:
     return found
 
 
+def top_level_bodies(model: mujoco.MjModel) -> tuple[str, ...]:
+    """The names of the bodies that are the world's children, in MuJoCo's order."""
+    return tuple(
+        mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"#{b}"
+        for b in range(1, model.nbody)
+        if model.body_parentid[b] == 0
+    )
+
+
 @dataclass(frozen=True)
 class PassiveFacts:
     """The passive forces a model has beyond its joints' own springs and dampers.
