@@ -30,6 +30,7 @@ from validate.checks.stage import Evidence, Rerun, Stage
 from validate.checks.terms import TermsStage
 from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
+from validate.crosscheck import parser_finding
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
 from validate.errors import ValidateError
 from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
@@ -116,7 +117,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         environment=provenance.environment(model_path),
         series=_series(evidence, tracking),
         identified=IdentifiedArm(arm=evidence.facts.arm, masses=evidence.facts.masses),
-        warnings=feasible.warnings,
+        warnings=feasible.warnings + parser_finding.of_run(evidence, model_path),
         **{stage.field: results[stage] for stage in DEPTH_STAGES if stage.field is not None},
     )
 
@@ -225,7 +226,8 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
             f"({audit.detail}): {exc}"
         ) from None
     s = run_plan.states
-    pin_model = pinocchio_model.load_arm(model_path, gravity=np.array(facts.gravity))
+    # Pinocchio's RNEA on MuJoCo's compiled parameters: no quirk of a parser can change them.
+    pin_model = pinocchio_model.from_mujoco(model)
     if engine == "warp":
         # All states in one launch, one per Warp world; Warp raises no MuJoCo warnings.
         tau_engine = mujoco_warp.inverse(model, s.theta, s.omega, s.alpha)
