@@ -39,6 +39,9 @@ GRID_RTOL = 1e-12
 # let any dt "divide"). pipeline.refuse_too_fine holds the reruns to it, and
 # pipeline.refuse_beyond_memory judges memory, both before a run starts.
 MAX_STEPS = 4_000_000
+# The solution verification reruns every run at dt/2 and dt/4: the finest rerun takes this
+# many times the run's steps, and MAX_STEPS holds it (pipeline.refuse_too_fine).
+FINEST_RERUN = 4
 
 
 def check_timestep(path: StraightLinePath, dt: float) -> None:
@@ -68,6 +71,27 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
                 f"({when / dt:.12g} steps, not a whole number to {GRID_RTOL:g} relative); "
                 f"choose a dt that does, such as {suggest_dt(dt, [w for _, w in times]):g} s"
             )
+
+
+def refusal(path: StraightLinePath, dt: float) -> str | None:
+    """Why a run of `path` at `dt` would be refused, in a few words; None when it is not.
+
+    The run's own grid (:func:`check_timestep`) and its finest rerun at dt/4, which
+    pipeline.refuse_too_fine holds to MAX_STEPS: the one rule for a dt the harness accepts,
+    so that advice never names a dt the run would refuse.
+    """
+    try:
+        check_timestep(path, dt)
+    except ValidateError:
+        return f"dt = {dt:g} s does not divide the task's times or makes too many steps"
+    steps = round(path.duration / dt)
+    if FINEST_RERUN * steps > MAX_STEPS:
+        return (
+            f"its rerun at dt/{FINEST_RERUN} would make {FINEST_RERUN * steps:.3g} steps, more "
+            f"than the {MAX_STEPS:.0e} the harness runs; the finest dt it runs is "
+            f"{FINEST_RERUN * path.duration / MAX_STEPS:.3g} s"
+        )
+    return None
 
 
 def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
