@@ -76,7 +76,7 @@ def run_scenario(
 
         mujoco_warp.require()
     from validate import pipeline
-    from validate.checks import convergence
+    from validate.checks import conditioning, convergence
     from validate.render import html, text
     from validate.task import feasibility
 
@@ -94,6 +94,8 @@ def run_scenario(
     convergence.require_quick_study(sc.path, sc.arm, sc.dt)  # and one its study could not fit
     pipeline.refuse_too_fine(sc)  # ... and one too fine for its reruns at dt/2, dt/4
     pipeline.refuse_beyond_memory(sc)  # ... or for this machine's memory
+    # ... or beyond MuJoCo's limits, or held to a bound the open loop makes unmeetable
+    conditioning.refuse(sc, generated=r.generated)
     outputs.ensure_writable_dir(json_path.parent)
     if series_path is not None:
         outputs.ensure_writable_dir(series_path.parent)
@@ -226,7 +228,7 @@ def engines(
 
     mujoco_warp.require(what="`engines`")  # first: before anything is read or written
     from validate import pipeline, sidebyside
-    from validate.checks import convergence
+    from validate.checks import conditioning, convergence
     from validate.render import html, text
     from validate.task import feasibility
 
@@ -239,6 +241,7 @@ def engines(
     feasibility.check(sc)
     convergence.require_quick_study(sc.path, sc.arm, sc.dt)  # the sweep's order needs its fit
     pipeline.refuse_too_fine(sc)  # the sweep goes down to dt/4, as a run's reruns do
+    conditioning.refuse_engine_limits(sc, generated=r.generated)  # mjMAXVAL, mjMINVAL
     outputs.ensure_writable_dir(r.json_path.parent)
     with _model_kept(r) as kept:
         started = datetime.now(UTC)

@@ -17,7 +17,7 @@ import numpy as np
 from validate.arm.energy import point_mass_energy, work_of_held_torques
 from validate.arm.params import Arm
 from validate.arrays import Decimation, FloatArray, decimation
-from validate.checks import tolerances, tolerances_float32, verification
+from validate.checks import conditioning, tolerances, tolerances_float32, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
@@ -126,7 +126,9 @@ def balance(
     )
 
 
-def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, ...]:
+def checks_of(
+    result: EnergyBalance, *, float32: bool = False, energy_scale: float = 0.0
+) -> tuple[Check, ...]:
     """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
     whether the residuals are the integrator's (they shrink at its order and vanish as
     dt -> 0).
@@ -135,13 +137,16 @@ def checks_of(result: EnergyBalance, *, float32: bool = False) -> tuple[Check, .
         result: The balance of the run, with its refinements.
         float32: Whether the run is MuJoCo Warp's (float32 states): the balance then
             takes float32's round-off floor.
+        energy_scale: The energies' own magnitude along the planned motion [J]
+            (:func:`validate.checks.conditioning.energy_scale`); float64's floor is of the
+            larger of it and max |W|.
     """
     scale = float(np.abs(result.work).max())
     steps = len(result.t) - 1
     tol = (
         tolerances_float32.float32_energy_tolerance(scale, steps)
         if float32
-        else tolerances.energy_tolerance(scale, steps)
+        else tolerances.energy_tolerance(scale, steps, energy_scale)
     )
     mujoco = np.abs(result.residual_mujoco)
     point_mass = np.abs(result.residual_point_mass)
@@ -255,10 +260,12 @@ class EnergyStage(Stage):
         scale = float(np.abs(coarse.work).max())
         steps = len(evidence.reruns[1].ctrl)
         # MuJoCo Warp's states are float32: its runs differ by float32's noise, not float64's.
+        # On float64 the round-off of E(t) - E(0) - W(t) is of the energies' own size (a
+        # 1 um move exchanges 6e-5 J of energies of 15 J), not only of the work's.
         floor = (
             tolerances_float32.float32_state_floor(scale, steps)
             if evidence.float32
-            else tolerances.roundoff_floor(scale, steps)
+            else tolerances.roundoff_floor(max(scale, _energy_scale(evidence)), steps)
         )
         refinements = tuple(
             verification.refine(
@@ -277,4 +284,10 @@ class EnergyStage(Stage):
         return dataclasses.replace(coarse, refinements=refinements)
 
     def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result, float32=evidence.float32)
+        return checks_of(result, float32=evidence.float32, energy_scale=_energy_scale(evidence))
+
+
+def _energy_scale(evidence: Evidence) -> float:
+    """The energies' magnitude along the plan, by the scenario's point masses [J]."""
+    s, n = evidence.plan.states, evidence.plan.n_grid
+    return conditioning.energy_scale(s.theta[:n], s.omega[:n], evidence.scenario.arm)

@@ -134,6 +134,32 @@ def roundoff_floor(scale: float, steps: int) -> float:
     return ROUNDOFF_STEPS_FACTOR * steps * EPS * scale
 
 
+def open_loop_floor(scale: float, steps: int, growth: float) -> Tolerance:
+    """The round-off floor [m] of an open-loop run's positions, grown by the task.
+
+    Each step rounds the state (eps of positions up to X), 10 N eps X over N steps
+    (:func:`roundoff_floor`); open loop nothing pulls a perturbation back, so one made at
+    any time grows by at most `growth` by the end
+    (:func:`validate.checks.conditioning.growth`). Below this no run's error can be told
+    from round-off, and a bound below it is one no float64 run can be held to. Made of
+    dimensionless factors and X: the same share of the arm's size at every scale.
+
+    Args:
+        scale: X, the largest of the path's coordinates and the arm's reach [m].
+        steps: The run's steps N.
+        growth: The open-loop growth of a perturbation over the move.
+    """
+    floor = roundoff_floor(scale, steps)
+    return Tolerance(
+        growth * floor,
+        "m",
+        f"float64's round-off floor {ROUNDOFF_STEPS_FACTOR:g} N eps X = {floor:.3g} m of "
+        f"N = {steps} steps on positions up to X = {scale:.4g} m (the path's coordinates "
+        f"and the arm's reach), grown x{growth:.3g} open loop (exp(sqrt(g / (l1 + l2)) T), "
+        f"an inverted pendulum of the arm's reach) = {growth * floor:.3g} m",
+    )
+
+
 ORDER = Tolerance(
     0.15,
     "order",
@@ -244,10 +270,24 @@ EQUATIONS_MISPRINTS = Tolerance(
 ENERGY_RTOL = 1e-6
 
 
-def energy_tolerance(scale: float, steps: int) -> Tolerance:
-    """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J."""
-    floor = roundoff_floor(scale, steps)
-    return energy_bound(scale, floor, f"the round-off floor {floor:.3g} J of {steps} steps")
+def energy_tolerance(scale: float, steps: int, energy_scale: float = 0.0) -> Tolerance:
+    """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J.
+
+    Args:
+        scale: The largest work exchanged, max |W| [J]: what the harness accepts is a
+            share of it.
+        steps: The run's steps N.
+        energy_scale: The energies' own magnitude along the path [J]
+            (:func:`validate.checks.conditioning.energy_scale`): E(t) - E(0) is a
+            difference of terms that large, so their round-off, not the work's, sets the
+            floor when it is the larger (a 1 um move of the book's arm exchanges 6e-5 J of
+            energies of 15 J).
+    """
+    floor = roundoff_floor(max(scale, energy_scale), steps)
+    of = f"the round-off floor {floor:.3g} J of {steps} steps"
+    if energy_scale > scale:
+        of += f" on energies up to {energy_scale:.4g} J (kinetic + |potential| terms)"
+    return energy_bound(scale, floor, of)
 
 
 def energy_bound(scale: float, floor: float, of_floor: str) -> Tolerance:

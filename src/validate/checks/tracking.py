@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import tolerances, tolerances_float32, verification
+from validate.checks import conditioning, tolerances, tolerances_float32, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
@@ -135,12 +135,10 @@ def tracking(
                 "(see the solution verification)"
             )
         else:
+            # Only a dt the harness accepts, and at which the task's grown round-off is
+            # within the tolerance, is advised; else the detail says none meets it.
             needed = result.summary.refinement.dt_for(tol.value)
-            times = [scenario.duration, *scenario.switch_times]
-            detail += (
-                f"; by the observed order, dt <= {needed:.3g} s meets {tol.value:.3g} m: "
-                f"use --dt {plan.suggest_dt(needed, times):g}"
-            )
+            detail += conditioning.dt_advice(scenario, needed, tol.value)
     return make_check(
         CheckId.TRACKING,
         error,
@@ -173,6 +171,16 @@ class TrackingStage(Stage):
             else tolerances.roundoff_floor(scale, steps)
         )
 
+        # On float64 the runs are judged against the floor the open-loop task grows
+        # round-off to (Warp's float32 floors are their own).
+        amplified = (
+            None
+            if evidence.float32
+            else conditioning.position_floor(
+                evidence.scenario, p.dt, factor=plan.FINEST_RERUN
+            ).value
+        )
+
         def refine(floor: float) -> Refinement:
             return verification.refine(
                 (error, fine[0], fine[1]),
@@ -181,6 +189,7 @@ class TrackingStage(Stage):
                 dts=(p.dt, evidence.reruns[0].dt, evidence.reruns[1].dt),
                 expected_order=verification.TRACKING_ORDER[evidence.scenario.integrator],
                 floor=floor,
+                amplified_floor=amplified,
             )
 
         refinement = refine(floor)

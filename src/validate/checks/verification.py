@@ -46,6 +46,9 @@ class Refinement:
         observed_order: From the three runs; NaN when their differences are at round-off.
         extrapolated: The largest magnitude of its Richardson extrapolation to dt -> 0.
         floor: The round-off floor, in `unit`, below which differences are noise.
+        amplified_floor: The floor as the open-loop task grows it
+            (:func:`validate.checks.tolerances.open_loop_floor`), when that is what the
+            runs are judged against (the tracking error on float64); None: `floor` itself.
     """
 
     quantity: str
@@ -56,6 +59,12 @@ class Refinement:
     observed_order: float
     extrapolated: float
     floor: float
+    amplified_floor: float | None = None
+
+    @property
+    def judged_floor(self) -> float:
+        """The floor the runs are judged against: the amplified one where there is one."""
+        return self.floor if self.amplified_floor is None else self.amplified_floor
 
     @property
     def at_roundoff(self) -> bool:
@@ -100,6 +109,7 @@ def refine(
     dts: tuple[float, float, float],
     expected_order: int,
     floor: float,
+    amplified_floor: float | None = None,
 ) -> Refinement:
     """The observed order and the extrapolation of an error sampled at dt, dt/2, dt/4.
 
@@ -110,6 +120,8 @@ def refine(
         dts: The timesteps [s], largest first, each half the one before.
         expected_order: The integrator's order p, used for the extrapolation.
         floor: Differences at or below it are round-off [unit].
+        amplified_floor: The floor grown by the open-loop task, which then takes its
+            place in the judgement (None: `floor` alone).
     """
     e1, e2, e3 = (np.asarray(r, dtype=float) for r in runs)
 
@@ -117,7 +129,8 @@ def refine(
         return float(np.max(np.linalg.norm(x.reshape(len(x), -1), axis=1)))
 
     d12, d23 = size(e1 - e2), size(e2 - e3)
-    observed = math.log2(d12 / d23) if min(d12, d23) > floor else math.nan
+    judged = floor if amplified_floor is None else amplified_floor
+    observed = math.log2(d12 / d23) if min(d12, d23) > judged else math.nan
     extrapolated = e3 + (e3 - e2) / (2.0**expected_order - 1.0)
     return Refinement(
         quantity=quantity,
@@ -128,6 +141,7 @@ def refine(
         observed_order=observed,
         extrapolated=size(extrapolated),
         floor=floor,
+        amplified_floor=amplified_floor,
     )
 
 
@@ -138,7 +152,7 @@ def order_check(name: str, r: Refinement) -> Check:
         value = 0.0
         detail = (
             f"the three runs ({span}) differ by no more than the round-off floor "
-            f"{r.floor:.3g} {r.unit}: nothing is left to converge"
+            f"{r.judged_floor:.3g} {r.unit}{_grown(r)}: nothing is left to converge"
         )
     else:
         value = abs(r.observed_order - r.expected_order)
@@ -164,13 +178,14 @@ def order_check(name: str, r: Refinement) -> Check:
 
 def vanishes_check(name: str, r: Refinement) -> Check:
     """What is left of `r` when the runs are extrapolated to dt -> 0."""
-    tol = tolerances.extrapolation_tolerance(r.errors[0], r.floor, r.unit)
+    tol = tolerances.extrapolation_tolerance(r.errors[0], r.judged_floor, r.unit)
     share = r.extrapolated / r.errors[0] if r.errors[0] > 0 else 0.0
     detail = (
         f"extrapolated to dt -> 0 the {r.quantity} is {r.extrapolated:.3g} {r.unit}, "
         f"{share:.2%} of its {r.errors[0]:.3g} {r.unit} at dt = {r.dts[0]:g} s"
     )
     if r.extrapolated > tol.value:
+        # Above the floor the task's open loop grows round-off to (at most): not round-off.
         detail += (
             f": the {r.quantity} does not vanish as dt -> 0, so it is not the integrator's; "
             "the model's physics differs from the book's"
@@ -182,3 +197,10 @@ def vanishes_check(name: str, r: Refinement) -> Check:
         meaning=f"the {r.quantity} is the integrator's alone: it vanishes as dt -> 0",
         detail=detail,
     )
+
+
+def _grown(r: Refinement) -> str:
+    """How the floor of `r` was grown by the open-loop task, for a detail ('' if not)."""
+    if r.amplified_floor is None or r.floor <= 0:
+        return ""
+    return " (float64's 10 N eps X on the path and the arm's reach, grown by the open loop)"
