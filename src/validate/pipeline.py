@@ -19,7 +19,7 @@ from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence, stability, study_warp
+from validate.checks import conditioning, convergence, stability, study_warp
 from validate.checks import warnings as warning_checks
 from validate.checks.audit import AuditStage
 from validate.checks.check import Check
@@ -68,6 +68,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
     """
     feasible = feasibility.check(scenario)
     convergence.require_quick_study(scenario.path, scenario.arm, scenario.dt)
+    conditioning.refuse_unmeetable(scenario)  # a bound the open loop makes unmeetable
     evidence = gather(scenario, model_path=model_path, engine=engine)
     info = mujoco_warp.info() if engine == "warp" else mujoco_warp.mujoco_c_info()
     # Warnings of the engine calls that report none of their own (terms, energies, the
@@ -109,6 +110,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
             profile=scenario.profile,
             switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
             **_engine_settings(info),
+            **mujoco_sim.model_options(evidence.model),  # what the run's dt, integrator replace
         ),
         checks=tuple(checks),
         table=book_table(scenario.path, evidence.facts.arm, elbow=scenario.elbow),
@@ -133,7 +135,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
 BASE_BYTES = 256 * 2**20
 BYTES_PER_STEP = 2048
 RERUN_FACTOR = 1 + 2 + 4  # steps simulated per step of the run
-FINEST_RERUN = 4  # the finest rerun is at dt / 4
+FINEST_RERUN = plan.FINEST_RERUN  # the finest rerun is at dt / 4
 
 
 def refuse_too_fine(scenario: Scenario) -> None:
@@ -247,6 +249,7 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
         for dt in dts[1:]
     ]
+    conditioning.refuse_torques(ctrls, run_plan.t_grid)  # > mjMAXVAL on the model's arm
     study_runs: dict[str, tuple[mujoco_sim.Rollout, ...]] = {}
     if engine == "warp":
         # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n;

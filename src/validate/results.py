@@ -88,6 +88,17 @@ class Settings:
     engine_version: str = ""
     precision: str = "float64"
     device: str = "cpu"
+    # The integrator and timestep [s] of the model file's own <option>, which the run's
+    # (`integrator`, `dt`) replace; the terminal header names them when they differ.
+    model_integrator: str | None = None
+    model_timestep: float | None = None
+
+    @property
+    def model_options_replaced(self) -> bool:
+        """Whether the model's own integrator or timestep differs from the run's."""
+        if self.model_integrator is None or self.model_timestep is None:
+            return False
+        return self.model_integrator != self.integrator or self.model_timestep != self.dt
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ import contextlib
 import copy
 import math
 from collections.abc import Callable, Iterator, Sequence
+from typing import TypedDict
 
 import mujoco
 import numpy as np
@@ -249,6 +250,24 @@ def control_callback(
         yield
     finally:
         mujoco.set_mjcb_control(previous)
+
+
+class ModelOptions(TypedDict):
+    """The model file's own integrator and timestep [s], by the settings' keys."""
+
+    model_integrator: str
+    model_timestep: float
+
+
+def model_options(model: mujoco.MjModel) -> ModelOptions:
+    """The integrator and timestep [s] the model file itself sets (its `<option>`), which
+    every run replaces by its own (:func:`_run_model`), under the keys of the settings:
+    `model_integrator` ("euler", "rk4", "implicit", "implicitfast") and `model_timestep`."""
+    name = mujoco.mjtIntegrator(model.opt.integrator).name
+    return {
+        "model_integrator": name.removeprefix("mjINT_").lower(),
+        "model_timestep": float(model.opt.timestep),
+    }
 
 
 def _run_model(model: mujoco.MjModel, *, dt: float, integrator: str) -> mujoco.MjModel:

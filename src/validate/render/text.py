@@ -49,13 +49,16 @@ def verdict_line(checks: Sequence[Check]) -> str:
 def run(results: Results) -> str:
     """The checks (value, tolerance, unit, verdict, detail) and the book-style table."""
     s, env = results.settings, results.environment
-    lines = [
-        s.title,
+    header = (
         f"model {env.model_path} (sha256 {env.model_sha256[:12]}), {s.integrator}, "
-        f"dt = {s.dt:g} s, elbow {s.elbow}",
-        _identified(results.identified),
-        "",
-    ]
+        f"dt = {s.dt:g} s, elbow {s.elbow}"
+    )
+    if s.model_options_replaced:
+        header += (
+            f"; the model's own <option> integrator {s.model_integrator} and timestep "
+            f"{s.model_timestep:g} s are replaced by the run's"
+        )
+    lines = [s.title, header, _identified(results.identified), ""]
     lines += checks_table(results.checks)
     t = results.tracking
     lines += [
