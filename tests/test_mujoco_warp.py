@@ -210,7 +210,8 @@ def test_a_floor_is_named_only_where_the_order_and_float32_allow_it() -> None:
     euler = _tracking_result((0.00112, 0.00056, 0.000281), order=1)
     assert tr.float32_floor(euler.summary.refinement, sc) is None
     detail = tr.tracking(euler, sc, tol=tol, vanishes=True, float32=True).detail
-    assert "float32" not in detail and "use --dt" in detail
+    # The dt first order needs (8.9e-7 s) is one the harness refuses: none is advised.
+    assert "float32" not in detail and "no accepted dt meets" in detail
     # Flat, but above what the harness attributes to float32 (10 sqrt(N) u X, 5.65e-5 m
     # at dt/4 = 0.25 ms): not its floor, whatever the shape (0.5 mm flat is physics).
     ceiling = tr.float32_ceiling(euler.summary.refinement, sc)

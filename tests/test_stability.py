@@ -130,26 +130,22 @@ def test_a_diverging_run_fails_every_check_that_reads_it(diverging) -> None:
     assert None in [row[0] for row in doc["series"]["p_sim"]], "NaN states are null"
 
 
-def test_a_tiny_arm_fails_through_a_subprocess_and_keeps_its_model(tmp_path) -> None:
-    """l1 = l2 = 0.01 m, the model generated: a failing run's rule, the model stays.
-
-    At dt = 25 ms, where the run itself diverges: the convergence study no longer does at
-    the default dt, as it takes its steps from the tiny arm's time unit (its 1 s move is
-    slow under gravity, sqrt(g / (l1 + l2)) T = 22: 0.1 s, so 2.5 to 0.1 ms), not from
-    Example 3A's 25 to 1 ms, where its runs diverged."""
+def test_a_tiny_arm_is_refused_through_a_subprocess_and_leaves_no_model(tmp_path) -> None:
+    """l1 = l2 = 0.01 m in 1 s, the model generated: sqrt(g / (l1 + l2)) T = 22, the book's
+    move in 10 s at 1/100 of its size, whose open loop grows round-off by e^22 past any
+    bound the convergence study holds it to. It used to run and diverge at dt = 25 ms;
+    now it is refused before the run (exit 2, one line naming the growth), and the model
+    it would have generated is not left behind."""
     toml = _tiny_scenario(tmp_path)
     out = tmp_path / "out"
     proc = subprocess.run(
         [sys.executable, "-m", "validate", "run", str(toml), "--out", str(out), "--dt", "0.025"],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
-    assert proc.returncode == 1, proc.stderr
-    assert "Traceback" not in proc.stderr and proc.stderr == ""
-    doc = _strict_json((out / "tiny.json").read_text("utf-8"))
-    check = next(c for c in doc["checks"] if c["name"] == CheckId.STABLE)
-    assert not check["passed"] and "went wrong in the step from t = " in check["detail"]
-    assert "Nan, Inf or huge value in" in check["detail"]
-    assert (out / "tiny.xml").is_file() and (out / "tiny.html").is_file()
+    assert proc.returncode == 2, proc.stdout
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
+    assert "open-loop error grows x e^22.1 over 1 s" in proc.stderr, proc.stderr
+    assert not out.exists() or list(out.iterdir()) == []
 
 
 def test_a_run_stopped_by_an_error_removes_the_model_it_generated(tmp_path, monkeypatch) -> None:
@@ -159,13 +155,14 @@ def test_a_run_stopped_by_an_error_removes_the_model_it_generated(tmp_path, monk
         raise RuntimeError("stopped")
 
     monkeypatch.setattr(pipeline, "run", broken)
-    base = scenario.load_file(_tiny_scenario(tmp_path))
+    # Example 3A's scenario (the tiny arm is now refused before the run, see above).
+    base = scenario.load_named("example3a")
     options = dict(model=None, elbow=None, dt=None, integrator=None, out=tmp_path / "out",
                    json_path=None, report=False, command="test", generate=True)  # fmt: skip
     with pytest.raises(RuntimeError, match="stopped"):
         app.run_scenario(base, **options)
-    assert not (tmp_path / "out" / "tiny.xml").exists()
-    assert not (tmp_path / "out" / "tiny.json").exists()
+    assert not (tmp_path / "out" / "example3a.xml").exists()
+    assert not (tmp_path / "out" / "example3a.json").exists()
 
 
 def test_example3a_is_stable(example3a_results) -> None:
