@@ -19,7 +19,7 @@ from validate.arrays import MAX_ROWS, decimation
 from validate.checks.check import CheckId
 from validate.errors import ValidateError
 from validate.results import Series
-from validate.task import plan
+from validate.task import budget, plan
 from validate.task.scenario import default_model_path, load_named
 
 MB = 2**20
@@ -253,16 +253,16 @@ def test_series_refuses_the_runs_other_files(tmp_path, capsys) -> None:
 
 def test_estimate_just_inside_passes_just_outside_refuses(monkeypatch) -> None:
     sc = load_named("example3a")
-    need = pipeline.memory_estimate(sc)
-    monkeypatch.setattr(pipeline, "available_memory", lambda: need)
-    pipeline.refuse_beyond_memory(sc)
-    monkeypatch.setattr(pipeline, "available_memory", lambda: need - 1)
+    need = budget.memory_estimate(sc)
+    monkeypatch.setattr(budget, "available_memory", lambda: need)
+    budget.refuse_beyond_memory(sc)
+    monkeypatch.setattr(budget, "available_memory", lambda: need - 1)
     with pytest.raises(ValidateError, match="GB of memory"):
-        pipeline.refuse_beyond_memory(sc)
+        budget.refuse_beyond_memory(sc)
 
 
 def test_run_beyond_memory_is_refused_before_it_starts(tmp_path, capsys, monkeypatch) -> None:
-    monkeypatch.setattr(pipeline, "available_memory", lambda: 300 * MB)
+    monkeypatch.setattr(budget, "available_memory", lambda: 300 * MB)
     err = _refused(["--dt", "1e-5", "--series", str(tmp_path / "s.npz")], tmp_path, capsys)
     assert "1e+05 steps" in err and "7e+05 simulated" in err
     assert "choose a dt of at least" in err
@@ -270,14 +270,14 @@ def test_run_beyond_memory_is_refused_before_it_starts(tmp_path, capsys, monkeyp
 
 
 def test_generated_model_is_not_left_by_a_memory_refusal(tmp_path, capsys, monkeypatch) -> None:
-    monkeypatch.setattr(pipeline, "available_memory", lambda: 10 * MB)
+    monkeypatch.setattr(budget, "available_memory", lambda: 10 * MB)
     assert main(["run", "example3a", "--out", str(tmp_path)]) == 2
     assert "GB of memory" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 
 def test_available_memory_is_read() -> None:
-    available = pipeline.available_memory()
+    available = budget.available_memory()
     assert available is None or available > 0
 
 
@@ -294,7 +294,7 @@ def test_estimate_is_not_short() -> None:
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert peak <= pipeline.BYTES_PER_STEP * steps, peak / steps
+    assert peak <= budget.BYTES_PER_STEP * steps, peak / steps
 
 
 # The default run still holds what the report needs.
@@ -325,11 +325,11 @@ def test_dt_whose_reruns_exceed_max_steps_is_refused_before_the_run(tmp_path, ca
     """MAX_STEPS bounds the finest grid, the rerun at dt/4: dt = 1e-6 s on the 1 s move is
     the finest run accepted, dt = 5e-7 s is refused before any work."""
     sc = load_named("example3a")
-    finest = sc.path.duration * pipeline.FINEST_RERUN / plan.MAX_STEPS
+    finest = sc.path.duration * plan.FINEST_RERUN / plan.MAX_STEPS
     assert finest == 1e-6
-    pipeline.refuse_too_fine(sc.with_options(dt=finest))
+    budget.refuse_too_fine(sc.with_options(dt=finest))
     with pytest.raises(ValidateError, match="more than the 4e\\+06 the harness runs"):
-        pipeline.refuse_too_fine(sc.with_options(dt=finest / 2))
+        budget.refuse_too_fine(sc.with_options(dt=finest / 2))
     err = _refused(["--dt", "5e-7"], tmp_path, capsys)
     assert "its rerun at dt/4 (the solution verification) 8e+06" in err
     assert "choose a dt of at least 1e-06 s" in err

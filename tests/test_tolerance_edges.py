@@ -25,6 +25,7 @@ from validate.checks import (
     equations,
     terms,
     tolerances,
+    tolerances_effect,
     torques,
     tracking,
     verification,
@@ -73,7 +74,7 @@ def test_assumptions_allow_no_violation(facts) -> None:
     inert = audit.TaskEffects(
         settings=dict.fromkeys(mujoco_effects.SETTINGS, 0.0),
         actuator=0.0,
-        tolerance=tolerances.effect_tolerance(125.0),
+        tolerance=tolerances_effect.effect_tolerance(125.0),
     )
     assert audit.audit_assumptions(facts, inert).passed
     damped = dataclasses.replace(inert, settings={**inert.settings, "damping": 1e-6})
@@ -84,7 +85,7 @@ def test_assumptions_allow_no_violation(facts) -> None:
 
 @pytest.mark.parametrize(("share", "passes"), [(0.9, True), (1.1, False)])
 def test_a_setting_is_inert_up_to_its_tolerance(facts, share, passes) -> None:
-    tol = tolerances.effect_tolerance(125.0)
+    tol = tolerances_effect.effect_tolerance(125.0)
     effects = audit.TaskEffects(
         settings={**dict.fromkeys(mujoco_effects.SETTINGS, 0.0), "limits": share * tol.value},
         actuator=0.0,

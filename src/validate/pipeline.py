@@ -7,8 +7,6 @@ scenario's declared parameters are what the model audit holds the model to.
 
 from __future__ import annotations
 
-import contextlib
-import os
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +17,7 @@ from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
 from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
-from validate.checks import convergence, stability, study_warp
+from validate.checks import conditioning, convergence, stability, study_warp
 from validate.checks import warnings as warning_checks
 from validate.checks.audit import AuditStage
 from validate.checks.check import Check
@@ -35,6 +33,7 @@ from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, 
 from validate.errors import ValidateError
 from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
 from validate.task import feasibility, plan, trajectory
+from validate.task.budget import refuse_beyond_memory, refuse_too_fine
 from validate.task.path import StraightLinePath
 from validate.task.scenario import Scenario
 
@@ -69,6 +68,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
     """
     feasible = feasibility.check(scenario)
     convergence.require_quick_study(scenario.path, scenario.arm, scenario.dt)
+    conditioning.refuse_unmeetable(scenario)  # a bound the open loop makes unmeetable
     evidence = gather(scenario, model_path=model_path, engine=engine)
     info = mujoco_warp.info() if engine == "warp" else mujoco_warp.mujoco_c_info()
     # Warnings of the engine calls that report none of their own (terms, energies, the
@@ -110,6 +110,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
             profile=scenario.profile,
             switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
             **_engine_settings(info),
+            **mujoco_sim.model_options(evidence.model),  # what the run's dt, integrator replace
         ),
         checks=tuple(checks),
         table=book_table(scenario.path, evidence.facts.arm, elbow=scenario.elbow),
@@ -119,85 +120,6 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         identified=IdentifiedArm(arm=evidence.facts.arm, masses=evidence.facts.masses),
         warnings=feasible.warnings + parser_finding.of_run(evidence, model_path),
         **{stage.field: results[stage] for stage in DEPTH_STAGES if stage.field is not None},
-    )
-
-
-# Memory of a run, estimated before it starts: the libraries (~120 MB resident once
-# imported, matplotlib for the page included), then per step of the run what the run
-# holds at its peak: the plan's states and the three torque computations on them, the
-# run and its reruns at dt/2 and dt/4 (7 steps simulated per step of the run), and,
-# largest at the end, the energy balances of all three runs (the reruns' at the run's
-# step times; ~1.4 kB per step of the run traced at dt = 1e-4 s, 1.6 kB when the reruns'
-# energies were kept at all of their states). Rounded up: an estimate that must not be
-# short (tests/test_bounded_outputs.py holds a run's traced peak to it). The JSON and
-# the page do not grow with the steps (arrays.MAX_ROWS).
-BASE_BYTES = 256 * 2**20
-BYTES_PER_STEP = 2048
-RERUN_FACTOR = 1 + 2 + 4  # steps simulated per step of the run
-FINEST_RERUN = 4  # the finest rerun is at dt / 4
-
-
-def refuse_too_fine(scenario: Scenario) -> None:
-    """Refuses, before any work, a dt whose rerun at dt/4 would make more than
-    plan.MAX_STEPS steps (the run's own grid is judged when the scenario is made).
-
-    Raises:
-        ValidateError: with the steps, the limit and the smallest dt the harness runs.
-    """
-    steps = round(scenario.path.duration / scenario.dt)
-    if FINEST_RERUN * steps > plan.MAX_STEPS:
-        finest = FINEST_RERUN * scenario.path.duration / plan.MAX_STEPS
-        raise ValidateError(
-            f"dt = {scenario.dt:g} s makes {steps:.3g} steps, and its rerun at dt/4 (the "
-            f"solution verification) {FINEST_RERUN * steps:.3g}, more than the "
-            f"{plan.MAX_STEPS:.0e} the harness runs; choose a dt of at least {finest:.3g} s"
-        )
-
-
-def memory_estimate(scenario: Scenario) -> int:
-    """Bytes a run of `scenario` needs at its peak (an upper estimate, see BYTES_PER_STEP)."""
-    return BASE_BYTES + BYTES_PER_STEP * round(scenario.path.duration / scenario.dt)
-
-
-def available_memory() -> int | None:
-    """Bytes this process may still take: MemAvailable of /proc/meminfo (else the free
-    pages by os.sysconf), less where a cgroup v2 limit (a container's) leaves less; None
-    when none of them can be read."""
-    found: list[int] = []
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            kb = [int(line.split()[1]) for line in f if line.startswith("MemAvailable:")]
-        found += [1024 * k for k in kb]
-    except (OSError, ValueError, IndexError):
-        pass
-    if not found and hasattr(os, "sysconf"):
-        with contextlib.suppress(OSError, ValueError):
-            found.append(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    with contextlib.suppress(OSError, ValueError):
-        cgroup = Path("/sys/fs/cgroup")
-        limit = (cgroup / "memory.max").read_text().strip()
-        if limit != "max":
-            found.append(int(limit) - int((cgroup / "memory.current").read_text()))
-    return min(found) if found else None
-
-
-def refuse_beyond_memory(scenario: Scenario) -> None:
-    """Refuses, before any work, a run that would need more memory than is available.
-
-    Raises:
-        ValidateError: with the estimate, what is available, and the smallest dt that fits.
-    """
-    available = available_memory()
-    need = memory_estimate(scenario)
-    if available is None or need <= available:
-        return
-    steps = round(scenario.path.duration / scenario.dt)
-    fit = max(available - BASE_BYTES, BYTES_PER_STEP) // BYTES_PER_STEP
-    raise ValidateError(
-        f"dt = {scenario.dt:g} s makes {steps:.3g} steps ({RERUN_FACTOR * steps:.3g} simulated "
-        f"with the reruns at dt/2 and dt/4), which need about {need / 1e9:.2g} GB of memory, "
-        f"and {available / 1e9:.2g} GB is available: choose a dt of at least "
-        f"{scenario.path.duration / fit:.2g} s, or free memory"
     )
 
 
@@ -249,6 +171,7 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
         for dt in dts[1:]
     ]
+    conditioning.refuse_torques(ctrls, run_plan.t_grid)  # > mjMAXVAL on the model's arm
     study_runs: dict[str, tuple[mujoco_sim.Rollout, ...]] = {}
     if engine == "warp":
         # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n;

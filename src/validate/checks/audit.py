@@ -11,7 +11,7 @@ from validate.arm import closed_form
 from validate.arm.closed_form import DynamicsTerms, TorqueParts
 from validate.arm.params import UNITS, Arm
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import tolerances, tolerances_effect
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.torques import parts_scale
@@ -109,7 +109,7 @@ class TaskEffects:
         settings: Setting of mujoco_effects.SETTINGS -> the largest joint force it adds
             at the task's states [N*m].
         actuator: The largest |qfrc_actuator - tau| for the task's torques [N*m].
-        tolerance: The bound under which an effect is none (tolerances.effect_tolerance).
+        tolerance: The bound under which an effect is none (tolerances_effect.effect_tolerance).
     """
 
     settings: dict[str, float]
@@ -255,7 +255,7 @@ def audit_forward(
     return make_check(
         CheckId.FORWARD_DYNAMICS,
         value,
-        tolerances.FORWARD_DYNAMICS,
+        tolerances_effect.FORWARD_DYNAMICS,
         meaning="MuJoCo, given the controls of the task's torques, accelerates the arm as the "
         "book's arm: M qacc + c + G = tau over the task's states and a neighbourhood of them "
         "(whatever the file writes, this is what it does)",
@@ -346,7 +346,7 @@ def task_effects(
     return TaskEffects(
         settings={name: float(np.abs(f).max()) for name, f in settings.items()},
         actuator=float(np.abs(actuator_gap).max()),
-        tolerance=tolerances.effect_tolerance(scale),
+        tolerance=tolerances_effect.effect_tolerance(scale),
     )
 
 

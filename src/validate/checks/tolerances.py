@@ -41,36 +41,6 @@ IDENTIFICATION = Tolerance(
     "by 1e-6 of the arm's length, an armature, gravity not along -y or a turned zero angle "
     "changes them by far more",
 )
-# The audit by effect (checks/audit.py): a setting of the model, or MuJoCo's forward
-# dynamics as a whole, is judged by the joint force it changes over the task's states,
-# relative to the task's torque scale (the largest torque or torque part), at the
-# identification check's 1e-9 for the same reasons: round-off of either side is ~1e-15 of
-# the scale, pseudo-inertias the point-mass limit admits add at most 1e-11 of it per body,
-# and a setting that acts on the task by 1e-9 of its torques changes the motion by about
-# 1e-9 of itself, a thousandth of the tracking tolerance's 1e-6 per metre of path.
-EFFECT_RTOL = 1e-9
-
-
-def effect_tolerance(torque_scale: float) -> Tolerance:
-    """The bound [N*m] under which a setting does nothing on a task whose torques and
-    torque parts reach `torque_scale` [N*m]."""
-    return Tolerance(
-        EFFECT_RTOL * torque_scale,
-        "N*m",
-        f"{EFFECT_RTOL:g} of the task's largest torque or torque part ({torque_scale:.4g} "
-        "N*m): float64 round-off of either side is ~1e-15 of it and pseudo-inertias add at "
-        "most 1e-11 of it a body; a setting acting by more than this moves the arm",
-    )
-
-
-FORWARD_DYNAMICS = Tolerance(
-    EFFECT_RTOL,
-    "relative",
-    "MuJoCo's qacc for the task's torques, through the identified arm's M, c and G "
-    "(M qacc + c + G - tau), relative to the task's largest torque or torque part: "
-    f"{EFFECT_RTOL:g}, the identification check's bound and for its reasons (round-off "
-    "~1e-15 of the scale; pseudo-inertias at most 1e-11 of it a body)",
-)
 # float64 round-off of one evaluation of the dynamics on one state: each floating-point
 # operation is off by at most eps of the magnitude it handles (Higham's gamma_n: n
 # operations, n eps), so a result of n operations on numbers up to X is off by about
@@ -162,6 +132,32 @@ EPS = 2.220446049250313e-16
 def roundoff_floor(scale: float, steps: int) -> float:
     """The round-off floor of a quantity of size `scale` after `steps` steps (its unit)."""
     return ROUNDOFF_STEPS_FACTOR * steps * EPS * scale
+
+
+def open_loop_floor(scale: float, steps: int, growth: float) -> Tolerance:
+    """The round-off floor [m] of an open-loop run's positions, grown by the task.
+
+    Each step rounds the state (eps of positions up to X), 10 N eps X over N steps
+    (:func:`roundoff_floor`); open loop nothing pulls a perturbation back, so one made at
+    any time grows by at most `growth` by the end
+    (:func:`validate.checks.conditioning.growth`). Below this no run's error can be told
+    from round-off, and a bound below it is one no float64 run can be held to. Made of
+    dimensionless factors and X: the same share of the arm's size at every scale.
+
+    Args:
+        scale: X, the largest of the path's coordinates and the arm's reach [m].
+        steps: The run's steps N.
+        growth: The open-loop growth of a perturbation over the move.
+    """
+    floor = roundoff_floor(scale, steps)
+    return Tolerance(
+        growth * floor,
+        "m",
+        f"float64's round-off floor {ROUNDOFF_STEPS_FACTOR:g} N eps X = {floor:.3g} m of "
+        f"N = {steps} steps on positions up to X = {scale:.4g} m (the path's coordinates "
+        f"and the arm's reach), grown x{growth:.3g} open loop (exp(sqrt(g / (l1 + l2)) T), "
+        f"an inverted pendulum of the arm's reach) = {growth * floor:.3g} m",
+    )
 
 
 ORDER = Tolerance(
@@ -274,10 +270,24 @@ EQUATIONS_MISPRINTS = Tolerance(
 ENERGY_RTOL = 1e-6
 
 
-def energy_tolerance(scale: float, steps: int) -> Tolerance:
-    """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J."""
-    floor = roundoff_floor(scale, steps)
-    return energy_bound(scale, floor, f"the round-off floor {floor:.3g} J of {steps} steps")
+def energy_tolerance(scale: float, steps: int, energy_scale: float = 0.0) -> Tolerance:
+    """The energy-balance bound [J] for a run of `steps` steps exchanging up to `scale` J.
+
+    Args:
+        scale: The largest work exchanged, max |W| [J]: what the harness accepts is a
+            share of it.
+        steps: The run's steps N.
+        energy_scale: The energies' own magnitude along the path [J]
+            (:func:`validate.checks.conditioning.energy_scale`): E(t) - E(0) is a
+            difference of terms that large, so their round-off, not the work's, sets the
+            floor when it is the larger (a 1 um move of the book's arm exchanges 6e-5 J of
+            energies of 15 J).
+    """
+    floor = roundoff_floor(max(scale, energy_scale), steps)
+    of = f"the round-off floor {floor:.3g} J of {steps} steps"
+    if energy_scale > scale:
+        of += f" on energies up to {energy_scale:.4g} J (kinetic + |potential| terms)"
+    return energy_bound(scale, floor, of)
 
 
 def energy_bound(scale: float, floor: float, of_floor: str) -> Tolerance:
