@@ -337,7 +337,7 @@ def convergence_study(
         elbow=scenario.elbow,
         study=study,
         checks=(
-            *convergence.checks_of(study, path),
+            *convergence.checks_of(study, path, facts.arm, elbow=scenario.elbow),
             warning_checks.mujoco_warnings(warning_checks.study_warnings(study)),
             stability.simulation_stable(stability.study_runs(study)),
         ),

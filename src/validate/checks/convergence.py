@@ -24,6 +24,7 @@ At a stage on a switch time the torque is the one-sided limit from inside the st
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 
@@ -234,13 +235,53 @@ def require_full_study(path: StraightLinePath, arm: Arm, dt: float) -> tuple[flo
     return dts
 
 
-def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, ...]:
+# Samples per smooth piece of the motion for its fifth derivative: central differences of
+# the acceleration over 1/2000 of the piece leave O(delta^2) of theta^(7) (under 1e-6 of
+# theta^(5) on the shipped tasks) and eps |alpha| / delta^3 of round-off (1e-6 of it).
+DERIVATIVE_SAMPLES = 2001
+
+
+def fifth_derivative(path: StraightLinePath, arm: Arm, *, elbow: str) -> float:
+    """max |theta^(5)| [rad/s^5] of the commanded joint motion, over each smooth piece of it
+    (between switch times, one-sided at their ends): the acceleration (2.14) differenced
+    three times (np.gradient, second-order edges)."""
+    edges = (0.0, *path.switch_times, path.duration)
+    found = 0.0
+    for a, b in itertools.pairwise(edges):
+        t = np.linspace(a, b, DERIVATIVE_SAMPLES)
+        side = np.where(t < 0.5 * (a + b), 1, -1)
+        d = trajectory.sample(path, arm, elbow=elbow, t=t, side=side).alpha
+        for _ in range(3):
+            d = np.gradient(d, t, axis=0, edge_order=2)
+        found = max(found, float(np.abs(d).max()))
+    return found
+
+
+def continuous_time_truncation(path: StraightLinePath, arm: Arm, *, elbow: str, dt: float) -> float:
+    """The task's a-priori fourth-order error [m] of an RK4 run at step `dt` [s]: the first
+    Taylor term RK4 leaves, dt^5 |theta^(5)| / 5! a step, over T / dt steps, at the end
+    effector through the reach l1 + l2 (tolerances.TAYLOR_FIFTH): 2.7e-11 m for Example
+    3A at 1 ms, 1.5e-7 m for a 2 m path 0.3 m from the base."""
+    theta5 = fifth_derivative(path, arm, elbow=elbow)
+    return (arm.l1 + arm.l2) * path.duration * dt**4 * theta5 / tolerances.TAYLOR_FIFTH
+
+
+def checks_of(
+    study: ConvergenceStudy,
+    path: StraightLinePath,
+    arm: Arm | None = None,
+    *,
+    elbow: str = "pos",
+) -> tuple[Check, ...]:
     """One order check per variant, and the continuous-time runs' accuracy at 1/1000 of
     the study's time unit (T/1000 unless gravity makes the task slow: :func:`time_unit`).
 
     Args:
         study: From :func:`run`.
         path: The task it ran (its length and coordinates set the bound).
+        arm: The arm of its torques and IK, whose joint motion sets the a-priori
+            fourth-order term of the bound (:func:`continuous_time_truncation`); None: the
+            per-metre bound alone. elbow: Its inverse-kinematics branch.
     """
     found = []
     span = f"{study.dts[0] * 1e3:g} to {study.dts[-1] * 1e3:g} ms" if study.dts else "none usable"
@@ -284,7 +325,8 @@ def checks_of(study: ConvergenceStudy, path: StraightLinePath) -> tuple[Check, .
     else:  # the check's name says 1 ms; any other unit/1000 is named
         where = "" if near == 0.001 else f" (at dt = unit/1000 = {near * 1e3:.4g} ms)"
     n_near = round(path.duration / near)
-    tol = tolerances.continuous_time_tolerance(path.length, path.position_scale, n_near)
+    truncation = 0.0 if arm is None else continuous_time_truncation(path, arm, elbow=elbow, dt=near)
+    tol = tolerances.continuous_time_tolerance(path.length, path.position_scale, n_near, truncation)
     found.append(
         continuous_time_accuracy(
             float(np.max(list(at_1ms.values()))),  # NaN (a diverged run) must not be skipped
@@ -343,4 +385,5 @@ class ConvergenceStage(Stage):
         )  # fmt: skip
 
     def checks(self, result: ConvergenceStudy, evidence: Evidence) -> tuple[Check, ...]:
-        return checks_of(result, evidence.plan.path)
+        p = evidence.plan
+        return checks_of(result, p.path, p.arm, elbow=p.elbow)

@@ -302,7 +302,20 @@ def energy_bound(scale: float, floor: float, of_floor: str) -> Tolerance:
 CONTINUOUS_TIME_PER_METRE = 1e-9
 
 
-def continuous_time_tolerance(length: float, position_scale: float, steps: int) -> Tolerance:
+# RK4 matches the Taylor series of the solution through h^4: the first term a step leaves
+# is of the size h^5 |theta^(5)| / 5!, so over the T / h steps of a move the joint angles
+# carry up to T h^4 max|theta^(5)| / 120, and the end effector (l1 + l2) times that
+# (continuous_time_truncation). It is the task's own scale, fixed before the run from the
+# commanded joint motion; on the shipped tasks and the book's arm near its base the
+# measured error is 0.01 to 0.25 of it. Where it exceeds the per-metre bound (a path near
+# the base, where the folded elbow's angles change fast) it is the bound: a second-order
+# run leaves about (dt/T)^-2 = 1e6 times more than a fourth-order one, so it still fails.
+TAYLOR_FIFTH = 120.0
+
+
+def continuous_time_tolerance(
+    length: float, position_scale: float, steps: int, truncation: float = 0.0
+) -> Tolerance:
     """The continuous-time runs' bound [m] at 1/1000 of the study's time unit (T/1000
     unless the move is slow under gravity: :func:`validate.checks.convergence.time_unit`).
 
@@ -310,14 +323,31 @@ def continuous_time_tolerance(length: float, position_scale: float, steps: int) 
         length: The path's length L [m].
         position_scale: The largest coordinate of the path [m] (of its round-off).
         steps: How many steps that run takes (1000 for Example 3A).
+        truncation: The task's a-priori fourth-order error at that step [m]
+            (:func:`validate.checks.convergence.continuous_time_truncation`); it replaces
+            the per-metre share where it is larger (0: the per-metre share alone).
     """
     floor = roundoff_floor(position_scale, steps)
+    per_metre = CONTINUOUS_TIME_PER_METRE * length
+    if truncation > per_metre:
+        return Tolerance(
+            truncation + floor,
+            "m",
+            f"the task's fourth-order truncation (l1 + l2) T h^4 max|theta^(5)| / 5! = "
+            f"{truncation:.3g} m (RK4's first Taylor term left, h^5 |theta^(5)| / 120 a "
+            f"step, over the {steps} steps, at the end effector), above the "
+            f"{CONTINUOUS_TIME_PER_METRE:g} m per metre of path ({per_metre:.3g} m), plus the "
+            f"round-off floor {floor:.3g} m of {steps} steps on coordinates up to "
+            f"{position_scale:.4g} m = {truncation + floor:.3g} m: fixed from the commanded "
+            "joint motion before the run; a second-order run (torques held at midpoints) "
+            "leaves about (T/h)^2 = 1e6 times a fourth-order one",
+        )
     return Tolerance(
-        CONTINUOUS_TIME_PER_METRE * length + floor,
+        per_metre + floor,
         "m",
         f"{CONTINUOUS_TIME_PER_METRE:g} m per metre of path ({length:.4g} m here) plus the "
         f"round-off floor {floor:.3g} m of {steps} steps on coordinates up to "
-        f"{position_scale:.4g} m = {CONTINUOUS_TIME_PER_METRE * length + floor:.3g} m: a "
+        f"{position_scale:.4g} m = {per_metre + floor:.3g} m: a "
         "fourth-order run leaves about L (dt/T)^4 at dt/T = 1e-3, 1e-12 L for a move of any "
         "duration T, a second-order one (torques held at midpoints) L (dt/T)^2, 1e-6 L; the "
         "bound sits three decades from each",
