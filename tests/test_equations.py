@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from validate.arm import closed_form, kinematics
-from validate.checks import equations, tolerances, torques
+from validate.checks import equations, tolerances_terms, torques
 from validate.checks.check import CheckId, find
 from validate.engines import mujoco_arm, pinocchio_model
 from validate.task import plan, trajectory
@@ -26,7 +26,7 @@ def motion(example3a, book_arm):
 def tol(motion, book_arm):
     """The bound at the scale of the book's torques and their parts on these states."""
     parts = closed_form.torques(motion.theta, motion.omega, motion.alpha, book_arm)
-    return tolerances.equations_tolerance(torques.parts_scale(parts))
+    return tolerances_terms.equations_tolerance(torques.parts_scale(parts))
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ import pytest
 from validate import pipeline
 from validate.__main__ import main
 from validate.arm import closed_form, printed_equations
-from validate.checks import equations, tolerances
+from validate.checks import equations, tolerances_terms
 from validate.checks.check import CheckId, find
 
 
@@ -44,7 +44,7 @@ def test_the_shipped_transcription_passes_both(example3a_results) -> None:
     kept = find(example3a_results.checks, CheckId.BOOK_EQUATIONS)
     assert misprints.passed and misprints.value == 0.0, misprints.detail
     assert (misprints.tolerance, misprints.unit) == (0.0, "equations")
-    assert misprints.reason == tolerances.EQUATIONS_MISPRINTS.reason
+    assert misprints.reason == tolerances_terms.EQUATIONS_MISPRINTS.reason
     assert "(3.13), (3.19), (3.20)" in misprints.detail
     assert kept.passed and kept.value <= kept.tolerance, kept.detail
 

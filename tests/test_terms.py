@@ -15,7 +15,7 @@ import pytest
 
 from validate.arm import closed_form
 from validate.arm.params import Arm
-from validate.checks import tolerances
+from validate.checks import tolerances_terms
 from validate.checks.check import CheckId, find
 from validate.engines import mujoco_arm, mujoco_model, pinocchio_model
 
@@ -137,11 +137,14 @@ def test_round_trip_is_exact_to_round_off(states, model_path, assert_close) -> N
 
 # Each check and its bound, from the scales the comparison carries.
 TERM_CHECKS = [
-    (CheckId.TERM_MASS, lambda r: tolerances.term_mass_tolerance(r.mass_scale)),
-    (CheckId.TERM_VELOCITY, lambda r: tolerances.term_torque_tolerance(r.torque_scale)),
-    (CheckId.TERM_GRAVITY, lambda r: tolerances.term_torque_tolerance(r.torque_scale)),
-    (CheckId.TERM_PASSIVE, lambda r: tolerances.passive_tolerance(r.torque_scale)),
-    (CheckId.ROUND_TRIP, lambda r: tolerances.round_trip_tolerance(r.torque_scale, r.condition)),
+    (CheckId.TERM_MASS, lambda r: tolerances_terms.term_mass_tolerance(r.mass_scale)),
+    (CheckId.TERM_VELOCITY, lambda r: tolerances_terms.term_torque_tolerance(r.torque_scale)),
+    (CheckId.TERM_GRAVITY, lambda r: tolerances_terms.term_torque_tolerance(r.torque_scale)),
+    (CheckId.TERM_PASSIVE, lambda r: tolerances_terms.passive_tolerance(r.torque_scale)),
+    (
+        CheckId.ROUND_TRIP,
+        lambda r: tolerances_terms.round_trip_tolerance(r.torque_scale, r.condition),
+    ),
 ]
 
 

@@ -26,6 +26,7 @@ from validate.checks import (
     terms,
     tolerances,
     tolerances_effect,
+    tolerances_terms,
     torques,
     tracking,
     verification,
@@ -192,7 +193,7 @@ def test_equations_at_their_bound(example3a, masses, model_path) -> None:
     arm = Arm(l1=1.0, l2=1.0, m1=masses[0], m2=masses[1], g=9.8)
     s = trajectory.sample(example3a.path, arm, elbow="pos", t=plan.step_grid(example3a.path, 0.01))
     parts = closed_form.torques(s.theta, s.omega, s.alpha, arm)
-    tol = tolerances.equations_tolerance(torques.parts_scale(parts))
+    tol = tolerances_terms.equations_tolerance(torques.parts_scale(parts))
     assert tol.value == pytest.approx(torque_bound(torques.parts_scale(parts)), rel=1e-12)
     for factor, passes in ((INSIDE, True), (OUTSIDE, False)):
         tau = parts.total.copy()
@@ -209,7 +210,7 @@ def test_rnea_is_what_the_equations_bound_holds(example3a, book_arm, model_path)
                           t=plan.step_grid(example3a.path, 0.01))  # fmt: skip
     model = pinocchio_model.from_mujoco(mujoco_arm.load(model_path))
     tau = pinocchio_model.rnea(model, s.theta, s.omega, s.alpha)
-    tol = tolerances.equations_tolerance(
+    tol = tolerances_terms.equations_tolerance(
         torques.parts_scale(closed_form.torques(s.theta, s.omega, s.alpha, book_arm))
     )
     found = equations.evaluate(s.theta, s.omega, s.alpha, book_arm, tau_rnea=tau,

@@ -17,7 +17,7 @@ import numpy as np
 from validate.arm.params import Arm
 from validate.arm.printed_equations import EQUATIONS, MISPRINTED, Form, point_masses
 from validate.arrays import FloatArray
-from validate.checks import tolerances
+from validate.checks import tolerances_terms
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.torques import parts_scale
@@ -113,7 +113,7 @@ def evaluate(
 def check_of(results: tuple[EquationResult, ...], tol: Tolerance) -> tuple[Check, Check]:
     """The printed equations' two verdicts: the misprints found, and the forms stood by.
 
-    `tol` is :func:`validate.checks.tolerances.equations_tolerance` of the task.
+    `tol` is :func:`validate.checks.tolerances_terms.equations_tolerance` of the task.
     """
     return misprints_of(results), kept_forms_of(results, tol)
 
@@ -151,7 +151,7 @@ def misprints_of(results: tuple[EquationResult, ...]) -> Check:
     return make_check(
         CheckId.BOOK_EQUATIONS_MISPRINTS,
         len(found ^ expected),
-        tolerances.EQUATIONS_MISPRINTS,
+        tolerances_terms.EQUATIONS_MISPRINTS,
         meaning="the printed equations that disagree with RNEA are exactly the misprints "
         "the transcription expects, (3.13), (3.19) and (3.20)",
         detail=detail,
@@ -237,4 +237,4 @@ class EquationsStage(Stage):
 
 
 def _tolerance(evidence: Evidence) -> Tolerance:
-    return tolerances.equations_tolerance(parts_scale(evidence.parts))
+    return tolerances_terms.equations_tolerance(parts_scale(evidence.parts))

@@ -21,7 +21,7 @@ from validate.arm import closed_form
 from validate.arm.closed_form import DynamicsTerms
 from validate.arm.params import UNITS, Arm
 from validate.arrays import FloatArray
-from validate.checks import audit, tolerances
+from validate.checks import audit, tolerances, tolerances_terms
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.torques import torque_scale
@@ -224,7 +224,7 @@ def checks_of(comparison: TermsComparison, facts: ArmFacts, scenario: Arm) -> tu
         f"mj_forward's qacc is within {comparison.round_trip_qacc:.2g} rad/s^2 of the "
         "commanded alpha"
     )
-    trip_tol = tolerances.round_trip_tolerance(comparison.torque_scale, comparison.condition)
+    trip_tol = tolerances_terms.round_trip_tolerance(comparison.torque_scale, comparison.condition)
     if comparison.actuator_gap > trip_tol.value:
         trip = (
             f"the motors' joint torque qfrc_actuator differs from ctrl by up to "
@@ -238,10 +238,10 @@ def term_tolerances(comparison: TermsComparison) -> dict[str, Tolerance]:
     """Each term's bound (a key of TERMS -> its Tolerance), from the problem's scales."""
     torque = comparison.torque_scale
     return {
-        "mass": tolerances.term_mass_tolerance(comparison.mass_scale),
-        "velocity": tolerances.term_torque_tolerance(torque),
-        "gravity": tolerances.term_torque_tolerance(torque),
-        "passive": tolerances.passive_tolerance(torque),
+        "mass": tolerances_terms.term_mass_tolerance(comparison.mass_scale),
+        "velocity": tolerances_terms.term_torque_tolerance(torque),
+        "gravity": tolerances_terms.term_torque_tolerance(torque),
+        "passive": tolerances_terms.passive_tolerance(torque),
     }
 
 
@@ -277,7 +277,7 @@ def round_trip(value: float, tol: Tolerance, *, detail: str) -> Check:
 
     Args:
         value: max |mj_inverse(mj_forward(tau)) - tau| [N*m].
-        tol: :func:`validate.checks.tolerances.round_trip_tolerance` of the task.
+        tol: :func:`validate.checks.tolerances_terms.round_trip_tolerance` of the task.
     """
     return make_check(
         CheckId.ROUND_TRIP,
