@@ -44,7 +44,9 @@ def test_the_fix_installs_the_extras_pinned_pair() -> None:
         "warp"
     ]
     assert {p.split("==")[0] for p in pins} == {"mujoco", "mujoco-warp", "warp-lang"}
-    assert command == "pip install " + " ".join(f"'{p}'" for p in sorted(pins))
+    by_name = sorted(pins, key=lambda p: p.split("==")[0])
+    assert command == "pip install " + " ".join(f"'{p}'" for p in by_name)
+    assert command.index("'mujoco==") < command.index("'mujoco-warp==")
 
 
 def _installed(monkeypatch: pytest.MonkeyPatch, versions: dict[str, str]) -> None:

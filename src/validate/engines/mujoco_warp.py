@@ -99,9 +99,12 @@ def tested_pair_install() -> str:
     except importlib.metadata.PackageNotFoundError:  # run from a source tree
         return INSTALL
     pins = sorted(
-        r.split(";")[0].replace(" ", "")
-        for r in requires
-        if _WARP_EXTRA.search(r) and "==" in r.split(";")[0]
+        (
+            r.split(";")[0].replace(" ", "")
+            for r in requires
+            if _WARP_EXTRA.search(r) and "==" in r.split(";")[0]
+        ),
+        key=lambda pin: pin.split("==")[0],  # by name: mujoco before mujoco-warp
     )
     return "pip install " + " ".join(f"'{p}'" for p in pins) if pins else INSTALL
 
