@@ -339,3 +339,28 @@ def test_crosscheck_samples_a_continuous_hinge_over_one_turn(tmp_path, capsys) -
     )
     code = main(["crosscheck", str(urdf), "--out", str(tmp_path / "out"), "--no-report"])
     assert code == 0, capsys.readouterr().err  # the libraries agree to 2e-16 N*m on it
+
+
+_PENDULUM = (
+    '<mujoco><option gravity="{g}">{flag}</option><worldbody><body name="b">'
+    '<joint name="j" type="hinge" axis="0 1 0"/>'
+    '<geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.05" mass="1"/></body></worldbody>'
+    "</mujoco>"
+)
+
+
+def test_gravity_switched_off_by_its_flag_is_no_gravity(tmp_path) -> None:
+    """<flag gravity="disable"/> and gravity="0 0 0" are the same physics: the same verdict
+    and numbers (MuJoCo's gravity is what it applies, not opt.gravity)."""
+    found = {}
+    for name, g, flag in [
+        ("flag", "0 0 -9.81", '<flag gravity="disable"/>'),
+        ("zero", "0 0 0", ""),
+    ]:
+        path = tmp_path / f"{name}.xml"
+        path.write_text(_PENDULUM.format(g=g, flag=flag))
+        found[name] = crosscheck.run(path, n=100)
+    flag, zero = found["flag"], found["zero"]
+    assert flag.gravity_mujoco == zero.gravity_mujoco == (0.0, 0.0, 0.0)
+    assert flag.passed and zero.passed
+    assert flag.remaining.max == zero.remaining.max and flag.plain.max == zero.plain.max

@@ -158,8 +158,8 @@ def joints(model: mujoco.MjModel) -> tuple[Joint, ...]:
 
 
 def gravity(model: mujoco.MjModel) -> tuple[float, float, float]:
-    """The model's gravity vector in [m/s^2]."""
-    g = model.opt.gravity
+    """The gravity MuJoCo applies [m/s^2]: opt.gravity, or zero under <flag gravity="disable"/>."""
+    g = model.opt.gravity * (not model.opt.disableflags & DISABLE_FLAGS["gravity"]) + 0.0
     return (float(g[0]), float(g[1]), float(g[2]))
 
 
