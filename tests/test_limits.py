@@ -158,12 +158,17 @@ def test_a_models_own_integrator_and_timestep_are_named(tmp_path, capsys) -> Non
         "utf-8",
     )
     out = tmp_path / "out"
-    assert main(["example3a", "--model", str(model), "--no-report", "--out", str(out)]) == 0
+    assert main(["example3a", "--model", str(model), "--out", str(out)]) == 0
     header = capsys.readouterr().out.splitlines()[1]
     assert "the model's own <option> integrator euler and timestep 0.01 s" in header, header
     settings = json.loads((out / "example3a.json").read_text("utf-8"))["settings"]
     assert (settings["model_integrator"], settings["model_timestep"]) == ("euler", 0.01)
     assert (settings["integrator"], settings["dt"]) == ("rk4", 0.001)
+    page = (out / "example3a.html").read_text("utf-8")
+    assert "the model's own &lt;option&gt;: euler, 0.01 s, replaced" in page
+    shipped = tmp_path / "shipped"
+    assert main(["example3a", "--out", str(shipped)]) == 0
+    assert "the model's own" not in (shipped / "example3a.html").read_text("utf-8")
 
 
 def test_the_open_loop_floor_is_its_formula() -> None:
