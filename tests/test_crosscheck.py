@@ -221,7 +221,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, message) -> None:
     [
         ("<sdf/>", "root element <sdf>"),
         ("<mujoco><worldbody><body><freejoint name='f'/><geom size='0.1'/></body>"
-         "</worldbody></mujoco>", "is a mjJNT_FREE"),
+         "</worldbody></mujoco>", "joint .f. is a free joint; .*replace it by slides and hinges"),
         ("<mujoco><worldbody><body name='p'><joint name='a'/><geom size='0.1'/></body>"
          "<body name='r'><joint name='b'/><geom size='0.1'/></body></worldbody></mujoco>",
          "only in MuJoCo ['b']"),

@@ -201,7 +201,9 @@ def run(
     joints = mujoco_model.joints(mj_model)
     if not joints:
         raise ValidateError(refusals.no_joints(path, fmt, bodies=mj_model.nbody - 1))
-    pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt)
+    # MuJoCo names the joints Pinocchio merges in a body with several (same file only).
+    same = mj_model if against is None else None
+    pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt, compiled=same)
     names = tuple(j.name for j in joints)
     _match_names(names, tuple(pinocchio_model.layout(pin_model)), path, pin_path)
     mj_bodies, pin_bodies = inertial.mujoco_bodies(mj_model), inertial.pinocchio_bodies(pin_model)

@@ -57,7 +57,7 @@ def finding(
         tau_rnea: The run's RNEA (on `compiled`) on those states [N*m], shape (n, nv).
     """
     try:
-        parsed = pinocchio_model.load(path, fmt="mjcf")
+        parsed = pinocchio_model.load(path, fmt="mjcf", compiled=model)
     except ValidateError as exc:
         why = str(exc).removeprefix(f"Pinocchio cannot read model file {path}: ").rstrip(".")
         return f"Pinocchio's own MJCF parser refuses model file {path}: {why}; {NOT_USED}"

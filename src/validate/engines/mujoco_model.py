@@ -52,6 +52,7 @@ _DAMPING_ARRAYS = (
     "flex_damping", "flex_edgedamping",
 )  # fmt: skip
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
+_NOT_HINGE = "replace it by slides and hinges (as dm_control's hopper: rootx, rootz, rooty)"
 # package://NAME/... (and the package:///NAME/... some URDFs write).
 _PACKAGE = re.compile(r"package:///?([^/\"']+)/")
 
@@ -129,18 +130,17 @@ def joints(model: mujoco.MjModel) -> tuple[Joint, ...]:
     """The model's joints in MuJoCo's dof order.
 
     Raises:
-        ValidateError: a joint that is not a named hinge or slide (free and ball joints
-            have quaternion coordinates the cross-check does not sample).
+        ValidateError: a joint not a named hinge or slide (free, ball: quaternions).
     """
     found = []
     for j in range(model.njnt):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
         kind = _KINDS.get(int(model.jnt_type[j]))
         if kind is None or not name:
-            raise ValidateError(
-                f"joint {j} ({name or 'unnamed'}) is a {mujoco.mjtJoint(model.jnt_type[j]).name}; "
-                "the cross-check takes models whose joints are all named hinges or slides"
-            )
+            what = mujoco.mjtJoint(model.jnt_type[j]).name.removeprefix("mjJNT_").lower()
+            raise ValidateError(f"joint {name or j!r} is {'a' if name else 'an unnamed'} {what} "
+                                f"joint; the cross-check takes named hinges and slides only: "
+                                f"{'name it' if kind else _NOT_HINGE}")  # fmt: skip
         dof = int(model.jnt_dofadr[j])
         found.append(
             Joint(

@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from validate.arm.closed_form import DynamicsTerms
 from validate.arrays import FloatArray
+from validate.engines import pinocchio_composite
 from validate.errors import ValidateError
 
 # The Pinocchio model's type, for annotations outside the engines.
@@ -37,8 +38,13 @@ class Layout:
     nq: int
 
 
-def load(path: Path, *, fmt: str) -> pin.Model:
+def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin.Model:
     """Builds a Pinocchio model from a URDF ("urdf") or MJCF ("mjcf") file.
+
+    The joints of a body with several (an MJCF's rootx, rootz, rooty), which the MJCF
+    parser merges into one composite joint, are split into joints of their own, named
+    as MuJoCo names them (:mod:`.pinocchio_composite`), from `compiled` (MuJoCo's model
+    of the same file) or, without it, from MuJoCo's compile of `path`.
 
     The model keeps the gravity Pinocchio gives it: URDF has no gravity and
     `buildModelFromMJCF` ignores `<option gravity>`, so both start at (0, 0, -9.81).
@@ -46,15 +52,38 @@ def load(path: Path, *, fmt: str) -> pin.Model:
     on Pinocchio's reading of its file; the run's own RNEA is :func:`from_mujoco`'s.
 
     Raises:
-        ValidateError: Pinocchio cannot read the file.
+        ValidateError: Pinocchio cannot read the file, or its composite joints do not
+            match MuJoCo's joints of one body.
     """
     build = pin.buildModelFromUrdf if fmt == "urdf" else pin.buildModelFromMJCF
     try:
-        return build(str(path))
+        model = build(str(path))
     except (RuntimeError, ValueError) as exc:
         raise ValidateError(
             f"Pinocchio cannot read model file {path}: {error_message(exc)}"
         ) from None
+    if not pinocchio_composite.has_composite(model):
+        return model
+    if compiled is None:
+        try:
+            compiled = mujoco.MjModel.from_xml_path(str(path))
+        except ValueError as exc:
+            raise ValidateError(
+                f"Pinocchio merges joints of one body in model file {path}, and MuJoCo, "
+                f"which names them, cannot compile it: {error_message(exc)}"
+            ) from None
+    return pinocchio_composite.split(model, body_joints(compiled))
+
+
+def body_joints(mj: mujoco.MjModel) -> dict[str, tuple[str, ...]]:
+    """First joint's name -> the names of its body's joints, for each body with several."""
+    name = lambda j: mujoco.mj_id2name(mj, mujoco.mjtObj.mjOBJ_JOINT, j) or f"#{j}"  # noqa: E731
+    found = {}
+    for b in range(mj.nbody):
+        first, count = int(mj.body_jntadr[b]), int(mj.body_jntnum[b])
+        if count > 1:
+            found[name(first)] = tuple(name(j) for j in range(first, first + count))
+    return found
 
 
 def from_mujoco(mj: mujoco.MjModel) -> pin.Model:
