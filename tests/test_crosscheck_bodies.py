@@ -3,6 +3,8 @@ values and the likely cause are named."""
 
 from __future__ import annotations
 
+import pytest
+
 from validate import crosscheck
 
 # Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity = 0:
@@ -83,3 +85,50 @@ def test_a_massless_welded_link_pinocchio_keeps_is_named(tmp_path) -> None:
         "rotational inertia",
     )
     assert "Pinocchio merges foot into this body" in first.cause
+
+
+# Two links with masses 1 and 0.5 (3 in all with settotalmass): MuJoCo scales both by 2,
+# Pinocchio's MJCF parser keeps 1 and 0.5.
+TWO_LINKS = """<mujoco><compiler settotalmass="3"/><worldbody>
+  <body name="upper"><joint name="shoulder" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.05" mass="1"/>
+    <body name="lower" pos="0 0 -0.5"><joint name="elbow" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.4" size="0.04" mass="0.5"/>
+    </body>
+  </body>
+</worldbody></mujoco>
+"""
+# The same without settotalmass, the links' geom mass set by a <default> class: MuJoCo
+# reads 0.7 kg, Pinocchio's MJCF parser the capsules' volume at density 1000.
+DEFAULT_MASS = (
+    TWO_LINKS.replace('<compiler settotalmass="3"/>', '<default><geom mass="0.7"/></default>')
+    .replace(' mass="1"', "")
+    .replace(' mass="0.5"', "")
+)
+
+
+def test_settotalmass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
+    path = tmp_path / "total.xml"
+    path.write_text(TWO_LINKS)
+    r = crosscheck.run(path, n=200)
+    assert not r.passed and r.remaining.max > r.bound
+    first = r.differences[0]
+    assert first.quantity in ("mass", "rotational inertia")
+    assert first.relative == pytest.approx(0.5)  # 1 against 2 kg: (2 - 1) / 2
+    assert '<compiler settotalmass="3">' in first.cause
+    assert r.verdict().startswith("FAIL") and 'ignores <compiler settotalmass="3">' in r.verdict()
+
+
+def test_a_default_class_geom_mass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
+    path = tmp_path / "default.xml"
+    path.write_text(DEFAULT_MASS)
+    r = crosscheck.run(path, n=200)
+    assert not r.passed and r.remaining.max > r.bound
+    first = r.differences[0]
+    assert first.quantity in ("mass", "centre of mass", "rotational inertia")
+    assert "ignores a geom mass set in a <default> class" in first.cause
+    assert r.verdict().startswith("FAIL") and "<default> class" in r.verdict()
+    # Every moving body has the cause on its mass row.
+    masses = {d.body: d for d in r.differences if d.quantity == "mass"}
+    assert set(masses) == {"upper", "lower"}
+    assert all(d.mujoco == 0.7 and "<default> class" in d.cause for d in masses.values())

@@ -85,3 +85,11 @@ def test_a_free_joint_is_refused_naming_it_and_the_remedy(tmp_path) -> None:
     path = _write(tmp_path, text + "</worldbody></mujoco>")
     with pytest.raises(ValidateError, match=r"joint 'root' is a free joint; .* replace it by"):
         crosscheck.run(path, n=10)
+
+
+def test_dm_control_cheetah_fails_naming_settotalmass() -> None:
+    """cheetah.xml sets <compiler settotalmass="14">, which Pinocchio's parser ignores."""
+    r = crosscheck.run(DM_CONTROL / "cheetah.xml", n=200)
+    assert not r.passed and r.remaining.max > 1.0
+    assert 'ignores <compiler settotalmass="14">' in r.differences[0].cause
+    assert 'settotalmass="14"' in r.verdict()

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from validate.engines.inertial import JointBody
+from validate.engines.inertial import JointBody, ParserGaps
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,12 @@ def _fmt(x: float | list[float] | list[list[float]]) -> str:
 
 
 def compare(
-    mujoco: dict[str, JointBody], pinocchio: dict[str, JointBody], *, rtol: float, mjcf: bool
+    mujoco: dict[str, JointBody],
+    pinocchio: dict[str, JointBody],
+    *,
+    rtol: float,
+    mjcf: bool,
+    gaps: ParserGaps | None = None,
 ) -> tuple[Difference, ...]:
     """Every quantity the libraries read differently by more than `rtol`, largest first.
 
@@ -78,6 +83,8 @@ def compare(
         mujoco, pinocchio: Joint name -> body, from each library (the same names).
         rtol: Relative tolerance per quantity (the run's rtol, at least 1e-12: round-off).
         mjcf: Whether Pinocchio read an MJCF file (its parser's known gaps apply).
+        gaps: What the MJCF file Pinocchio read sets that its parser ignores: the likely
+            cause of a mass, centre of mass or inertia that differs, before any other.
     """
     rtol = max(rtol, 1e-12)
     everything = [*mujoco.values(), *pinocchio.values()]
@@ -89,17 +96,19 @@ def compare(
         pin_body = ", ".join(b.bodies)
         pin_body = "" if pin_body == body else pin_body
         # (quantity, unit, MuJoCo's, Pinocchio's, scale, likely cause)
+        scaled, defaulted = _file_causes(a, gaps if mjcf else None)
         rows: list[tuple[str, str, Any, Any, float, str]] = [
-            ("mass", "kg", a.mass, b.mass, max(a.mass, b.mass), _mass_cause(a, b, mjcf))
-        ]
+            ("mass", "kg", a.mass, b.mass, max(a.mass, b.mass),
+             scaled or defaulted or _mass_cause(a, b, mjcf))
+        ]  # fmt: skip
         if a.mass > 0 and b.mass > 0:
             scale = max(float(np.abs(a.inertia).max()), float(np.abs(b.inertia).max()))
             merged = _merged_cause(a, b)
             rows += [
                 ("centre of mass", "m", a.com, b.com, length,
-                 merged or "a different inertial origin"),
+                 defaulted or merged or "a different inertial origin"),
                 ("rotational inertia", "kg*m^2", a.inertia, b.inertia, scale,
-                 _inertia_cause(a, b, scale * rtol) or merged),
+                 scaled or defaulted or _inertia_cause(a, b, scale * rtol) or merged),
             ]  # fmt: skip
         rows += [
             ("joint anchor", "m", a.anchor, b.anchor, length, "a different joint origin"),
@@ -111,6 +120,29 @@ def compare(
                 values = np.asarray(x).tolist(), np.asarray(y).tolist()
                 found.append(Difference(name, body, pin_body, quantity, unit, *values, rel, cause))
     return tuple(sorted(found, key=lambda d: -d.relative))
+
+
+def _file_causes(a: JointBody, gaps: ParserGaps | None) -> tuple[str, str]:
+    """What the file sets and Pinocchio's MJCF parser ignores, for this body: the cause of
+    scaled masses and inertias (settotalmass) and of its geoms' masses (<default>)."""
+    if gaps is None:
+        return "", ""
+    scaled = ""
+    if gaps.settotalmass is not None:
+        scaled = (
+            f'Pinocchio\'s MJCF parser ignores <compiler settotalmass="{gaps.settotalmass:g}">'
+            f", by which MuJoCo scales every body's mass and inertia to {gaps.settotalmass:g}"
+            " kg in all"
+        )
+    geoms = sum(gaps.default_mass_geoms.get(name, 0) for name in a.bodies)
+    defaulted = ""
+    if geoms:
+        defaulted = (
+            "Pinocchio's MJCF parser ignores a geom mass set in a <default> class (it gives "
+            f"the geom density 1000 instead), and these bodies have {geoms} such geom"
+            f"{'' if geoms == 1 else 's'}"
+        )
+    return scaled, defaulted
 
 
 def _mass_cause(a: JointBody, b: JointBody, mjcf: bool) -> str:

@@ -215,7 +215,9 @@ def run(
     scale = float(np.abs(pair.rnea(())).max())
     tol = tolerances.crosscheck_tolerance(atol, rtol, scale, two_files=against is not None)
     found = attribute(pair, model_has(pair, joints), bound=tol.value)
-    differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=pin_fmt == "mjcf")
+    mjcf = pin_fmt == "mjcf"
+    gaps = inertial.parser_gaps(pin_path) if mjcf else None
+    differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=mjcf, gaps=gaps)
     where = f"; differs most: {differences[0].line()}" if differences else ""
     check_list = [
         make_check(

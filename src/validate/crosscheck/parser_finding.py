@@ -90,6 +90,7 @@ def finding(
         inertial.pinocchio_bodies(parsed),
         rtol=tolerances.CROSSCHECK_RTOL,
         mjcf=True,
+        gaps=inertial.parser_gaps(path),
     )
     where = "; ".join(d.line() for d in found) or _armature(compiled, parsed, names)
     return (

@@ -11,7 +11,8 @@ MuJoCo model has beyond its joints' springs and dampers.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -138,6 +139,42 @@ def pinocchio_bodies(model: pin.Model) -> dict[str, JointBody]:
             axis=axis / np.linalg.norm(axis),
         )
     return found
+
+
+@dataclass(frozen=True)
+class ParserGaps:
+    """What an MJCF file sets that Pinocchio's MJCF parser does not read.
+
+    Attributes:
+        settotalmass: `<compiler settotalmass>` [kg] (MuJoCo scales every body's mass and
+            inertia to that total), None when unset.
+        default_mass_geoms: Body name -> its geoms whose `mass` comes from a `<default>`
+            class (Pinocchio gives them density 1000 instead); bodies without none.
+    """
+
+    settotalmass: float | None = None
+    default_mass_geoms: dict[str, int] = field(default_factory=dict)
+
+
+def parser_gaps(path: Path) -> ParserGaps:
+    """The MJCF file's settings Pinocchio's MJCF parser ignores (none if MuJoCo cannot
+    read the file). A geom counts when its class sets a mass and the geom has that mass
+    (an explicit mass equal to its class's is counted too: only a likely cause)."""
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError:
+        return ParserGaps()
+    total = float(spec.compiler.settotalmass)
+    found: dict[str, int] = {}
+    for geom in spec.geoms:
+        body = geom.parent.name
+        if not body or body == "world" or (geom.contype == 0 and geom.conaffinity == 0):
+            continue  # the world's geoms move nothing; visual geoms have their own cause
+        default = spec.find_default(geom.classname.name)
+        mass = float(default.geom.mass) if default is not None else float("nan")
+        if not np.isnan(mass) and float(geom.mass) == mass:
+            found[body] = found.get(body, 0) + 1
+    return ParserGaps(settotalmass=total if total > 0 else None, default_mass_geoms=found)
 
 
 def top_level_bodies(model: mujoco.MjModel) -> tuple[str, ...]:
