@@ -107,28 +107,27 @@ DEFAULT_MASS = (
 )
 
 
-def test_settotalmass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
-    path = tmp_path / "total.xml"
-    path.write_text(TWO_LINKS)
+def _failed_on_file_cause(tmp_path, text: str, cause: str) -> crosscheck.Crosscheck:
+    """Crosschecks `text`: it must FAIL with `cause` on the row the verdict names."""
+    path = tmp_path / "m.xml"
+    path.write_text(text)
     r = crosscheck.run(path, n=200)
     assert not r.passed and r.remaining.max > r.bound
-    first = r.differences[0]
-    assert first.quantity in ("mass", "rotational inertia")
-    assert first.relative == pytest.approx(0.5)  # 1 against 2 kg: (2 - 1) / 2
-    assert '<compiler settotalmass="3">' in first.cause
-    assert r.verdict().startswith("FAIL") and 'ignores <compiler settotalmass="3">' in r.verdict()
+    assert cause in r.differences[0].cause
+    assert r.verdict().startswith("FAIL") and cause in r.verdict()
+    return r
+
+
+def test_settotalmass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
+    r = _failed_on_file_cause(tmp_path, TWO_LINKS, 'ignores <compiler settotalmass="3">')
+    assert r.differences[0].quantity in ("mass", "rotational inertia")
+    assert r.differences[0].relative == pytest.approx(0.5)  # 1 against 2 kg: (2 - 1) / 2
 
 
 def test_a_default_class_geom_mass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
-    path = tmp_path / "default.xml"
-    path.write_text(DEFAULT_MASS)
-    r = crosscheck.run(path, n=200)
-    assert not r.passed and r.remaining.max > r.bound
-    first = r.differences[0]
-    assert first.quantity in ("mass", "centre of mass", "rotational inertia")
-    assert "ignores a geom mass set in a <default> class" in first.cause
-    assert r.verdict().startswith("FAIL") and "<default> class" in r.verdict()
+    cause = "ignores a geom mass set in a <default> class"
+    r = _failed_on_file_cause(tmp_path, DEFAULT_MASS, cause)
     # Every moving body has the cause on its mass row.
     masses = {d.body: d for d in r.differences if d.quantity == "mass"}
     assert set(masses) == {"upper", "lower"}
-    assert all(d.mujoco == 0.7 and "<default> class" in d.cause for d in masses.values())
+    assert all(d.mujoco == 0.7 and cause in d.cause for d in masses.values())
