@@ -3,6 +3,8 @@ values and the likely cause are named."""
 
 from __future__ import annotations
 
+import pytest
+
 from validate import crosscheck
 
 # Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity = 0:
@@ -83,3 +85,49 @@ def test_a_massless_welded_link_pinocchio_keeps_is_named(tmp_path) -> None:
         "rotational inertia",
     )
     assert "Pinocchio merges foot into this body" in first.cause
+
+
+# Two links with masses 1 and 0.5 (3 in all with settotalmass): MuJoCo scales both by 2,
+# Pinocchio's MJCF parser keeps 1 and 0.5.
+TWO_LINKS = """<mujoco><compiler settotalmass="3"/><worldbody>
+  <body name="upper"><joint name="shoulder" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.05" mass="1"/>
+    <body name="lower" pos="0 0 -0.5"><joint name="elbow" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.4" size="0.04" mass="0.5"/>
+    </body>
+  </body>
+</worldbody></mujoco>
+"""
+# The same without settotalmass, the links' geom mass set by a <default> class: MuJoCo
+# reads 0.7 kg, Pinocchio's MJCF parser the capsules' volume at density 1000.
+DEFAULT_MASS = (
+    TWO_LINKS.replace('<compiler settotalmass="3"/>', '<default><geom mass="0.7"/></default>')
+    .replace(' mass="1"', "")
+    .replace(' mass="0.5"', "")
+)
+
+
+def _failed_on_file_cause(tmp_path, text: str, cause: str) -> crosscheck.Crosscheck:
+    """Crosschecks `text`: it must FAIL with `cause` on the row the verdict names."""
+    path = tmp_path / "m.xml"
+    path.write_text(text)
+    r = crosscheck.run(path, n=200)
+    assert not r.passed and r.remaining.max > r.bound
+    assert cause in r.differences[0].cause
+    assert r.verdict().startswith("FAIL") and cause in r.verdict()
+    return r
+
+
+def test_settotalmass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
+    r = _failed_on_file_cause(tmp_path, TWO_LINKS, 'ignores <compiler settotalmass="3">')
+    assert r.differences[0].quantity in ("mass", "rotational inertia")
+    assert r.differences[0].relative == pytest.approx(0.5)  # 1 against 2 kg: (2 - 1) / 2
+
+
+def test_a_default_class_geom_mass_fails_naming_it_on_the_verdicts_row(tmp_path) -> None:
+    cause = "ignores a geom mass set in a <default> class"
+    r = _failed_on_file_cause(tmp_path, DEFAULT_MASS, cause)
+    # Every moving body has the cause on its mass row.
+    masses = {d.body: d for d in r.differences if d.quantity == "mass"}
+    assert set(masses) == {"upper", "lower"}
+    assert all(d.mujoco == 0.7 and cause in d.cause for d in masses.values())
