@@ -41,6 +41,7 @@ class CheckId(StrEnum):
     CROSSCHECK_RIGID_BODY = "crosscheck: rigid-body dynamics after attribution"
     CROSSCHECK_CLOSED_FORM_RNEA = "crosscheck: closed form vs RNEA"
     CROSSCHECK_CLOSED_FORM_MJ_INVERSE = "crosscheck: closed form vs mj_inverse"
+    CROSSCHECK_KINEMATICS = "crosscheck: the two files' kinematics and inertias"
     ENGINES_INVERSE = "engines: mjw.inverse vs mj_inverse"
     ENGINES_THETA = "engines: joint angles, Warp vs C at the same dt"
     ENGINES_EE = "engines: end effector, Warp vs C at the same dt"

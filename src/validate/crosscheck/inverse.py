@@ -26,7 +26,7 @@ import numpy as np
 
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import bodies, closed, erd, meshes, refusals
+from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
 from validate.crosscheck.closed import ClosedForm
@@ -103,6 +103,7 @@ class Crosscheck:
     explained_by: tuple[str, ...]
     explained_gap: Gap
     differences: tuple[Difference, ...]
+    kinematics: kinematics.Kinematics | None
     allow: tuple[str, ...] | None
     allowed_gap: Gap | None
     closed_form: ClosedForm
@@ -125,6 +126,14 @@ class Crosscheck:
         if not agree:
             head += f"; explained by: {', '.join(self.explained_by) or 'no removed effect'}"
         head += f"; {self.remaining.max:.3g} N*m remains (bound {self.bound:.3g} N*m)"
+        if self.kinematics is not None and not self.kinematics.agree:
+            torques = (
+                "agree, the kinematics do not"
+                if self.remaining.max <= self.bound
+                else ("differ, and so do the kinematics")
+            )
+            head = (f"the torques {torques}: "
+                    f"{self.kinematics.mismatches[0].short()}; {head}")  # fmt: skip
         if self.remaining.max > self.bound:
             head += ", unexplained: " + (
                 self.differences[0].short()
@@ -138,6 +147,8 @@ class Crosscheck:
     def json_fields(self) -> dict[str, Any]:
         """The JSON form: every field, `passed` and the verdict line."""
         fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if self.against is None:  # one file: nothing to compare the robot with
+            del fields["kinematics"]
         return {"command": Command.CROSSCHECK, **fields, "passed": self.passed,
                 "verdict": self.verdict()}  # fmt: skip
 
@@ -231,6 +242,11 @@ def run(
         check_list.insert(0, _allowed_check(allowed_gap, tuple(allow), found, tol))
     closed_form = closed.closed_form(pair)
     check_list += closed.checks(closed_form, tol, n)
+    robots = None
+    if against is not None:
+        spans = dict(zip(names, ranges, strict=True))
+        robots = kinematics.compare(mj_model, pin_model, mj_bodies, pin_bodies, spans)
+        check_list.append(kinematics.check(robots))
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)
     if dropped:
@@ -252,7 +268,7 @@ def run(
         gravity_mujoco=g_mj, gravity_pinocchio=g_pin, torque_scale=scale, bound=tol.value,
         plain=pair.gap(()), steps=found.steps, remaining=found.remaining,
         explained_by=found.explained_by, explained_gap=found.explained_gap,
-        differences=differences, allow=None if allow is None else tuple(allow),
+        differences=differences, kinematics=robots, allow=None if allow is None else tuple(allow),
         allowed_gap=allowed_gap, closed_form=closed_form, checks=tuple(check_list),
         notes=tuple(notes), environment=environment(path),
     )  # fmt: skip

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     # Annotations only: the cross-check imports Pinocchio, which the other commands'
     # text must not load.
     from validate.crosscheck import Crosscheck, Gap
+    from validate.crosscheck.kinematics import Kinematics
     from validate.sidebyside import SideBySide
 
 
@@ -243,6 +244,8 @@ def crosscheck(r: Crosscheck) -> str:
         lines += [f"  {d.line()}" for d in r.differences[:10]]
         if len(r.differences) > 10:
             lines.append(f"  ... and {len(r.differences) - 10} more (in the JSON)")
+    if r.kinematics is not None:
+        lines += ["", *_robots(r.kinematics)]
     lines.append("")
     cf = r.closed_form
     if cf.arm is None:
@@ -265,6 +268,25 @@ def crosscheck(r: Crosscheck) -> str:
         lines.append(f"note: {note}")
     lines += ["", r.verdict()]
     return "\n".join(lines)
+
+
+def _robots(k: Kinematics) -> list[str]:
+    """The two files' robots compared: the bounds and what lies above them, upstream first."""
+    b = k.bounds
+    lines = [
+        f"the two robots compared ({k.compared} quantities, q = 0 and "
+        f"{len(k.configurations) - 1} seeded configurations; reach {k.reach:.4g} m, "
+        f"{k.depth} placements deep): bounds {b.length.value:.3g} m, {b.angle.value:.3g} rad, "
+        f"mass {b.mass.value:.3g}, inertia {b.inertia.value:.3g}, limits {b.limit.value:.3g} "
+        "(relative)"
+    ]
+    if not k.mismatches:
+        nearest = f": nearest {k.closest.short()}" if k.closest else ""
+        return [*lines, f"  all within their bounds{nearest}"]
+    lines += [f"  {m.short()}" for m in k.mismatches[:10]]
+    if len(k.mismatches) > 10:
+        lines.append(f"  ... and {len(k.mismatches) - 10} more (in the JSON)")
+    return lines
 
 
 def _pair(xy: tuple[float, float]) -> str:
