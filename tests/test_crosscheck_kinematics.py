@@ -10,15 +10,16 @@ from __future__ import annotations
 
 import math
 import re
-from pathlib import Path
 
 import mujoco
 import pytest
-from test_crosscheck_parity import URDF, files  # noqa: F401 (the pair, a fixture)
+import test_crosscheck_parity as parity
 
 from validate import crosscheck
 from validate.checks.check import CheckId, find
 
+URDF = parity.URDF
+files = parity.files  # the URDF and MuJoCo's conversion of it, a fixture
 N = 50
 ELBOW = 'name="elbow" range="-2.5 2.5" actuatorfrcrange="-100 100" axis="0 1 0"'
 FAULTS = {
