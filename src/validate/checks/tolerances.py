@@ -71,25 +71,31 @@ TORQUE_ATOL = 1e-9
 MASS_ATOL = 1e-10
 
 
-def relative_text(atol: float, scale: float, unit: str, what: str, condition: float = 1.0) -> str:
-    """The formula of an atol + round-off bound, with its numbers, for a reason."""
+def floor_plus_roundoff(
+    atol: float, scale: float, unit: str, what: str, why: str, condition: float = 1.0
+) -> Tolerance:
+    """atol + round-off of one dynamics evaluation on `scale` [`unit`] (amplified by
+    `condition` where M is solved with): the bound of every comparison of two computations
+    of one quantity; its reason gives the formula with its numbers, then `why`."""
     cond = f" x cond(M) {condition:.3g}" if condition != 1.0 else ""
-    rel = dynamics_roundoff(scale, condition)
-    return (
+    value = atol + dynamics_roundoff(scale, condition)
+    formula = (
         f"{atol:g} {unit} + {ROUNDOFF_STEPS_FACTOR:g} x {DYNAMICS_OPERATIONS} operations x "
-        f"eps{cond} x {what} {scale:.4g} {unit} = {atol + rel:.3g} {unit}"
+        f"eps{cond} x {what} {scale:.4g} {unit} = {value:.3g} {unit}"
     )
+    return Tolerance(value, unit, f"{formula}: {why}")
 
 
 def torque_tolerance(scale: float) -> Tolerance:
     """The torque cross-check's bound [N*m] on torques whose parts reach `scale` [N*m]."""
-    return Tolerance(
-        TORQUE_ATOL + dynamics_roundoff(scale),
+    return floor_plus_roundoff(
+        TORQUE_ATOL,
+        scale,
         "N*m",
-        f"{relative_text(TORQUE_ATOL, scale, 'N*m', 'the largest torque or torque part')}: float64 "
-        "round-off of each computation, with ten times its margin, above a floor that holds "
-        "the shipped models' 1e-12 kg*m^2 pseudo-inertias; an effect one computation has and "
-        "another lacks (damping, armature, a pseudo-inertia that matters, a mass off its "
+        "the largest torque or torque part",
+        "float64 round-off of each computation, with ten times its margin, above a floor that "
+        "holds the shipped models' 1e-12 kg*m^2 pseudo-inertias; an effect one computation has "
+        "and another lacks (damping, armature, a pseudo-inertia that matters, a mass off its "
         "point) moves the torques by more",
     )
 
