@@ -93,6 +93,10 @@ class Check:
         meaning: One line on what the check establishes.
         detail: What this run found, naming the culprit when it fails.
         reason: Why the tolerance has its size.
+        cause: On failure, the likely cause in a few words ("" when none is known).
+        rerun: On failure, the command-line options that would most likely make it pass
+            (e.g. "--integrator rk4"), "" when no one change is known; the page's banner
+            offers the run's command with them.
     """
 
     name: str
@@ -103,20 +107,35 @@ class Check:
     meaning: str
     detail: str
     reason: str
+    cause: str = ""
+    rerun: str = ""
 
 
-def make_check(name: str, value: float, tol: Tolerance, *, meaning: str, detail: str) -> Check:
-    """A check that passes when `value` is finite and at most `tol.value`."""
+def make_check(
+    name: str,
+    value: float,
+    tol: Tolerance,
+    *,
+    meaning: str,
+    detail: str,
+    cause: str = "",
+    rerun: str = "",
+) -> Check:
+    """A check that passes when `value` is finite and at most `tol.value`; `cause` and
+    `rerun` (see :class:`Check`) are kept on failure only."""
     value = float(value)
+    passed = bool(math.isfinite(value) and value <= tol.value)
     return Check(
         name=str(name),
         value=value,
         tolerance=tol.value,
         unit=tol.unit,
-        passed=bool(math.isfinite(value) and value <= tol.value),
+        passed=passed,
         meaning=meaning,
         detail=detail,
         reason=tol.reason,
+        cause="" if passed else cause,
+        rerun="" if passed else rerun,
     )
 
 

@@ -186,10 +186,11 @@ def refuse(scenario: Scenario, *, generated: bool) -> None:
     refuse_unmeetable(scenario)
 
 
-def dt_advice(scenario: Scenario, needed: float, tol: float) -> str:
+def dt_advice(scenario: Scenario, needed: float, tol: float) -> tuple[str, str]:
     """What the tracking detail advises when a dt <= `needed` [s] would meet `tol` [m]:
     the dt to use, or, where the harness would refuse it or its grown round-off floor is
-    above `tol`, that no accepted dt meets the tolerance with this integrator."""
+    above `tol`, that no accepted dt meets the tolerance with this integrator; with the
+    options to rerun with ("--dt X", "--integrator rk4", or "" when none would do)."""
     times = [scenario.duration, *scenario.switch_times]
     advised = plan.suggest_dt(needed, times)
     said = f"; by the observed order, dt <= {needed:.3g} s meets {tol:.3g} m"
@@ -197,19 +198,16 @@ def dt_advice(scenario: Scenario, needed: float, tol: float) -> str:
     if refused is None:
         floor = position_floor(scenario, advised).value
         if floor <= tol:
-            return f"{said}: use --dt {advised:g}"
+            return f"{said}: use --dt {advised:g}", f"--dt {advised:g}"
         refused = (
             f"at dt = {advised:g} s float64's round-off, {_grows(scenario)}, reaches {floor:.3g} m"
         )
-    other = (
-        "use --integrator rk4"
-        if scenario.integrator != "rk4"
-        else "shorten the move or loosen the tolerance"
-    )
+    rerun = "--integrator rk4" if scenario.integrator != "rk4" else ""
+    other = f"use {rerun}" if rerun else "shorten the move or loosen the tolerance"
     return (
         f"{said}, but {refused}: no accepted dt meets the tolerance with "
         f"{scenario.integrator}; {other}"
-    )
+    ), rerun
 
 
 def energy_scale(theta: FloatArray, omega: FloatArray, arm: Arm) -> float:

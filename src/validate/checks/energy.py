@@ -162,6 +162,7 @@ def checks_of(
         # round-off (runs within it show no integrator's error).
         vanishing = refined is not None and _vanishes(refined)
         fails = bool(residual[k] > tol.value)
+        cause = ""
         if refined is not None and vanishing and _all_within_floor(refined) and (float32 or fails):
             detail += "; " + _at_floor(refined.floor, float32, fails)
         elif fails:
@@ -170,9 +171,10 @@ def checks_of(
                     "; the residual is the integrator's (it vanishes as dt -> 0): a smaller dt "
                     "or a higher-order integrator meets the tolerance"
                 )
+                cause = "the integrator's error: the residual vanishes as dt -> 0"
             else:
                 detail += "; " + _why(source, float(np.abs(mujoco).max()), tol.value)
-        found.append(energy_balance(source, float(residual[k]), tol, detail=detail))
+        found.append(energy_balance(source, float(residual[k]), tol, detail=detail, cause=cause))
     if result.refinements:
         mujoco_refined = result.refinements[0]
         found.append(verification.order_check(CheckId.ENERGY_ORDER, mujoco_refined))
@@ -226,7 +228,9 @@ def _why(source: str, mujoco_residual: float, bound: float) -> str:
     )
 
 
-def energy_balance(source: str, value: float, tol: Tolerance, *, detail: str) -> Check:
+def energy_balance(
+    source: str, value: float, tol: Tolerance, *, detail: str, cause: str = ""
+) -> Check:
     """Work of the joint torques against the change of energy by `source`."""
     return make_check(
         CheckId.ENERGY_MUJOCO if source == "MuJoCo's energy" else CheckId.ENERGY_POINT_MASS,
@@ -235,6 +239,7 @@ def energy_balance(source: str, value: float, tol: Tolerance, *, detail: str) ->
         meaning=f"the work of the joint torques equals the change of kinetic plus potential "
         f"energy ({source}) over the run",
         detail=detail,
+        cause=cause,
     )
 
 

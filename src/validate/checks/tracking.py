@@ -115,6 +115,7 @@ def tracking(
     )
     r = result.summary.refinement
     floor = float32_floor(r, scenario) if float32 else None
+    cause = rerun = ""
     if not error <= tol.value:
         if floor is not None and floor > tol.value:
             # Where the second-order truncation error alone would be the floor: a smaller
@@ -138,7 +139,13 @@ def tracking(
             # Only a dt the harness accepts, and at which the task's grown round-off is
             # within the tolerance, is advised; else the detail says none meets it.
             needed = result.summary.refinement.dt_for(tol.value)
-            detail += conditioning.dt_advice(scenario, needed, tol.value)
+            advice, rerun = conditioning.dt_advice(scenario, needed, tol.value)
+            detail += advice
+            cause = (
+                f"the integrator: {scenario.integrator}'s error at dt = {scenario.dt:g} s, "
+                "which shrinks with dt"
+                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
+            )
     return make_check(
         CheckId.TRACKING,
         error,
@@ -146,6 +153,8 @@ def tracking(
         meaning="MuJoCo, driven open loop by the analytic torques, keeps the end effector on "
         "the commanded point of the straight path",
         detail=detail,
+        cause=cause,
+        rerun=rerun,
     )
 
 
