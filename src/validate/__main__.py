@@ -301,7 +301,7 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
         description="Run Example 3A at dt = 25, 20, 10, 5, 2.5, 1, 0.5, 0.25 ms with MuJoCo's "
         "Euler, implicitfast and RK4 (torques held at step starts or midpoints, or set at each RK4 "
         "stage by mjcb_control) and the harness's reference RK4; fit the observed orders, "
-        "check them against theory; write the JSON results.",
+        "check them against theory; write the JSON results and their page.",
     )
     _add_arm_options(cmd, default_model="the shipped models/twolink.xml")
     cmd.add_argument(
@@ -309,12 +309,13 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
         help="mujoco (MuJoCo C, float64; default) or warp (MuJoCo Warp, float32, needs pip "
         "install '.[warp]'): on warp the four held-control variants, batched over worlds",
     )  # fmt: skip
-    _add_output_options(cmd, default_json="convergence.json", report=False)
+    _add_output_options(cmd, default_json="convergence.json", report=True)
     cmd.set_defaults(
         handler=lambda a: app.convergence(
-            model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine
+            model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine,
+            report=not a.no_report, command=a.command_line,
         )
-    )
+    )  # fmt: skip
 
 
 def _add_compare(commands: argparse._SubParsersAction) -> None:

@@ -266,11 +266,13 @@ def convergence(
     out: Path,
     json_path: Path | None,
     engine: str = "mujoco",
+    report: bool = True,
+    command: str = "python -m validate convergence",
 ) -> int:
-    """Runs the full convergence study of Example 3A and writes its JSON.
+    """Runs the full convergence study of Example 3A and writes its JSON (and page).
 
     Args:
-        model, elbow, out, json_path: As for :func:`run_scenario`.
+        model, elbow, out, json_path, report, command: As for :func:`run_scenario`.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
     """
     if engine == "warp":  # refused first, before anything is read or written
@@ -279,18 +281,23 @@ def convergence(
         mujoco_warp.require()
     from validate import pipeline
     from validate.checks import convergence as study
-    from validate.render import text
+    from validate.render import html, text
 
     sc = load_named("example3a").with_options(elbow=elbow)
     model_path = model if model is not None else default_model_path()
     json_path = json_path if json_path is not None else out / "convergence.json"
-    outputs.refuse_foreign_results(json_path, inputs=[model_path])
+    page = refuse_foreign(json_path, inputs=[model_path], report=report)
     study.require_full_study(sc.path, sc.arm, sc.dt)  # too few steps to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
+    started = datetime.now(UTC)
     results = pipeline.convergence_study(sc, model_path=model_path, engine=engine)
-
-    write(json_path, results.to_json(), None, None)
+    page_text = None
+    if page is not None:
+        page_text = html.convergence_page(
+            results, page, json_path=json_path, command=command, date=started
+        )
+    write(json_path, results.to_json(), page, page_text)
     print(text.study(results))
-    print_written(json_path, None)
+    print_written(json_path, page)
     return EXIT_PASS if results.passed else EXIT_FAIL

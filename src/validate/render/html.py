@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import shlex
 from datetime import UTC, datetime
 from functools import cache
 from importlib import metadata
@@ -22,10 +23,10 @@ from markupsafe import Markup
 
 from validate import provenance
 from validate.outputs import PAGE_MARKER
-from validate.render import crosscheck_figures, engines_figures, run_figures
+from validate.render import crosscheck_figures, engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
-from validate.results import Results
+from validate.results import Results, StudyResults
 
 if TYPE_CHECKING:
     # Annotations only: the cross-check imports Pinocchio, which a run's page must not load.
@@ -36,19 +37,80 @@ _DEG = 180.0 / math.pi
 _MINUS = "\N{MINUS SIGN}"
 
 
-def number(x: float, digits: int = 3) -> Markup:
-    """A measured value for people: 3 significant digits, powers of ten as superscripts."""
+def _plain(x: float) -> bool:
+    """Whether `x` reads best without a power of ten."""
+    return not math.isfinite(x) or (x.is_integer() and abs(x) < 1e6) or 1e-3 <= abs(x) < 1e4
+
+
+def number(x: float, digits: int = 3, *, scientific: bool = False) -> Markup:
+    """A measured value for people: 3 significant digits, powers of ten as superscripts
+    (always, with `scientific`, for a nonzero finite `x`)."""
     x = float(x)
     if not math.isfinite(x):
         return Markup("not finite") if math.isnan(x) else Markup("infinite")
-    if x.is_integer() and abs(x) < 1e6:
+    if x == 0 or (not scientific and x.is_integer() and abs(x) < 1e6):
         return Markup(f"{x:.0f}")
-    if 1e-3 <= abs(x) < 1e4:
+    if not scientific and 1e-3 <= abs(x) < 1e4:
         return Markup(f"{x:.{digits}g}".replace("-", _MINUS))
     mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
     mantissa = mantissa.rstrip("0").rstrip(".").replace("-", _MINUS)
     power = str(int(exponent)).replace("-", _MINUS)
     return Markup(f"{mantissa}&#8239;×&#8239;10<sup>{power}</sup>")
+
+
+def pair(value: float, tolerance: float) -> tuple[Markup, Markup]:
+    """A check's value and tolerance in one notation: both plain, or both with powers of
+    ten when either needs one, so 1.12 × 10⁻³ stands beside 1 × 10⁻⁶, not 0.00112."""
+    scientific = not (_plain(float(value)) and _plain(float(tolerance)))
+    return number(value, scientific=scientific), number(tolerance, scientific=scientific)
+
+
+def over(value: float, tolerance: float) -> str:
+    """How many times its tolerance a failing value is ("×1120 the tolerance"), or ""
+    where no ratio says it (a value within, not finite, or a zero tolerance)."""
+    value, tolerance = float(value), float(tolerance)
+    if not (math.isfinite(value) and tolerance > 0 and value > tolerance):
+        return ""
+    ratio = value / tolerance
+    text = f"{ratio:.3g}" if ratio < 1e6 else f"{ratio:.1e}".replace("e+0", "e").replace("e+", "e")
+    if "e" not in text and float(text).is_integer():
+        text = f"{float(text):.0f}"
+    return f"×{text} the tolerance"
+
+
+def rerun_command(command: str, options: str) -> str:
+    """`command` with `options` ("--integrator rk4") in place of its own values for them."""
+    words, wanted = shlex.split(command), shlex.split(options)
+    names = {w for w in wanted if w.startswith("--")}
+    kept: list[str] = []
+    skip = False
+    for w in words:
+        if skip:
+            skip = False
+        elif w in names:
+            skip = True
+        elif not w.split("=")[0] in names:
+            kept.append(w)
+    return shlex.join([*kept, *wanted])
+
+
+def advice(checks: Any, command: str) -> dict[str, Any]:
+    """What the FAIL banner says to do, from the failing checks' own `cause` and `rerun`:
+    each likely cause with the rows it explains, and the one command to rerun (the first
+    failing check's that has one), with the rows it is for."""
+    causes: dict[str, list[tuple[int, str]]] = {}
+    options = ""
+    for k, c in enumerate(checks, start=1):
+        if c.passed:
+            continue
+        if c.cause:
+            causes.setdefault(c.cause, []).append((k, c.name))
+        options = options or c.rerun
+    return {
+        "causes": list(causes.items()),
+        "rerun": rerun_command(command, options) if options and command else "",
+        "options": options,
+    }
 
 
 def fixed(x: float, decimals: int) -> str:
@@ -74,7 +136,8 @@ def _environment() -> jinja2.Environment:
         trim_blocks=True,
         lstrip_blocks=True,
     )
-    env.filters.update(number=number, fixed=fixed, unit=unit, equation=equation)
+    env.filters.update(number=number, fixed=fixed, unit=unit, equation=equation, over=over)
+    env.globals.update(pair=pair)
     # Read as text, not as a template: the stylesheet's braces are CSS, not jinja.
     css, _, _ = env.loader.get_source(env, "style.css")  # type: ignore[union-attr]
     env.globals.update(
@@ -113,6 +176,7 @@ def run_page(
         settings=results.settings,
         checks=results.checks,
         failed=failed,
+        advice=advice(results.checks, command),
         tracking=results.tracking,
         environment=results.environment,
         model_name=Path(results.environment.model_path).name,
@@ -121,6 +185,37 @@ def run_page(
         columns=TABLE_COLUMNS,
         table=results.table,
         json_href=json_href,
+    )
+
+
+def convergence_page(
+    results: StudyResults, page: Path, *, json_path: Path | None, command: str, date: datetime
+) -> str:
+    """The page of `python -m validate convergence`, as HTML for writing at `page`: the
+    verdict, the error-vs-dt figure with its reference slopes, the checks, provenance.
+
+    Args:
+        results: The study to show; a failing one gets its page too, marked FAIL.
+        page: Where the HTML will be written (the JSON link is relative to it).
+        json_path: The JSON results to link to, or None.
+        command: The command line, for provenance. date: When it ran (aware datetime).
+    """
+    failed = [(k, c.name) for k, c in enumerate(results.checks, start=1) if not c.passed]
+    return (
+        _environment()
+        .get_template("convergence.html.j2")
+        .render(
+            verdict_word="PASS" if results.passed else "FAIL",
+            dated=True,
+            r=results,
+            study=results.study,
+            failed=failed,
+            advice=advice(results.checks, command),
+            environment=results.environment,
+            provenance=provenance.collect(command=command, date=date),
+            study_figure=study_figures.study_figure(results.study, results.checks, None),
+            json_href=json_link(page, json_path) if json_path is not None else None,
+        )
     )
 
 

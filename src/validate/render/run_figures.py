@@ -75,7 +75,7 @@ def path_figure(results: Results) -> SvgFigure:
                       label="arm: links, m1, m2" if j == len(strobe) - 1 else None)  # fmt: skip
             left.plot(xs[1:], ys[1:], "o", color=shade, ms=7, mec="white", mew=1.0, zorder=3)
             left.annotate(f"{s.t[k]:.2f} s", (xs[2], ys[2]), textcoords="offset points",
-                          fontsize=8.5, color="#444444", **placement)  # fmt: skip
+                          fontsize=9, color="#444444", **placement)  # fmt: skip
         left.plot([0.0], [0.0], "s", color="#222222", ms=8, zorder=4, label="joint 1 (base)")
         left.plot(s.p_cmd[:, 0], s.p_cmd[:, 1], color="#bbbbbb", lw=7, solid_capstyle="butt",
                   zorder=1, label="commanded path")  # fmt: skip

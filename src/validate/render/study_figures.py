@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from validate.checks.check import CheckId, find
+from validate.checks.check import Check, CheckId, find
 from validate.render.figures import (
     TOLERANCE,
     SvgFigure,
@@ -44,8 +44,16 @@ _OFFSET = 0.2
 
 
 def convergence_figure(results: Results) -> SvgFigure:
+    """The run's quick study (or "Not run.")."""
+    return study_figure(results.convergence, results.checks, results.settings.scenario)
+
+
+def study_figure(
+    study: ConvergenceStudy | None, checks: tuple[Check, ...], scenario: str | None
+) -> SvgFigure:
+    """Error vs dt with reference slopes: a run's quick study of `scenario`, or, with
+    `scenario` None, the full study of `python -m validate convergence` (its page)."""
     fig_id = "fig-convergence"
-    study = results.convergence
     with style(fig_id):
         fig = new_figure(10.0, 4.6, right=4.1, top=0.3)
         ax = fig.subplots()
@@ -73,7 +81,7 @@ def convergence_figure(results: Results) -> SvgFigure:
             ref = _OFFSET * y0 * (span / x0) ** order
             ax.plot(span, ref, **_REFERENCE)
             ax.annotate(f"slope {order}", (span[0], ref[0]), xytext=(4, -2),
-                        textcoords="offset points", fontsize=8.5, color="#777777",
+                        textcoords="offset points", fontsize=9, color="#777777",
                         va="top")  # fmt: skip
         if study.fit_floors_m:  # MuJoCo Warp: each run's own float32 floor
             ax.plot(dts, study.fit_floors_m, **_FLOOR, label="float32 floor of each run")
@@ -81,7 +89,7 @@ def convergence_figure(results: Results) -> SvgFigure:
             floor = study.roundoff_floor_m
             ax.axhline(floor, **_FLOOR, label=f"round-off floor {sci(floor)} m")
         # Made only where the continuous-time runs ran (on MuJoCo C, not on Warp).
-        accuracy = next((c for c in results.checks if c.name == CheckId.CONTINUOUS_TIME), None)
+        accuracy = next((c for c in checks if c.name == CheckId.CONTINUOUS_TIME), None)
         if accuracy is not None:
             ax.plot([study.accuracy_dt * _MS], [accuracy.tolerance], "_", ms=22, mew=2,
                     color=TOLERANCE["color"],
@@ -94,7 +102,7 @@ def convergence_figure(results: Results) -> SvgFigure:
         ax.set_xlabel("timestep dt [ms]")
         ax.set_ylabel("max end-effector error [m]")
         ax.set_title("Error vs timestep, log–log; legend: observed order")
-        ax.legend(**_LEGEND_RIGHT, fontsize=8.5)
+        ax.legend(**_LEGEND_RIGHT, fontsize=9)
         floor_said = "its run's float32 floor" if study.fit_floors_m else "the round-off floor"
         caption = (
             "The largest distance of the simulated end effector from the commanded point, "
@@ -104,20 +112,22 @@ def convergence_figure(results: Results) -> SvgFigure:
             + (f"Dashed: reference slopes {_and(sorted(anchors))}. " if anchors else "")
             + _coincide_note(study)
             + (f"The stage-torque runs are {study.not_run_reason}. " if study.not_run else "")
-            + f"{study.explanation} {_full_study(results, study)}"
+            + f"{study.explanation} {_full_study(scenario, study)}"
         )
         return svg_figure(fig_id, fig, title="Convergence study", caption=caption)
 
 
-def _full_study(results: Results, study: ConvergenceStudy) -> str:
+def _full_study(scenario: str | None, study: ConvergenceStudy) -> str:
     """Where the full study is: `convergence` studies Example 3A alone, on this engine too."""
     command = "python -m validate convergence" + (
         " --engine warp" if study.engine == "warp" else ""
     )
-    if results.settings.scenario == "example3a":
+    if scenario is None:
+        return f"This is the full study of Example 3A ({command}), down to {min(study.dts) * _MS:g} ms."
+    if scenario == "example3a":
         return f"The full study of Example 3A, down to 0.25 ms, is the command {command}."
     return (
-        f"This is the run's own quick study of {results.settings.scenario}, at the timesteps "
+        f"This is the run's own quick study of {scenario}, at the timesteps "
         f"drawn; the full study, down to 0.25 ms, is Example 3A's alone: {command}."
     )
 
