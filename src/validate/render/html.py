@@ -72,9 +72,13 @@ def over(value: float, tolerance: float) -> str:
     if not (math.isfinite(value) and tolerance > 0 and value > tolerance):
         return ""
     ratio = value / tolerance
-    text = f"{ratio:.3g}" if ratio < 1e6 else f"{ratio:.1e}".replace("e+0", "e").replace("e+", "e")
-    if "e" not in text and float(text).is_integer():
-        text = f"{float(text):.0f}"
+    # Three significant digits, written out: ×1120, ×1.5, ×3.47 × 10^7 beyond a million.
+    if ratio >= 1e6:
+        return f"×{number(ratio)} the tolerance"
+    decimals = 2 - math.floor(math.log10(ratio))
+    text = f"{round(ratio, decimals):.{max(decimals, 0)}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
     return f"×{text} the tolerance"
 
 
@@ -89,7 +93,7 @@ def rerun_command(command: str, options: str) -> str:
             skip = False
         elif w in names:
             skip = True
-        elif not w.split("=")[0] in names:
+        elif w.split("=")[0] not in names:
             kept.append(w)
     return shlex.join([*kept, *wanted])
 

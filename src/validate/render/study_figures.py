@@ -123,7 +123,8 @@ def _full_study(scenario: str | None, study: ConvergenceStudy) -> str:
         " --engine warp" if study.engine == "warp" else ""
     )
     if scenario is None:
-        return f"This is the full study of Example 3A ({command}), down to {min(study.dts) * _MS:g} ms."
+        finest = min(study.dts) * _MS
+        return f"This is the full study of Example 3A ({command}), down to {finest:g} ms."
     if scenario == "example3a":
         return f"The full study of Example 3A, down to 0.25 ms, is the command {command}."
     return (
