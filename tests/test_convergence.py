@@ -16,6 +16,7 @@ from validate.__main__ import main
 from validate.checks import convergence, tolerances
 from validate.checks.check import CheckId, convergence_order_id, find
 from validate.engines import mujoco_arm, mujoco_sim, reference_rk4
+from validate.outputs import PAGE_MARKER
 from validate.task import plan, trajectory
 
 ORDER_CHECKS = [convergence_order_id(v.label) for v in convergence.VARIANTS]
@@ -174,12 +175,21 @@ def test_convergence_command(tmp_path, capsys) -> None:
     assert doc["convergence"]["dts"] == list(convergence.STEP_FRACTIONS)
     explanation = doc["convergence"]["explanation"]
     assert explanation.endswith(".") and explanation.count(". ") == 1, "two sentences"
-    # A second run may replace its own results file, never a foreign one.
+    # Its page beside the JSON: the verdict, the figure with its slopes, every check.
+    page = (out / "convergence.html").read_text("utf-8")
+    assert PAGE_MARKER in page and 'id="fig-convergence"' in page and "slope 4" in page
+    assert page.count('<tr id="check-') == len(doc["checks"])
+    # A second run may replace its own results file and page, never a foreign one.
     assert main(["convergence", "--out", str(out)]) == 0
     foreign = tmp_path / "notes.json"
     foreign.write_text("mine")
     assert main(["convergence", "--json", str(foreign)]) == 2
     assert foreign.read_text() == "mine"
+    theirs = tmp_path / "theirs.html"
+    theirs.write_text("<p>mine</p>")
+    assert main(["convergence", "--json", str(tmp_path / "theirs.json")]) == 2
+    assert theirs.read_text() == "<p>mine</p>" and not (tmp_path / "theirs.json").exists()
+    assert main(["convergence", "--json", str(tmp_path / "theirs.json"), "--no-report"]) == 0
 
 
 @pytest.mark.slow
