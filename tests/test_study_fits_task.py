@@ -89,12 +89,6 @@ def test_every_convergence_check_passes_on_smooth_and_awkward_profiles(tmp_path,
     assert all(c.passed for c in checks), [(c.name, c.value) for c in checks if not c.passed]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 18 item 4, open: the steps divide the switch times (0.25 s / 10, / 12, ...) "
-    "but the fourth-order fit over 25 to 2.5 ms is pre-asymptotic (local orders 3.3 to 3.9): "
-    "3.76 (ramp 0.25 s) and 3.80 (0.3 s) against 4 +- 0.15",
-)
 @pytest.mark.parametrize("ramp", ["0.25", "0.3"])
 def test_trapezoids_with_short_ramps_fit_fourth_order(tmp_path, ramp) -> None:
     sc = _scenario(

@@ -130,9 +130,11 @@ def test_cli_refuses_switch_times_that_admit_one_step(tmp_path, capsys) -> None:
 # (sqrt(g / (l1 + l2)) T = 3.5 and 4.4 against 2.21), so their unit is the book-like 1 s
 # of their arm and they keep Example 3A's steps; quintic-light's 1.4 m reach in 1.2 s
 # (3.2) gets 2.21 sqrt(1.4 / 9.8) = 0.837 s, whose shares T_c / k of its 1.2 s follow.
+# horizontal's 0.4 s ramps cap its steps at 1/20 of them (STEPS_PER_PIECE): 20 ms, then
+# the next share of its T_c = 0.4 s, 0.4 s / 21.
 SHIPPED_STEPS_MS = {
     "example3a": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
-    "horizontal": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
+    "horizontal": (20.0, 400 / 21, 10.0, 5.0, 2.5, 1.0),
     "long-diagonal": (25.0, 20.0, 10.0, 5.0, 2.5, 1.0),
     "quintic-light": (1200 / 57, 1200 / 72, 1200 / 143, 1200 / 287, 1200 / 574, 1200 / 1434),
 }
@@ -144,3 +146,40 @@ def test_shipped_scenarios_are_accepted(name) -> None:
     convergence.require_quick_study(sc.path, sc.arm, sc.dt)
     dts = convergence.study_dts(sc.path, sc.dt, convergence.time_unit(sc.path, sc.arm))
     assert tuple(h * 1e3 for h in dts) == pytest.approx(SHIPPED_STEPS_MS[name], rel=1e-12)
+
+
+def test_no_step_is_coarser_than_a_twentieth_of_the_shortest_piece(example3a) -> None:
+    """0.25 s ramps: 25 and 20 ms would be 10 and 12.5 steps a ramp; the cap takes 1/20 of
+    the ramp, 12.5 ms, then the next share of T_c = 0.25 s, 0.25 / 21; the rest is as for
+    Example 3A, whose 0.5 s halves leave its 25 ms uncapped."""
+    assert convergence.STEPS_PER_PIECE == 20 and convergence.FOURTH_ORDER_SPAN == 4
+    ramp = example3a.with_options(profile="trapezoid", accel_time=0.25)
+    assert plan.shortest_piece(ramp.path) == 0.25 and plan.shortest_piece(example3a.path) == 0.5
+    dts = convergence.study_dts(ramp.path, ramp.dt, 1.0)
+    assert dts == pytest.approx((0.0125, 0.25 / 21, 0.01, 0.005, 0.0025, 0.001), rel=1e-12)
+    assert convergence.study_dts(example3a.path, example3a.dt, 1.0) == convergence.QUICK_FRACTIONS
+
+
+def test_a_piece_just_long_enough_is_accepted_and_a_shorter_one_refused(example3a) -> None:
+    """The window from 1/20 of the shortest piece down to 2.5 ms must span 4x: a 0.2 s ramp
+    (10 ms down to 2.5 ms) is accepted, 0.195 s ramps (9.75 ms) are refused, whatever dt."""
+    edge = example3a.with_options(profile="trapezoid", accel_time=0.2)
+    convergence.require_quick_study(edge.path, edge.arm, edge.dt)
+    for dt in (0.001, 0.0005):
+        short = example3a.with_options(profile="trapezoid", accel_time=0.195, dt=dt)
+        with pytest.raises(ValidateError, match=r"piece of the motion \(0\.195 s.*at least 0\.2 s"):
+            convergence.require_quick_study(short.path, short.arm, short.dt)
+    cruise = example3a.with_options(profile="trapezoid", accel_time=0.45)  # cruise 0.1 s
+    with pytest.raises(ValidateError, match=r"\(0\.1 s, between the start, switch times"):
+        convergence.require_full_study(cruise.path, cruise.arm, cruise.dt)
+
+
+def test_cli_refuses_a_ramp_too_short_for_an_asymptotic_study(tmp_path, capsys) -> None:
+    scenario = tmp_path / "short-ramp.toml"
+    scenario.write_text(TRAPEZOID_333.replace("accel_time = 0.333", "accel_time = 0.1"), "utf-8")
+    out = tmp_path / "out"
+    assert main(["run", str(scenario), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "shortest smooth piece of the motion (0.1 s" in err and "at least 0.2 s" in err
+    assert not out.exists()

@@ -40,9 +40,11 @@ from validate.checks.study import (
     COARSE_FRACTIONS,
     CONTINUOUS_TIME,
     FOURTH_ORDER_FINEST_FRACTION,
+    FOURTH_ORDER_SPAN,
     MIN_FIT_POINTS,
     QUICK_FRACTIONS,
     STEP_FRACTIONS,
+    STEPS_PER_PIECE,
     VARIANTS,
     ConvergenceStudy,
     VariantResult,
@@ -161,7 +163,8 @@ def study_dts(
     fractions: tuple[float, ...] = QUICK_FRACTIONS,
 ) -> tuple[float, ...]:
     """Distinct timesteps [s] near `fractions` of `unit` that divide every time of the task,
-    one per fraction (:func:`validate.task.plan.study_steps`).
+    one per fraction (:func:`validate.task.plan.study_steps`), none coarser than
+    1/STEPS_PER_PIECE of the task's shortest smooth piece (its asymptotic range).
 
     Args:
         path: The task. dt: Its timestep [s], which divides its times.
@@ -173,7 +176,8 @@ def study_dts(
         Example 3A (unit T = 1 s) gets the fractions themselves in seconds, 25 to 1 ms; a
         100 m arm in 10 s 250 to 10 ms.
     """
-    return plan.study_steps(path, dt, _of(unit, fractions))
+    coarsest = plan.shortest_piece(path) / STEPS_PER_PIECE  # asymptotic on every piece
+    return plan.study_steps(path, dt, _of(unit, fractions), coarsest=coarsest)
 
 
 def _of(unit: float, fractions: tuple[float, ...]) -> tuple[float, ...]:
@@ -211,7 +215,7 @@ def require_fit(
     return plan.require_steps(
         path, dts, coarse=coarse, points=MIN_FIT_POINTS,
         finest=unit * FOURTH_ORDER_FINEST_FRACTION, grid=_of(unit, QUICK_FRACTIONS),
-        unit=unit,
+        unit=unit, per_piece=STEPS_PER_PIECE, span=FOURTH_ORDER_SPAN,
     )  # fmt: skip
 
 

@@ -61,6 +61,22 @@ MIN_FIT_POINTS = 4
 # T/400 and 7.7e-12 m at T/600, about twice the quick study's floor); at another T the
 # errors at the same dt/T are the same share of the path.
 FOURTH_ORDER_FINEST_FRACTION = 0.0025
+# The most a study step may be of the task's shortest smooth piece (between its start,
+# switch times and end; plan.shortest_piece), for every order: the fourth-order error's
+# next term is a share of order h / tau of the leading one on a piece of duration tau, so
+# the asymptotic range is a number of steps per piece, not a share of the duration. 20 is
+# the book's move's, where the fractions and their asymptotic range were set: its coarsest
+# step, 25 ms, is 1/20 of its 0.5 s halves (local order 3.94; at 1/10, 50 ms, 3.90, left
+# out). A shorter piece (a 0.25 s ramp) gets finer coarse steps (12.5 ms), so that each
+# smooth piece is resolved as the book's are; a piece at least 20 x 25 ms is not capped.
+STEPS_PER_PIECE = 20
+# The least ratio of the coarsest fourth-order step to the finest one
+# (FOURTH_ORDER_FINEST_FRACTION of the unit): a fitted error above the floor carries at
+# most 10 % round-off, log10(1.1) = 0.041 decades, which bends a least-squares slope over
+# s decades of dt by at most 2 x 0.041 / s; over log10(4) = 0.6 decades that is 0.137,
+# inside the check's 0.15. A task whose shortest piece leaves a narrower window (a piece
+# shorter than 20 x 4 x 2.5 ms = 0.2 s on a 1 s unit) is refused before it runs.
+FOURTH_ORDER_SPAN = 4.0
 # The timestep [share of the unit] at which the continuous-time runs must stay within 1e-9 m per
 # metre of path: 1 ms on Example 3A (tolerances.continuous_time_tolerance).
 ACCURACY_FRACTION = 0.001

@@ -10,6 +10,7 @@ the jump in acceleration.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -131,8 +132,22 @@ def suggest_dt(dt: float, times: Sequence[float]) -> float:
     return dt
 
 
-def study_steps(path: StraightLinePath, dt: float, targets: Sequence[float]) -> tuple[float, ...]:
-    """Distinct timesteps [s] near `targets` that divide the duration and every switch time.
+def shortest_piece(path: StraightLinePath) -> float:
+    """The shortest smooth piece of the motion [s]: the least time between its start, its
+    switch times and its end (0.5 s for Example 3A, the duration for a quintic)."""
+    edges = (0.0, *path.switch_times, path.duration)
+    return min(b - a for a, b in itertools.pairwise(edges))
+
+
+def study_steps(
+    path: StraightLinePath,
+    dt: float,
+    targets: Sequence[float],
+    *,
+    coarsest: float = math.inf,
+) -> tuple[float, ...]:
+    """Distinct timesteps [s] near `targets` that divide the duration and every switch time,
+    none coarser than `coarsest` [s] (a target above it is taken as `coarsest`).
 
     `dt` divides them all (the step grid requires it), so in units of dt the times are
     integers N_i; every T_c / k with T_c = gcd(N_i) dt divides them too. Each target h
@@ -146,6 +161,8 @@ def study_steps(path: StraightLinePath, dt: float, targets: Sequence[float]) -> 
         path: The task.
         dt: A timestep [s] that divides every time of the task.
         targets: The timesteps wanted [s], largest first.
+        coarsest: The largest step allowed [s] (the study's: a share of the task's
+            shortest smooth piece, checks/study.py STEPS_PER_PIECE).
 
     Returns:
         One step per target [s], strictly decreasing.
@@ -154,7 +171,8 @@ def study_steps(path: StraightLinePath, dt: float, targets: Sequence[float]) -> 
     common = math.gcd(*counts) * dt
     chosen, k = [], 0
     for h in targets:
-        k = max(k + 1, round(common / h))
+        # ceil, not round, where the cap binds: T_c / k must not exceed it.
+        k = max(k + 1, round(common / h), math.ceil(common / coarsest * (1 - GRID_RTOL)))
         chosen.append(common / k)
     return tuple(chosen)
 
@@ -181,6 +199,8 @@ def require_steps(
     finest: float,
     grid: Sequence[float],
     unit: float,
+    per_piece: int | None = None,
+    span: float = 1.0,
 ) -> tuple[tuple[float, ...], tuple[bool, ...]]:
     """The steps of `dts` [s] that divide the task's times, if enough remain for a study.
 
@@ -196,6 +216,9 @@ def require_steps(
         grid: The steps a suggested time grid must admit [s], each `unit` over a whole
             number.
         unit: The time [s] of which the steps are shares.
+        per_piece: The least steps per smooth piece of the motion (`dts` already
+            respect it), or None. span: The least ratio of the coarsest step it allows
+            to `finest`: the highest order's fit must span it.
 
     Returns:
         (usable, coarse_steps): the dividing steps, and per step whether it is one of the
@@ -204,6 +227,17 @@ def require_steps(
     Raises:
         ValidateError: naming the steps the task allows and a grid of times that works.
     """
+    piece = shortest_piece(path)
+    if per_piece is not None and piece / per_piece < span * finest * (1 - GRID_RTOL):
+        # Asymptotic steps (at most piece / per_piece) and steps above the floor (at least
+        # `finest`) leave too narrow a window: a finer grid cannot help, a longer piece can.
+        raise ValidateError(
+            f"the convergence study needs its fourth-order steps between {finest * 1e3:g} ms "
+            f"and 1/{per_piece} of the shortest smooth piece of the motion ({piece:g} s, "
+            f"between the start, switch times and end), a span of at least {span:g}x, so "
+            f"that its errors are asymptotic and above round-off; make every piece at least "
+            f"{per_piece * span * finest:.4g} s long"
+        )
     kept = [(dt, i < coarse) for i, dt in enumerate(dts) if _divides_all(path, dt)]
     usable = tuple(dt for dt, _ in kept)
     highest = [h for h in usable if h >= finest * (1 - GRID_RTOL)]
