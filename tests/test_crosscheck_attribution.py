@@ -190,3 +190,40 @@ def test_allowed_check_is_named_by_what_was_done(tmp_path) -> None:
     loaded = crosscheck.run(path, n=50, allow=())
     check = next(c for c in loaded.checks if c.name == "crosscheck: mj_inverse vs RNEA as loaded")
     assert not check.passed and "not allowed: " in check.detail and "gravity" in check.detail
+
+
+# SPRING_DAMPER with the pole's damping on its motor instead (MuJoCo 4's actuator damping,
+# a passive force): damping and springs switched off together clear mjDSBL_DAMPER and zero
+# the damping coefficients instead, which must take the actuator's along.
+ACTUATOR_DAMPER = SPRING_DAMPER.replace(' damping="0.3"', "").replace(
+    "</worldbody>", '</worldbody><actuator><motor joint="hinge" damping="0.3"/></actuator>'
+)
+
+
+def test_actuator_damping_is_switched_off_with_the_damping(tmp_path) -> None:
+    """With damping (and springs) off, mj_inverse is the rigid body's to round-off, and the
+    attribution's rigid-body gap is within its bound; as loaded the motor's damping moves
+    the pole's torque by 0.3 |qd|, up to 1.5 N*m."""
+    from validate.engines import mujoco_model
+
+    path = tmp_path / "actuator_damper.xml"
+    path.write_text(ACTUATOR_DAMPER)
+    model, _ = mujoco_model.load(path)
+    assert model.actuator_damping.tolist() == [0.3] and not model.dof_damping.any()
+    q, qd, qdd = crosscheck.sample_states([(-1.0, 1.0)] * 2, n=50, seed=2, qd_max=5, qdd_max=20)
+    bare = tmp_path / "bare.xml"
+    bare.write_text(SPRING_DAMPER.replace(' damping="0.3"', "").replace(' stiffness="200"', ""))
+    rigid, _ = mujoco_model.load(bare)
+    want = mujoco_model.inverse(rigid, q, qd, qdd).tau
+    for off in (("damping",), ("damping", "springs")):
+        got = mujoco_model.inverse(model, q, qd, qdd, off=off).tau
+        if off == ("damping",):  # the spring is still on: compare its joint without it
+            got, want_here = got[:, 1], want[:, 1]
+        else:
+            want_here = want
+        # Both are one mj_inverse of the same rigid arm: equal but for a few ulp of 10 N*m.
+        assert abs(got - want_here).max() <= 1e-12, off
+    loaded = mujoco_model.inverse(model, q, qd, qdd).tau
+    assert 1.0 < abs(loaded[:, 1] - want[:, 1]).max() <= 0.3 * 5
+    r = crosscheck.run(path, n=50)
+    assert "damping" in r.explained_by and r.passed, r.verdict()

@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from validate.arrays import FloatArray
+from validate.engines.mujoco_model import DAMPING_ARRAYS
 
 
 @dataclass(frozen=True)
@@ -241,8 +242,7 @@ def passive_facts(model: mujoco.MjModel) -> PassiveFacts:
 _ABSENT_IF_ZERO = {
     "gravcomp": ("body_gravcomp",),
     "fluid": (),  # density and viscosity, below
-    "damping": ("dof_damping", "dof_dampingpoly", "tendon_damping", "tendon_dampingpoly",
-                "flex_damping", "flex_edgedamping", "actuator_damping", "actuator_dampingpoly"),
+    "damping": DAMPING_ARRAYS,
     "springs": ("jnt_stiffness", "jnt_stiffnesspoly", "tendon_stiffness",
                 "tendon_stiffnesspoly", "flex_stiffness", "flex_edgestiffness"),
     "armature": ("dof_armature",),

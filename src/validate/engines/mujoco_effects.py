@@ -29,7 +29,7 @@ import numpy as np
 
 from validate.arrays import FloatArray
 from validate.engines.mujoco_arm import controls
-from validate.engines.mujoco_model import inverse, warning_texts
+from validate.engines.mujoco_model import DAMPING_ARRAYS, inverse, warning_texts
 
 _D = mujoco.mjtDisableBit
 
@@ -87,12 +87,10 @@ class Setting:
     edit: Callable[[mujoco.MjModel], None]
 
 
-_DAMPING = ("dof_damping", "dof_dampingpoly", "tendon_damping", "tendon_dampingpoly",
-            "actuator_damping", "actuator_dampingpoly")  # fmt: skip
 _SPRINGS = ("jnt_stiffness", "jnt_stiffnesspoly", "tendon_stiffness", "tendon_stiffnesspoly")
 _ARMATURE = ("dof_armature", "actuator_armature")
 SETTINGS: dict[str, Setting] = {
-    "damping": Setting(lambda m: _any(m, *_DAMPING), _zeroed(*_DAMPING)),
+    "damping": Setting(lambda m: _any(m, *DAMPING_ARRAYS), _zeroed(*DAMPING_ARRAYS)),
     "springs": Setting(lambda m: _any(m, *_SPRINGS), _zeroed(*_SPRINGS)),
     "armature": Setting(lambda m: _any(m, *_ARMATURE), _zeroed(*_ARMATURE)),
     "frictionloss": Setting(

@@ -47,9 +47,9 @@ DISABLE_FLAGS = {
 # and the springs and dampers of tendons alone (SPRING and DAMPER take joints' too).
 EDITS = ("armature", "gravcomp", "fluid", "tendons")
 EFFECTS = (*DISABLE_FLAGS, *EDITS)
-_DAMPING_ARRAYS = (
+DAMPING_ARRAYS = (  # every damping coefficient of MuJoCo 4.2 (mjDSBL_DAMPER's): the one list
     "dof_damping", "dof_dampingpoly", "tendon_damping", "tendon_dampingpoly",
-    "flex_damping", "flex_edgedamping",
+    "actuator_damping", "actuator_dampingpoly", "flex_damping", "flex_edgedamping",
 )  # fmt: skip
 _KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
 _NOT_HINGE = "replace it by slides and hinges (as dm_control's hopper: rootx, rootz, rooty)"
@@ -238,7 +238,7 @@ def switched_off(model: mujoco.MjModel, off: Iterable[str]) -> mujoco.MjModel:
         # With DAMPER and SPRING both set MuJoCo drops every passive force, gravity
         # compensation and fluid included: take damping out by its coefficients instead.
         switched.opt.disableflags &= ~int(DISABLE_FLAGS["damping"])
-        for name in _DAMPING_ARRAYS:
+        for name in DAMPING_ARRAYS:
             getattr(switched, name)[:] = 0.0
     return switched
 
