@@ -148,6 +148,8 @@ def test_every_study_step_puts_every_switch_time_on_its_grid(
     fractions = convergence.STEP_FRACTIONS if full else convergence.QUICK_FRACTIONS
     dts = convergence.study_dts(path, dt, T, fractions)
     assert len(set(dts)) == len(dts) and list(dts) == sorted(dts, reverse=True)
+    cap = plan.shortest_piece(path) / convergence.STEPS_PER_PIECE  # the asymptotic range
+    assert dts[0] <= cap * (1 + plan.GRID_RTOL), (dts[0], cap)
     for h in dts:
         t = plan.step_grid(path, h)  # raises unless h divides every time of the task
         assert abs(t[-1] - T) <= GRID_ROUNDOFF * T

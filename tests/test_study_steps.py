@@ -158,6 +158,12 @@ def test_no_step_is_coarser_than_a_twentieth_of_the_shortest_piece(example3a) ->
     dts = convergence.study_dts(ramp.path, ramp.dt, 1.0)
     assert dts == pytest.approx((0.0125, 0.25 / 21, 0.01, 0.005, 0.0025, 0.001), rel=1e-12)
     assert convergence.study_dts(example3a.path, example3a.dt, 1.0) == convergence.QUICK_FRACTIONS
+    # 0.35 s ramps leave a 0.3 s cruise: at most 15 ms, and T_c = 0.05 s over 3.33 must
+    # round up, to 0.05 / 4 = 12.5 ms (0.05 / 3 = 16.7 ms would be 18 steps a cruise).
+    cruise = example3a.with_options(profile="trapezoid", accel_time=0.35)
+    assert convergence.study_dts(cruise.path, cruise.dt, 1.0)[:2] == pytest.approx(
+        (0.0125, 0.05 / 5), rel=1e-12
+    )
 
 
 def test_a_piece_just_long_enough_is_accepted_and_a_shorter_one_refused(example3a) -> None:

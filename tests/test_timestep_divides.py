@@ -117,3 +117,14 @@ def test_the_step_grid_holds_every_switch_time_where_it_is(
     for index, ts in on_grid.items():
         assert ts in path.switch_times
         assert t[index] == ts, f"switch {ts!r} s is step {index}, the grid has {t[index]!r}"
+
+
+def test_suggest_dt_takes_the_largest_of_1_2_5_below_dt(example3a) -> None:
+    assert plan.suggest_dt(0.003, [1.0, 0.5]) == 0.002  # not 0.001: largest first
+    assert plan.suggest_dt(0.007, [1.0]) == 0.005
+
+
+def test_a_dt_of_more_than_max_steps_is_refused_by_the_grid(example3a) -> None:
+    dt = example3a.path.duration / (plan.MAX_STEPS + 1)
+    with pytest.raises(ValidateError, match="more than the 4e\\+06 the harness runs"):
+        plan.check_timestep(example3a.path, dt)

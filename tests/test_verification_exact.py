@@ -68,3 +68,12 @@ def test_stops_shrinking_at_a_halving_second_order() -> None:
 )
 def test_stops_shrinking_never_on_errors_that_are_not_finite_and_positive(e_c, e_f) -> None:
     assert not stops_shrinking((0.02, e_c), (0.01, e_f), order=2)
+
+
+def test_a_diverged_run_is_not_at_roundoff() -> None:
+    """NaN order from runs that agree to round-off is 'nothing to converge'; NaN order from
+    a run with non-finite values is not, and its check fails."""
+    agree = _refinement(math.nan)
+    assert agree.at_roundoff
+    diverged = Refinement(**{**agree.__dict__, "errors": (1.6e-3, math.nan, 1e-4)})
+    assert not diverged.at_roundoff
