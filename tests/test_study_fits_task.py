@@ -89,12 +89,6 @@ def test_every_convergence_check_passes_on_smooth_and_awkward_profiles(tmp_path,
     assert all(c.passed for c in checks), [(c.name, c.value) for c in checks if not c.passed]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 18 item 4, open: the steps divide the switch times (0.25 s / 10, / 12, ...) "
-    "but the fourth-order fit over 25 to 2.5 ms is pre-asymptotic (local orders 3.3 to 3.9): "
-    "3.76 (ramp 0.25 s) and 3.80 (0.3 s) against 4 +- 0.15",
-)
 @pytest.mark.parametrize("ramp", ["0.25", "0.3"])
 def test_trapezoids_with_short_ramps_fit_fourth_order(tmp_path, ramp) -> None:
     sc = _scenario(
@@ -154,6 +148,8 @@ def test_every_study_step_puts_every_switch_time_on_its_grid(
     fractions = convergence.STEP_FRACTIONS if full else convergence.QUICK_FRACTIONS
     dts = convergence.study_dts(path, dt, T, fractions)
     assert len(set(dts)) == len(dts) and list(dts) == sorted(dts, reverse=True)
+    cap = plan.shortest_piece(path) / convergence.STEPS_PER_PIECE  # the asymptotic range
+    assert dts[0] <= cap * (1 + plan.GRID_RTOL), (dts[0], cap)
     for h in dts:
         t = plan.step_grid(path, h)  # raises unless h divides every time of the task
         assert abs(t[-1] - T) <= GRID_ROUNDOFF * T
