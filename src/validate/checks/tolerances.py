@@ -336,3 +336,14 @@ def crosscheck_tolerance(atol: float, rtol: float, scale: float, *, two_files: b
         "N*m",
         f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: {why}",
     )
+
+
+# The cross-check's cautions (they inform; they never change the verdict). Self-collision
+# in more than half the sampled states: the model's links overlap in most of its joint
+# range (collision geometry too large, or a pair the model should exclude), so the
+# as-loaded torques are mostly contact forces. Contact or constraint joint forces beyond
+# 100 x the robot's weight torque (total mass x |g| x reach): actuators are sized a few
+# times over what gravity asks; two orders beyond is the solver pushing apart links
+# that interpenetrate in a random state, not a load the robot meets.
+SELF_CONTACT_CAUTION = 0.5  # fraction of the states
+CONTACT_FORCE_CAUTION = 100.0  # x the weight torque

@@ -29,6 +29,7 @@ from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_
 from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
+from validate.crosscheck.cautions import Cautions, cautions
 from validate.crosscheck.closed import ClosedForm
 from validate.crosscheck.states import (
     QD_MAX,
@@ -79,6 +80,7 @@ class Crosscheck:
 
     `against` is the file Pinocchio read when it is not `model_path` (None: the same).
     `differences` localize a rigid-body gap: per body and quantity, largest first.
+    `cautions` inform on the model (self-collision, huge contact forces), not the verdict.
     """
 
     model_path: str
@@ -109,6 +111,7 @@ class Crosscheck:
     closed_form: ClosedForm
     checks: tuple[Check, ...]
     notes: tuple[str, ...]
+    cautions: Cautions
     environment: Environment
 
     @property
@@ -275,6 +278,7 @@ def run(
         differences=differences, kinematics=robots, allow=None if allow is None else tuple(allow),
         allowed_gap=allowed_gap, closed_form=closed_form, checks=tuple(check_list),
         notes=tuple(notes), environment=environment(path),
+        cautions=cautions(mj_model, states[0], found.steps, urdf=fmt == "urdf"),
     )  # fmt: skip
 
 

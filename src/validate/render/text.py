@@ -266,6 +266,7 @@ def crosscheck(r: Crosscheck) -> str:
     lines += checks_table(r.checks)
     for note in r.notes:
         lines.append(f"note: {note}")
+    lines += list(r.cautions.lines)
     lines += ["", r.verdict()]
     return "\n".join(lines)
 

@@ -1,0 +1,87 @@
+"""The robot's contacts with itself over the cross-check's states, and its weight's torque.
+
+Random states put links inside each other: MuJoCo then adds contact forces RNEA does not
+have (the attribution removes them), and a model whose links overlap in most states, or
+whose contacts push with forces far beyond what the robot's weight asks of its joints,
+is one to look at before trusting it. These are the numbers for that caution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from validate.arrays import FloatArray
+from validate.engines.frames import mujoco_size
+
+_G0 = 9.80665  # [m/s^2], the weight's scale when the model has no gravity
+
+
+@dataclass(frozen=True)
+class SelfContacts:
+    """States in which two bodies of the robot touch.
+
+    Attributes:
+        states: States with at least one such contact.
+        pair: The pair of bodies touching most often, "a / b" ("" when none).
+    """
+
+    states: int
+    pair: str
+
+
+def robot_bodies(model: mujoco.MjModel, *, urdf: bool) -> FloatArray:
+    """Each body's tree (its root body's id), -1 for the environment.
+
+    A URDF holds the robot only: its root link is fused into the world body, which is
+    then the robot's too. In an MJCF the world body's geoms (a floor) are the
+    environment, and a robot is the tree under one child of the world.
+    """
+    roots = np.asarray(model.body_rootid, dtype=float)
+    if urdf:
+        return np.zeros(model.nbody)
+    roots[0] = -1
+    return roots
+
+
+def self_contacts(model: mujoco.MjModel, q: FloatArray, *, urdf: bool) -> SelfContacts:
+    """The states (rows of q, shape (n, nq)) in which bodies of one robot tree touch."""
+    tree = robot_bodies(model, urdf=urdf)
+    data = mujoco.MjData(model)
+    counts: dict[tuple[int, int], int] = {}
+    states = 0
+    for k in range(q.shape[0]):
+        data.qpos[:] = q[k]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
+        if data.ncon == 0:
+            continue
+        bodies = model.geom_bodyid[data.contact.geom[: data.ncon]]
+        same = (tree[bodies[:, 0]] == tree[bodies[:, 1]]) & (tree[bodies[:, 0]] >= 0)
+        if not same.any():
+            continue
+        states += 1
+        for a, b in {(int(min(p)), int(max(p))) for p in bodies[same]}:
+            counts[(a, b)] = counts.get((a, b), 0) + 1
+    pair = ""
+    if counts:
+        a, b = max(counts, key=lambda p: (counts[p], -p[0], -p[1]))
+        pair = f"{_name(model, a, urdf)} / {_name(model, b, urdf)}"
+    return SelfContacts(states=states, pair=pair)
+
+
+def weight_torque(model: mujoco.MjModel) -> float:
+    """The robot's weight times its reach [N*m]: the largest torque gravity asks of a joint.
+
+    Total mass x |g| (9.80665 m/s^2 when the model has none) x the reach of its body tree.
+    """
+    g = float(np.linalg.norm(model.opt.gravity)) or _G0
+    return float(np.sum(model.body_mass)) * g * mujoco_size(model).reach
+
+
+def _name(model: mujoco.MjModel, body: int, urdf: bool) -> str:
+    if body == 0 and urdf:
+        return "the root link (fused into MuJoCo's world)"
+    return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or f"body {body}"
