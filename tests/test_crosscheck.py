@@ -284,9 +284,10 @@ def _hinge(name: str, parent: str, child: str) -> str:
          f'<robot name="v"><link name="base"/><link name="virtual"/><link name="leg">'
          f'{_INERTIAL}</link>{_hinge("z", "base", "virtual")}{_hinge("x", "virtual", "leg")}'
          "</robot>",
-         "has links that move but have no mass or inertia, which MuJoCo refuses (Pinocchio "
-         "accepts them): link 'virtual' (on joint 'z') has no <inertial>; give each an "
-         "<inertial> with a positive mass and inertia, or let MuJoCo bound them"),
+         "does not compile in MuJoCo: mass and inertia of moving bodies must be larger than "
+         "mjMINVAL (element 'virtual'): link 'virtual' (on joint 'z') has no <inertial>; give "
+         "each moving link an <inertial> with a positive mass and inertia (Pinocchio accepts "
+         'them), or let MuJoCo bound them with <mujoco><compiler boundmass="1e-6"'),
     ],
     ids=["one-link", "empty-urdf", "welded-mjcf", "massless-moving-link"],
 )  # fmt: skip
@@ -298,7 +299,7 @@ def test_a_model_the_crosscheck_cannot_compare_is_refused_in_one_line(
     assert main(["crosscheck", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1, err
-    assert "mjMINVAL" not in err and "Element name" not in err  # not MuJoCo's own text
+    assert "Element name" not in err  # MuJoCo's error, its element named in one line
     assert not any((tmp_path / "out").glob("*"))  # no results, no page
 
 
@@ -321,8 +322,10 @@ def test_the_erd_refusals_say_what_is_wrong_and_what_to_do() -> None:
     human, ur3 = s.rows
     assert human.verdict == ur3.verdict == "REFUSED"
     assert (
-        "link 'left_upperleg_virtual' (on joint 'left_hip_Z') has no <inertial> (and 18 "
-        "more links); give each an <inertial>" in human.reason
+        "mjMINVAL (element 'left_upperleg_virtual'): link 'left_upperleg_virtual' (on joint "
+        "'left_hip_Z') has no <inertial>; the file also has: link 'left_upperleg_virtual_2' "
+        "(on joint 'left_hip_X') has no <inertial> (and 17 more links); give each moving "
+        "link an <inertial>" in human.reason
     )
     assert "has no joints and no link (an empty <robot>" in ur3.reason
 

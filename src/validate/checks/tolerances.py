@@ -347,3 +347,8 @@ def crosscheck_tolerance(atol: float, rtol: float, scale: float, *, two_files: b
 # that interpenetrate in a random state, not a load the robot meets.
 SELF_CONTACT_CAUTION = 0.5  # fraction of the states
 CONTACT_FORCE_CAUTION = 100.0  # x the weight torque
+# A URDF inertia's principal moments (numpy's eigvalsh, a backward-stable solver: its
+# eigenvalues are exact to a few eps x the largest) judged positive and A + B >= C within
+# 64 eps of the largest moment: a thin plate's A + B = C, written exactly, computes
+# 5.55e-17 short; a real defect (pr2's 0.008 of 0.01 kg*m^2) is 10^13 times more.
+INERTIA_ROUNDOFF_RTOL = 64 * 2.0**-52

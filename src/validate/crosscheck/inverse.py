@@ -204,7 +204,10 @@ def run(
     fmt = model_format(path)
     pin_path = against if against is not None else path
     pin_fmt = model_format(pin_path)
-    dirs = (*package_dirs, *erd.package_dirs()) if fmt == "urdf" else package_dirs
+    # The URDF's own folder and the one above hold its packages as pybullet_data ships
+    # them (franka_panda/meshes/, xarm/xarm_description/).
+    near = (path.parent, path.parent.parent)
+    dirs = (*package_dirs, *near, *erd.package_dirs()) if fmt == "urdf" else package_dirs
     if fmt == "urdf":
         loaded = meshes.load(path, package_dirs=dirs)
         mj_model, load_warnings, dropped = loaded.model, loaded.warnings, loaded.dropped

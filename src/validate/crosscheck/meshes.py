@@ -36,7 +36,7 @@ def without_unreadable_meshes(
     """
     refused = refused or {}
     try:
-        root = ET.parse(path).getroot()
+        root = refusals.xml_root(path)
     except (ET.ParseError, OSError):
         return None
     dropped = []
@@ -115,7 +115,7 @@ def _refused_mesh(path: Path, error: str) -> str | None:
     named = re.search(r"Element name '([^']*)'", error)
     if named is None:
         return None
-    stems = {Path(m.get("filename", "")).stem for m in ET.parse(path).getroot().iter("mesh")}
+    stems = {Path(m.get("filename", "")).stem for m in refusals.xml_root(path).iter("mesh")}
     return named[1] if named[1] in stems else None
 
 

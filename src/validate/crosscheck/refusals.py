@@ -1,10 +1,12 @@
 """Why the cross-check refuses a model, in one line that says what is wrong and what to do.
 
-MuJoCo's compiler stops at the first link it cannot take and says so in its own terms
-("mass and inertia of moving bodies must be larger than mjMINVAL"); Pinocchio takes more
-(massless links between the axes of a ball-like joint). These read the URDF itself to
-name every link at fault, the condition and by how much. A model without joints is
-refused as what it is (an empty file, links welded to the world).
+MuJoCo's compiler stops at the first element it cannot take and says so in its own terms
+("mass and inertia of moving bodies must be larger than mjMINVAL", with its hint where it
+gives one: "use 'balanceinertia' to fix"); Pinocchio takes more (massless links between
+the axes of a ball-like joint). A refusal gives MuJoCo's error first, with the element and
+line it names, then the file's other defects read from the URDF itself (every link at
+fault, the condition and by how much), then the fix. A model without joints is refused
+as what it is (an empty file, links welded to the world).
 """
 
 from __future__ import annotations
@@ -15,6 +17,40 @@ from pathlib import Path
 
 import numpy as np
 
+from validate.checks import tolerances
+
+
+def xml_root(path: Path) -> ET.Element:
+    """The root element of the XML file at `path`, whitespace before `<?xml` allowed
+    (both MuJoCo and Pinocchio read such files; the XML standard does not).
+
+    Raises:
+        ET.ParseError, OSError: not XML, or unreadable.
+    """
+    return ET.fromstring(path.read_bytes().lstrip())
+
+
+def _static_links(root: ET.Element) -> set[str]:
+    """The links welded to the root link by fixed joints only: MuJoCo fuses them into
+    its world, and takes any inertia there."""
+    parent = {
+        child.get("link"): (j.get("type", "fixed"), j.find("parent"))
+        for j in root.iter("joint")
+        if (child := j.find("child")) is not None
+    }
+    static = set()
+    for link in root.iter("link"):
+        name, fixed = link.get("name"), True
+        seen: set[str | None] = set()
+        while name in parent and name not in seen and fixed:
+            seen.add(name)
+            kind, up = parent[name]
+            fixed = kind == "fixed"
+            name = None if up is None else up.get("link")
+        if fixed:
+            static.add(str(link.get("name")))
+    return static
+
 
 def inertia_defects(path: Path) -> tuple[str, ...]:
     """Each URDF link whose <inertia> no rigid body can have: which link, which
@@ -22,14 +58,20 @@ def inertia_defects(path: Path) -> tuple[str, ...]:
 
     A rotational inertia about the centre of mass has positive principal moments
     A, B, C, and each at most the sum of the other two (A + B >= C: the triangle
-    inequality of the second moments of a mass distribution).
+    inequality of the second moments of a mass distribution), both judged within the
+    round-off of the eigenvalues (tolerances.INERTIA_ROUNDOFF_RTOL of the largest): a
+    thin plate's A + B = C, written exactly, computes 5.55e-17 short. Links MuJoCo
+    fuses into its world (welded to the root) are not judged: it takes them as they are.
     """
     try:
-        root = ET.parse(path).getroot()
+        root = xml_root(path)
     except (ET.ParseError, OSError):
         return ()
+    static = _static_links(root)
     found = []
     for link in root.iter("link"):
+        if link.get("name") in static:
+            continue
         inertia = link.find("inertial/inertia")
         mass = link.find("inertial/mass")
         if inertia is None or mass is None or float(mass.get("value", "0")) <= 0:
@@ -42,10 +84,11 @@ def inertia_defects(path: Path) -> tuple[str, ...]:
                            [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
         moments = np.linalg.eigvalsh(tensor)
         shown = ", ".join(f"{m:.6g}" for m in moments)
-        if moments[0] <= 0:
+        roundoff = tolerances.INERTIA_ROUNDOFF_RTOL * float(np.abs(moments).max())
+        if moments[0] <= roundoff:
             found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2, "
                          f"the smallest not positive")  # fmt: skip
-        elif moments[0] + moments[1] < moments[2]:
+        elif moments[0] + moments[1] < moments[2] - roundoff:
             short = moments[2] - moments[0] - moments[1]
             found.append(f"link {link.get('name')!r}: principal moments ({shown}) kg*m^2 "
                          f"violate A + B >= C by {short:.3g} kg*m^2")  # fmt: skip
@@ -59,7 +102,7 @@ def massless_moving_links(path: Path) -> tuple[str, ...]:
     accepts such links (the massless links between the axes of a ball-like hip, say).
     """
     try:
-        root = ET.parse(path).getroot()
+        root = xml_root(path)
     except (ET.ParseError, OSError):
         return ()
     carried = {
@@ -89,7 +132,7 @@ def massless_moving_links(path: Path) -> tuple[str, ...]:
 def link_count(path: Path) -> int:
     """The URDF's <link> elements (0 when it does not parse)."""
     try:
-        return len(ET.parse(path).getroot().findall("link"))
+        return len(xml_root(path).findall("link"))
     except (ET.ParseError, OSError):
         return 0
 
@@ -107,7 +150,11 @@ def no_joints(path: Path, fmt: str, *, bodies: int) -> str:
         bodies = link_count(path)
     kind = "link" if fmt == "urdf" else "body"
     if bodies == 0:
-        empty = "<robot>, such as a xacro stub" if fmt == "urdf" else "<worldbody>"
+        empty = (
+            "<robot>, such as a xacro stub"
+            if fmt == "urdf"
+            else "<worldbody>, such as a file models <include>"
+        )
         what = f" and no {kind} (an empty {empty})"
     else:
         what = f": its {bodies} {kind}{'' if bodies == 1 else 's'} "
@@ -120,29 +167,58 @@ def no_joints(path: Path, fmt: str, *, bodies: int) -> str:
     )
 
 
-def refusal(path: Path, error: str) -> str | None:
-    """One line on why MuJoCo refuses to compile the URDF at `path` and what to do, from
-    the URDF's inertials; None when they do not explain MuJoCo's `error` text."""
-    defects = inertia_defects(path)
-    if defects:
-        return (
-            f"model file {path} has an inertia no rigid body can have, which MuJoCo refuses: "
-            f"{defects[0]}{_more(defects)}; fix the URDF's <inertia>"
-        )
-    massless = massless_moving_links(path)
-    if "mjMINVAL" not in error or not massless:
+def mujoco_error(error: str) -> tuple[str, str, str] | None:
+    """(MuJoCo's message with its hint, the element it names, "line L" or ""), read from
+    a compile error's text; None when it names no element."""
+    said = re.search(r"(?:XML )?Error: (.*?)\s*Element( name)? '([^']*)'(?:, id \d+)?"
+                     r"(?:, line (\d+))?", error)  # fmt: skip
+    if said is None:
         return None
-    # The link MuJoCo names first, then the others in the file's order.
-    named = re.search(r"Element name '([^']*)'", error)
-    first = next((m for m in massless if named and m.startswith(f"link {named[1]!r}")), massless[0])
-    return (
-        f"model file {path} has links that move but have no mass or inertia, which MuJoCo "
-        f"refuses (Pinocchio accepts them): {first}{_more(massless)}; give each an "
-        "<inertial> with a positive mass and inertia, or let MuJoCo bound them with "
-        '<mujoco><compiler boundmass="1e-6" boundinertia="1e-9"/></mujoco> in the <robot> '
-        "(the cross-check then measures what that adds)"
-    )
+    kind = "element" if said[2] else "<" + said[3] + ">"
+    element = f"{kind} {said[3]!r}" if said[2] else kind
+    return said[1].rstrip(" ;:,"), element, f"line {said[4]}" if said[4] else ""
 
 
-def _more(found: tuple[str, ...]) -> str:
+def refusal(path: Path, error: str) -> str | None:
+    """One line on why MuJoCo refuses to compile the URDF at `path` and what to do:
+    MuJoCo's own error and the element (and line) it names, then the file's other
+    defects read from its inertials, then the fix; None when MuJoCo's `error` names no
+    element and the inertials show no defect."""
+    said = mujoco_error(error)
+    defects, massless = inertia_defects(path), massless_moving_links(path)
+    if said is None and not defects and not massless:
+        return None
+    if said is None:
+        message, element, line = "", "", ""
+        head = f"model file {path} does not compile in MuJoCo"
+    else:
+        message, element, line = said
+        where = f"{element}, {line}" if line else element
+        head = f"model file {path} does not compile in MuJoCo: {message} ({where})"
+    named = element.removeprefix("element ")
+    judged = {d.split(":")[0] for d in defects}  # a link with mass but inertia 0: once
+    found = [*defects, *(m for m in massless if m.split(" (on joint")[0] not in judged)]
+    mine = [d for d in found if named and d.startswith(f"link {named}")]
+    others = [d for d in found if d not in mine]
+    if mine:
+        head += f": {mine[0]}"
+    if others:
+        head += f"; {'the file also has' if said else 'the file has'}: {others[0]}{_more(others)}"
+    inertia = "A + B >= C" in message or "eigenvalues" in message or (not said and defects)
+    if inertia:
+        fix = ("fix the URDF's <inertia>, or let MuJoCo make it possible with "
+               '<mujoco><compiler balanceinertia="true"/></mujoco> in the <robot>')  # fmt: skip
+    elif "mjMINVAL" in message or (not said and massless):
+        fix = (
+            "give each moving link an <inertial> with a positive mass and inertia (Pinocchio "
+            'accepts them), or let MuJoCo bound them with <mujoco><compiler boundmass="1e-6" '
+            'boundinertia="1e-9"/></mujoco> in the <robot> (the cross-check then measures '
+            "what that adds)"
+        )
+    else:
+        fix = f"correct {element}{f' at {line}' if line else ''} in the file"
+    return f"{head}; {fix}"
+
+
+def _more(found: tuple[str, ...] | list[str]) -> str:
     return f" (and {len(found) - 1} more links)" if len(found) > 1 else ""

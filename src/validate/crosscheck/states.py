@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from validate.arrays import FloatArray
+from validate.crosscheck import refusals
 from validate.engines import mujoco_model
 from validate.errors import ValidateError
 
@@ -37,8 +38,8 @@ def model_format(path: Path) -> str:
             "dynamics); give the robot's URDF"
         )
     try:
-        root = next(ET.iterparse(path, events=("start",)))[1].tag
-    except (ET.ParseError, StopIteration, OSError) as exc:
+        root = refusals.xml_root(path).tag  # whitespace before <?xml allowed, as both do
+    except (ET.ParseError, OSError) as exc:
         raise ValidateError(f"model file {path} is not readable XML: {exc}") from None
     formats = {"robot": "urdf", "mujoco": "mjcf"}
     if root not in formats:

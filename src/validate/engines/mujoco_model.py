@@ -118,10 +118,9 @@ def _resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
         for folder in dirs:
             if (folder / match[1]).is_dir():
                 return f"{(folder / match[1]).resolve()}/"
-        raise ValidateError(
-            f"mesh path package://{match[1]}/ names a package found in none of "
-            f"{[str(d) for d in dirs]}; give meshes as plain file paths"
-        )
+        raise ValidateError(f"mesh path package://{match[1]}/ names a package found in none of "
+                            f"{[str(d) for d in dirs]}; pass --package-dir DIR, DIR the folder "
+                            f"holding {match[1]}/ (or give plain file paths)")  # fmt: skip
 
     return _PACKAGE.sub(absolute, text)
 
