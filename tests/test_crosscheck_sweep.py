@@ -71,4 +71,6 @@ def test_the_page_is_the_run_pages_family_and_names_files_from_the_robots_folder
     refused = s.rows[1]
     assert refused.verdict == "REFUSED" and refused.path in refused.reason  # the JSON's
     assert refused.path not in page
-    assert "alex_description/urdf/alex_psyonic_hands.urdf has an inertia" in " ".join(page.split())
+    assert "alex_description/urdf/alex_psyonic_hands.urdf does not compile in MuJoCo" in " ".join(
+        page.split()
+    )

@@ -235,7 +235,11 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         "when the libraries agree or every gap is explained, 1 when a gap remains.",
     )
     source = cmd.add_mutually_exclusive_group(required=True)
-    source.add_argument("model", nargs="?", type=Path, metavar="MODEL", help="MJCF or URDF file")
+    source.add_argument(
+        "model", nargs="*", type=Path, default=[], metavar="PATH",
+        help="MJCF or URDF file; several, or folders (searched for *.xml, *.urdf, *.mjcf), "
+        "cross-check each into one summary",
+    )  # fmt: skip
     source.add_argument(
         "--erd", metavar="NAME",
         help="a URDF of example-robot-data, e.g. double_pendulum_simple; 'list' prints the "
@@ -282,10 +286,16 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
         "--package-dir", type=Path, action="append", default=[], metavar="DIR",
         help="folder holding the ROS packages of a URDF's package:// paths (repeatable)",
     )  # fmt: skip
+    cmd.add_argument(
+        "--jobs", type=_positive_int, default=1, metavar="N",
+        help="with several PATHs or --erd all: models cross-checked at once, in N processes (1)",
+    )  # fmt: skip
     _add_output_options(cmd, default_json="crosscheck-MODEL.json", report=True)
+    one = lambda a: len(a.model) == 1 and not a.model[0].is_dir()  # noqa: E731
     cmd.set_defaults(
         handler=lambda a: app.crosscheck(
-            a.model, erd_name=a.erd, states=a.states, seed=a.seed, qd_max=a.qd_max,
+            a.model[0] if one(a) else None, paths=() if one(a) else tuple(a.model),
+            jobs=a.jobs, erd_name=a.erd, states=a.states, seed=a.seed, qd_max=a.qd_max,
             qdd_max=a.qdd_max, atol=a.atol, rtol=a.rtol,
             allow=tuple(a.allow) if a.strict or a.allow else None,
             package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.errors import ValidateError
 
 
 def crosscheck(
@@ -28,6 +29,8 @@ def crosscheck(
     report: bool,
     command: str,
     against: Path | None = None,
+    paths: Sequence[Path] = (),
+    jobs: int = 1,
 ) -> int:
     """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
 
@@ -35,6 +38,8 @@ def crosscheck(
         model: The MJCF or URDF file; None with `erd_name`.
         erd_name: A URDF of example-robot-data by name, instead of `model`.
         against: The file Pinocchio loads instead (e.g. the URDF `model` came from).
+        paths: Model files or folders (searched recursively) to sweep into one summary,
+            instead of `model`; `jobs` processes cross-check them at once.
         allow: None to judge only what remains after the attribution; else the effects
             the model means to have (also require agreement with only those off).
         Others: as `validate.crosscheck.run` takes them; out, json_path, report and
@@ -48,14 +53,21 @@ def crosscheck(
     if model is None and erd_name == "list":
         print("\n".join(sorted(erd.models())))
         return EXIT_PASS
-    if model is None and erd_name == "all":
+    if model is None and (erd_name == "all" or paths):
         from validate.crosscheck import sweep
 
-        json_path = json_path if json_path is not None else out / "crosscheck-erd-all.json"
+        if against is not None:
+            raise ValidateError("--against compares two files; give one MODEL with it")
+        if jobs < 1:
+            raise ValidateError(f"--jobs must be at least 1, got {jobs}")
+        root, models = sweep.model_files(list(paths)) if paths else (None, None)
+        name = "crosscheck-erd-all.json" if not paths else "crosscheck-sweep.json"
+        json_path = json_path if json_path is not None else out / name
         page = refuse_foreign(json_path, inputs=[], report=report)
         outputs.ensure_writable_dir(json_path.parent)
         started = datetime.now(UTC)
         found = sweep.sweep(
+            models=models, root=root, jobs=jobs,
             n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
             package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
         )  # fmt: skip

@@ -10,7 +10,10 @@ gap is, and the time. A robot the cross-check cannot take gets its one-line reas
 from __future__ import annotations
 
 import hashlib
+import multiprocessing
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -20,6 +23,8 @@ from validate.crosscheck.inverse import run
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
 from validate.results import Command, to_json
+
+MODEL_SUFFIXES = (".xml", ".urdf", ".mjcf")
 
 
 @dataclass(frozen=True)
@@ -38,6 +43,7 @@ class Row:
         reason: Why the cross-check refused the robot, or "".
         seconds: Wall time of its cross-check [s].
         sha256: The URDF's hash.
+        cautions: Its cross-check's cautions (self-collision, huge contact forces).
     """
 
     robot: str
@@ -51,6 +57,7 @@ class Row:
     reason: str
     seconds: float
     sha256: str
+    cautions: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -65,6 +72,7 @@ class Sweep:
     seed: int
     rows: tuple[Row, ...]
     environment: Environment
+    source: str = "example-robot-data"
 
     @property
     def passed(self) -> bool:
@@ -73,8 +81,9 @@ class Sweep:
     def json_fields(self) -> dict[str, Any]:
         # "checks" marks the file as validate results (outputs.refuse_foreign_results);
         # each robot's checks are its own cross-check's.
-        return {"command": Command.CROSSCHECK_SWEEP, "n_states": self.n_states,
-                "seed": self.seed, "passed": self.passed, "rows": self.rows, "checks": [],
+        return {"command": Command.CROSSCHECK_SWEEP, "source": self.source,
+                "n_states": self.n_states, "seed": self.seed, "passed": self.passed,
+                "rows": self.rows, "checks": [],
                 "environment": self.environment}  # fmt: skip
 
     def to_json(self) -> str:
@@ -89,33 +98,88 @@ def robots() -> dict[str, Path]:
     return {name: path for path, name in sorted(found.items(), key=lambda item: item[1])}
 
 
-def sweep(names: list[str] | None = None, **options: Any) -> Sweep:
-    """Cross-checks the robots named (all by default) with the options of :func:`run`."""
-    every = robots()
-    chosen = every if names is None else {name: erd.find(name) for name in names}
-    rows = []
-    for name, path in chosen.items():
-        started = time.perf_counter()
-        try:
-            r = run(path, **options)
-        except ValidateError as exc:
-            rows.append(Row(name, str(path), "REFUSED", 0, float("nan"), (), float("nan"), "",
-                            str(exc), time.perf_counter() - started, _sha256(path)))  # fmt: skip
-            continue
-        rows.append(
-            Row(
-                robot=name, path=str(path), verdict="PASS" if r.passed else "FAIL",
-                dof=len(r.joints), largest_gap=r.plain.max, explained_by=r.explained_by,
-                remaining=r.remaining.max,
-                where=r.differences[0].short() if r.differences else "", reason="",
-                seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
-            )
-        )  # fmt: skip
+def model_files(paths: list[Path]) -> tuple[Path, dict[str, Path]]:
+    """(the folder rows are named from, name -> file) for files and folders given.
+
+    A folder is searched recursively for *.xml, *.urdf and *.mjcf (an included asset
+    file is refused on its row, not skipped); a file is taken as it is. Names are the
+    paths relative to the folder given, or to the folder holding the files given.
+
+    Raises:
+        ValidateError: a path that does not exist, or no model file in them.
+    """
+    found: dict[Path, None] = {}
+    for path in paths:
+        if path.is_dir():
+            inside = (p for p in path.rglob("*") if p.suffix.lower() in MODEL_SUFFIXES)
+            found.update(dict.fromkeys(sorted(p for p in inside if p.is_file())))
+        elif path.is_file():
+            found[path] = None
+        else:
+            raise ValidateError(f"{path} does not exist; give model files or folders of them")
+    if not found:
+        raise ValidateError(f"no *.xml, *.urdf or *.mjcf file in {', '.join(map(str, paths))}")
+    if len(paths) == 1 and paths[0].is_dir():
+        root = paths[0]
+    else:
+        root = Path(os.path.commonpath([p.absolute().parent for p in found]))
+    return root, {os.path.relpath(p.absolute(), root.absolute()): p for p in found}
+
+
+def sweep(
+    names: list[str] | None = None,
+    *,
+    models: dict[str, Path] | None = None,
+    root: Path | None = None,
+    jobs: int = 1,
+    **options: Any,
+) -> Sweep:
+    """Cross-checks the robots named (all by default) with the options of :func:`run`.
+
+    Args:
+        names: example-robot-data names; None for every robot (without `models`).
+        models: name -> file instead (`model_files`), named from the folder `root`.
+        jobs: Processes cross-checking models at once; the rows are the same for any.
+    """
+    if models is None:
+        every = robots()
+        chosen = every if names is None else {name: erd.find(name) for name in names}
+        folder, source = erd.robots_dir(), "example-robot-data"
+    else:
+        chosen, folder = models, root if root is not None else Path.cwd()
+        source = str(folder)
+    tasks = [(name, path, options) for name, path in chosen.items()]
+    if jobs > 1 and len(tasks) > 1:
+        # spawn: Pinocchio's OpenMP threads do not survive a fork.
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            rows = list(pool.map(_row, tasks))
+    else:
+        rows = [_row(task) for task in tasks]
     first = next(iter(chosen.values()))
     digest = hashlib.sha256("\n".join(r.sha256 for r in rows).encode()).hexdigest()
-    env = replace(environment(first), model_path=str(erd.robots_dir()), model_sha256=digest)
+    env = replace(environment(first), model_path=str(folder), model_sha256=digest)
     return Sweep(n_states=options.get("n", 1000), seed=options.get("seed", 0), rows=tuple(rows),
-                 environment=env)  # fmt: skip
+                 environment=env, source=source)  # fmt: skip
+
+
+def _row(task: tuple[str, Path, dict[str, Any]]) -> Row:
+    """One model's row: its cross-check's verdict, or why it is refused."""
+    name, path, options = task
+    started = time.perf_counter()
+    try:
+        r = run(path, **options)
+    except ValidateError as exc:
+        return Row(name, str(path), "REFUSED", 0, float("nan"), (), float("nan"), "",
+                   str(exc), time.perf_counter() - started, _sha256(path))  # fmt: skip
+    return Row(
+        robot=name, path=str(path), verdict="PASS" if r.passed else "FAIL",
+        dof=len(r.joints), largest_gap=r.plain.max, explained_by=r.explained_by,
+        remaining=r.remaining.max,
+        where=r.differences[0].short() if r.differences else "", reason="",
+        seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
+        cautions=r.cautions.lines,
+    )  # fmt: skip
 
 
 def _sha256(path: Path) -> str:
@@ -127,7 +191,7 @@ def _sha256(path: Path) -> str:
 
 def text(s: Sweep) -> str:
     """The sweep as terminal lines: one per robot, then the counts."""
-    lines = [f"example-robot-data: {len(s.rows)} robots, {s.n_states} states each, seed {s.seed}"]
+    lines = [f"{s.source}: {len(s.rows)} robots, {s.n_states} states each, seed {s.seed}"]
     width = max([5, *(len(r.robot) for r in s.rows)])
     lines.append(f"  {'robot':<{width}}  {'dof':>3}  verdict   {'gap [N*m]':>10}  "
                  f"{'remains':>10}  {'time [s]':>8}  explained by / why")  # fmt: skip
@@ -139,6 +203,9 @@ def text(s: Sweep) -> str:
         why = ", ".join(r.explained_by) or "-"
         if r.where:
             why += f"; {r.where}"
+        if r.cautions:
+            why += f"; {len(r.cautions)} caution{'s' if len(r.cautions) > 1 else ''}: "
+            why += "; ".join(c.removeprefix("caution: ").split(":")[0] for c in r.cautions)
         lines.append(f"  {r.robot:<{width}}  {r.dof:>3}  {r.verdict:<8}  {r.largest_gap:>10.3g}  "
                      f"{r.remaining:>10.3g}  {r.seconds:>8.2f}  {why}")  # fmt: skip
     counts = {v: sum(r.verdict == v for r in s.rows) for v in ("PASS", "FAIL", "REFUSED")}
