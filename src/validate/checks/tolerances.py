@@ -336,3 +336,19 @@ def crosscheck_tolerance(atol: float, rtol: float, scale: float, *, two_files: b
         "N*m",
         f"atol {atol:g} N*m + rtol {rtol:g} x the largest RNEA torque {scale:.3g} N*m: {why}",
     )
+
+
+# The cross-check's cautions (they inform; they never change the verdict). Self-collision
+# in more than half the sampled states: the model's links overlap in most of its joint
+# range (collision geometry too large, or a pair the model should exclude), so the
+# as-loaded torques are mostly contact forces. Contact or constraint joint forces beyond
+# 100 x the robot's weight torque (total mass x |g| x reach): actuators are sized a few
+# times over what gravity asks; two orders beyond is the solver pushing apart links
+# that interpenetrate in a random state, not a load the robot meets.
+SELF_CONTACT_CAUTION = 0.5  # fraction of the states
+CONTACT_FORCE_CAUTION = 100.0  # x the weight torque
+# A URDF inertia's principal moments (numpy's eigvalsh, a backward-stable solver: its
+# eigenvalues are exact to a few eps x the largest) judged positive and A + B >= C within
+# 64 eps of the largest moment: a thin plate's A + B = C, written exactly, computes
+# 5.55e-17 short; a real defect (pr2's 0.008 of 0.01 kg*m^2) is 10^13 times more.
+INERTIA_ROUNDOFF_RTOL = 64 * 2.0**-52
