@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "validate"
 # Lowest first: a module may import its own layer and the layers before it, never later
 # ones. Only `engines` imports MuJoCo or Pinocchio.
 LAYERS = (
-    ("errors", "arrays", "provenance", "outputs"),
+    ("errors", "arrays", "provenance", "outputs", "progress"),
     ("arm",),
     ("task",),
     ("engines",),

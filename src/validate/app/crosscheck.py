@@ -9,6 +9,7 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.progress import bar
 
 
 def crosscheck(
@@ -55,10 +56,12 @@ def crosscheck(
         page = refuse_foreign(json_path, inputs=[], report=report)
         outputs.ensure_writable_dir(json_path.parent)
         started = datetime.now(UTC)
-        found = sweep.sweep(
-            n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
-            package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
-        )  # fmt: skip
+        with bar("crosscheck --erd all") as progress:
+            found = sweep.sweep(
+                n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+                package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+                progress=progress,
+            )  # fmt: skip
         page_text = None
         if page is not None:
             page_text = html.crosscheck_sweep_page(

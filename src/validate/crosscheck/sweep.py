@@ -18,6 +18,7 @@ from typing import Any
 from validate.crosscheck import erd
 from validate.crosscheck.inverse import run
 from validate.errors import ValidateError
+from validate.progress import Progress, none
 from validate.provenance import Environment, environment
 from validate.results import Command, to_json
 
@@ -89,12 +90,14 @@ def robots() -> dict[str, Path]:
     return {name: path for path, name in sorted(found.items(), key=lambda item: item[1])}
 
 
-def sweep(names: list[str] | None = None, **options: Any) -> Sweep:
-    """Cross-checks the robots named (all by default) with the options of :func:`run`."""
+def sweep(names: list[str] | None = None, *, progress: Progress = none, **options: Any) -> Sweep:
+    """Cross-checks the robots named (all by default) with the options of :func:`run`;
+    `progress` is told each robot as it starts."""
     every = robots()
     chosen = every if names is None else {name: erd.find(name) for name in names}
     rows = []
-    for name, path in chosen.items():
+    for k, (name, path) in enumerate(chosen.items()):
+        progress(name, k, len(chosen))
         started = time.perf_counter()
         try:
             r = run(path, **options)
