@@ -31,6 +31,7 @@ from validate.checks.tracking import TrackingError, TrackingStage
 from validate.crosscheck import parser_finding
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
 from validate.errors import ValidateError
+from validate.progress import Progress, none
 from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
 from validate.task import feasibility, plan, trajectory
 from validate.task.budget import refuse_beyond_memory, refuse_too_fine
@@ -51,9 +52,15 @@ DEPTH_STAGES: tuple[Stage, ...] = (
     EnergyStage(),
     ConvergenceStage(),
 )
+# A run's timesteps, as fractions of its dt (the run and its reruns); its progress steps:
+# those runs, then each stage of checks.
+RUN_DTS = (1, 1 / 2, 1 / 4)
+RUN_STEPS = len(RUN_DTS) + len(CORE_STAGES) + len(DEPTH_STAGES)
 
 
-def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Results:
+def run(
+    scenario: Scenario, *, model_path: Path, engine: str = "mujoco", progress: Progress = none
+) -> Results:
     """Runs every check of the scenario on the model.
 
     Args:
@@ -61,6 +68,7 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
         model_path: The MJCF file of the arm.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp simulates and computes the
             inverse-dynamics torques; the depth stages still use MuJoCo C).
+        progress: Told each simulation and each stage of checks as it starts.
 
     Raises:
         ValidateError: bad model file, a task the arm cannot follow, or one whose switch
@@ -69,13 +77,14 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
     feasible = feasibility.check(scenario)
     convergence.require_quick_study(scenario.path, scenario.arm, scenario.dt)
     conditioning.refuse_unmeetable(scenario)  # a bound the open loop makes unmeetable
-    evidence = gather(scenario, model_path=model_path, engine=engine)
+    evidence = gather(scenario, model_path=model_path, engine=engine, progress=progress)
     info = mujoco_warp.info() if engine == "warp" else mujoco_warp.mujoco_c_info()
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
     results: dict[Stage, Any] = {}
     with mujoco_model.warning_texts() as texts:
-        for stage in (*CORE_STAGES, *DEPTH_STAGES):
+        for k, stage in enumerate((*CORE_STAGES, *DEPTH_STAGES)):
+            progress(_stage_name(stage), len(RUN_DTS) + k, RUN_STEPS)
             results[stage] = stage.run(evidence)
     rerun_warnings = tuple(
         f"{w} (in the rerun at dt = {r.dt:g} s)"
@@ -123,7 +132,9 @@ def run(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Resu
     )
 
 
-def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> Evidence:
+def gather(
+    scenario: Scenario, *, model_path: Path, engine: str = "mujoco", progress: Progress = none
+) -> Evidence:
     """The evidence every stage reads: the model in both engines, the plan, the three
     torque computations on the plan's states, and the open-loop simulation.
 
@@ -166,7 +177,7 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         )  # fmt: skip
 
     # Solution verification: the same run at dt/2 and dt/4.
-    dts = (scenario.dt, scenario.dt / 2, scenario.dt / 4)
+    dts = tuple(scenario.dt * f for f in RUN_DTS)
     ctrls = [run_plan.controls.ctrl] + [
         plan.midpoint_controls(scenario.path, facts.arm, elbow=scenario.elbow, dt=dt).ctrl
         for dt in dts[1:]
@@ -190,7 +201,11 @@ def gather(scenario: Scenario, *, model_path: Path, engine: str = "mujoco") -> E
         )  # fmt: skip
         runs, study_runs[scenario.integrator] = runs[: len(dts)], runs[len(dts) :]
     else:
-        runs = tuple(simulate(c, dt) for c, dt in zip(ctrls, dts, strict=True))
+        simulated = []
+        for k, (c, dt) in enumerate(zip(ctrls, dts, strict=True)):
+            progress(f"{scenario.integrator} at dt = {dt:g} s", k, RUN_STEPS)
+            simulated.append(simulate(c, dt))
+        runs = tuple(simulated)
     reruns = [Rerun(dt=dt, ctrl=c, rollout=r) for c, dt, r in zip(ctrls, dts, runs, strict=True)]
     return Evidence(
         scenario=scenario,
@@ -232,7 +247,7 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
 
 
 def convergence_study(
-    scenario: Scenario, *, model_path: Path, engine: str = "mujoco"
+    scenario: Scenario, *, model_path: Path, engine: str = "mujoco", progress: Progress = none
 ) -> StudyResults:
     """The full convergence study (every variant at STEP_FRACTIONS of the task's time unit),
     its order and accuracy checks, MuJoCo's warnings over all its runs and their stability.
@@ -252,8 +267,9 @@ def convergence_study(
     facts = mujoco_arm.facts(model)
     path = scenario.path
     study = convergence.run(
-        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=engine
-    )
+        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=engine,
+        progress=progress,
+    )  # fmt: skip
     return StudyResults(
         scenario=scenario.name,
         title=scenario.title,
@@ -269,6 +285,11 @@ def convergence_study(
         # the keys a run's settings use.
         engine=_engine_settings(mujoco_warp.info()) if engine == "warp" else None,
     )
+
+
+def _stage_name(stage: Stage) -> str:
+    """A stage's name for its progress: "TermsStage" -> "terms"."""
+    return type(stage).__name__.removesuffix("Stage").lower() + " checks"
 
 
 def _engine_settings(info: mujoco_warp.EngineInfo) -> dict[str, str]:

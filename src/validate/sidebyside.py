@@ -36,6 +36,7 @@ from validate.checks.check import Check, CheckId
 from validate.checks.torques import parts_scale
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp
 from validate.engines.mujoco_warp import EngineInfo
+from validate.progress import Progress, none
 from validate.provenance import Environment
 from validate.results import Command, to_json
 from validate.task import plan
@@ -189,6 +190,7 @@ def run(
     model_path: Path,
     dts: Sequence[float] | None = None,
     warp_model_path: Path | None = None,
+    progress: Progress = none,
 ) -> SideBySide:
     """Runs MuJoCo C and MuJoCo Warp side by side on `scenario`.
 
@@ -199,6 +201,7 @@ def run(
             scenario's dt is added when missing.
         warp_model_path: A different MJCF for Warp only (None: the same file): what the
             negative tests use to show that the checks tell two models apart.
+        progress: Told each engine's runs and the inverse dynamics as they start.
 
     Raises:
         ValidateError: without the warp extra, a bad model file or a task the arm cannot
@@ -220,18 +223,25 @@ def run(
         for h in steps
     ]
     q0, qd0 = s.theta[0], s.omega[0]
+    total = 2 * len(steps) + 2  # Warp's batch, C's runs twice, the inverse dynamics
+    progress(f"MuJoCo Warp, {len(steps)} timesteps batched", 0, total)
     warp_runs = mujoco_warp.simulate_refined(
         warp_model, q0, qd0, ctrls, dts=steps, integrator=sc.integrator
     )
 
-    def c_run(ctrl: FloatArray, h: float) -> mujoco_sim.Rollout:
-        return mujoco_sim.simulate(model, q0, qd0, ctrl, dt=h, integrator=sc.integrator)
+    def c_runs_of(which: str, first: int, of: Sequence[FloatArray]) -> list[mujoco_sim.Rollout]:
+        found = []
+        for k, (ctrl, h) in enumerate(zip(of, steps, strict=True)):
+            progress(f"{which} at dt = {h * 1e3:g} ms", first + k, total)
+            found.append(mujoco_sim.simulate(model, q0, qd0, ctrl, dt=h, integrator=sc.integrator))
+        return found
 
-    c_runs = [c_run(c, h) for c, h in zip(ctrls, steps, strict=True)]
+    c_runs = c_runs_of("MuJoCo C", 1, ctrls)
     # The controls as Warp holds them (float32), back in float64: C with Warp's controls.
-    c32_runs = [
-        c_run(c.astype(np.float32).astype(float), h) for c, h in zip(ctrls, steps, strict=True)
-    ]
+    c32_runs = c_runs_of(
+        "MuJoCo C, float32 controls", 1 + len(steps),
+        [c.astype(np.float32).astype(float) for c in ctrls],
+    )  # fmt: skip
 
     def path_error(r: mujoco_sim.Rollout, h: float) -> FloatArray:
         target = sc.path.sample(plan.step_grid(sc.path, h)).p
@@ -252,6 +262,7 @@ def run(
         tuple(steps), errors(c_runs), errors(warp_runs), errors(c32_runs),
         expected=verification.TRACKING_ORDER[sc.integrator],
     )  # fmt: skip
+    progress("inverse dynamics, both engines", total - 1, total)
     inverse_c = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
     tau_c = inverse_c.tau
     tau_w = mujoco_warp.inverse(warp_model, s.theta, s.omega, s.alpha)

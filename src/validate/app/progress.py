@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import shutil
 import sys
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -41,7 +42,19 @@ def bar(command: str) -> Iterator[Progress]:
         shown.set_description_str(f"{command}: {what}", refresh=False)
         shown.refresh()
 
+    # One long item (MuJoCo Warp's batched runs, minutes on a CPU) still shows its clock.
+    stop = threading.Event()
+
+    def tick() -> None:
+        while not stop.wait(1.0):
+            if shown.total:
+                shown.refresh()
+
+    clock = threading.Thread(target=tick, daemon=True)
+    clock.start()
     try:
         yield progress
     finally:
+        stop.set()
+        clock.join()
         shown.close()

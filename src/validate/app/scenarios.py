@@ -14,6 +14,7 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.progress import bar
 from validate.errors import ValidateError
 from validate.task.scenario import (
     Scenario,
@@ -103,7 +104,8 @@ def run_scenario(
         started = datetime.now(UTC)
         # A diverging run is a failing run like any other (its stability check fails), so
         # it gets its results, page and model too.
-        results = pipeline.run(sc, model_path=model_path, engine=engine)
+        with bar(sc.name) as progress:
+            results = pipeline.run(sc, model_path=model_path, engine=engine, progress=progress)
         # Both outputs are made before either is written, so a failure while drawing cannot
         # leave a new JSON beside an old page; a failing run gets its page too.
         json_text = results.to_json()
@@ -245,7 +247,8 @@ def engines(
     outputs.ensure_writable_dir(r.json_path.parent)
     with _model_kept(r) as kept:
         started = datetime.now(UTC)
-        found = sidebyside.run(sc, model_path=r.model_path)
+        with bar(f"engines {sc.name}") as progress:
+            found = sidebyside.run(sc, model_path=r.model_path, progress=progress)
         page_text = None
         if r.page is not None:
             page_text = html.engines_page(
@@ -288,7 +291,10 @@ def convergence(
     study.require_full_study(sc.path, sc.arm, sc.dt)  # too few steps to fit: before any output
     outputs.ensure_writable_dir(json_path.parent)
 
-    results = pipeline.convergence_study(sc, model_path=model_path, engine=engine)
+    with bar("convergence") as progress:
+        results = pipeline.convergence_study(
+            sc, model_path=model_path, engine=engine, progress=progress
+        )
 
     write(json_path, results.to_json(), None, None)
     print(text.study(results))

@@ -50,6 +50,7 @@ from validate.checks.study import (
 )
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, reference_rk4
 from validate.engines.runs import Divergence, Rollout
+from validate.progress import Progress, none
 from validate.task import plan, trajectory
 from validate.task.path import StraightLinePath
 
@@ -65,8 +66,9 @@ def run(
     coarse: int = len(COARSE_FRACTIONS),
     engine: str = "mujoco",
     ran: Mapping[str, Sequence[Rollout]] | None = None,
+    progress: Progress = none,
 ) -> ConvergenceStudy:
-    """Runs every variant at every timestep.
+    """Runs every variant at every timestep (`progress` told each timestep on MuJoCo C).
 
     Args:
         model: The compiled arm.
@@ -100,7 +102,8 @@ def run(
     errors: dict[str, list[float]] = {v.key: [] for v in VARIANTS}
     found: dict[str, list[str]] = {v.key: [] for v in VARIANTS}
     diverged: dict[str, list[Divergence | None]] = {v.key: [] for v in VARIANTS}
-    for dt in dts:
+    for k, dt in enumerate(dts):
+        progress(f"every variant at dt = {dt * 1e3:g} ms", k, len(dts))
         t_grid = plan.step_grid(path, dt)
         # Per-joint torques as per-actuator controls: every run below feeds them to ctrl.
         stages = tuple(
