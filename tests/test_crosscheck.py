@@ -214,6 +214,10 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, message) -> None:
     assert proc.returncode == 2 and message in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "o").exists()
+    # One line, short: at most three names, and how to list them all (not all 69).
+    assert proc.stderr.count("\n") == 1 and len(proc.stderr) < 300, proc.stderr
+    if "did you mean" in proc.stderr:
+        assert "`python -m validate crosscheck --erd list` lists all" in proc.stderr
 
 
 @pytest.mark.parametrize(

@@ -74,7 +74,8 @@ def find(name: str) -> Path:
     """The URDF called `name`, e.g. "double_pendulum_simple".
 
     Raises:
-        ValidateError: an unknown name; the message lists the known ones.
+        ValidateError: an unknown name; the message, one line, names at most three
+            alike and how to list them all.
     """
     known = models()
     if name not in known:
@@ -83,7 +84,7 @@ def find(name: str) -> Path:
         near = near or difflib.get_close_matches(name, sorted(known), n=3)
         hint = f" (did you mean {', '.join(map(repr, near[:3]))}?)" if near else ""
         raise ValidateError(
-            f"example-robot-data has no URDF named {name!r}{hint}; known: "
-            f"{', '.join(sorted(known))}"
+            f"example-robot-data has no URDF named {name!r}{hint}; `python -m validate "
+            f"crosscheck --erd list` lists all {len(known)}"
         )
     return known[name]
