@@ -133,6 +133,10 @@ def _add_output_options(cmd: argparse.ArgumentParser, *, default_json: str, repo
     cmd.add_argument(
         "--json", type=Path, metavar="PATH", help=f"results file (default: DIR/{default_json})"
     )
+    cmd.add_argument(
+        "--summary", action="store_true",
+        help="print only the verdict and the failing checks (or robots)",
+    )  # fmt: skip
     if report:
         cmd.add_argument(
             "--no-report", action="store_true",
@@ -290,6 +294,7 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
             allow=tuple(a.allow) if a.strict or a.allow else None,
             package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,
             report=not a.no_report, command=a.command_line, against=a.against,
+            summary=a.summary,
         )
     )  # fmt: skip
 
@@ -312,9 +317,10 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
     _add_output_options(cmd, default_json="convergence.json", report=False)
     cmd.set_defaults(
         handler=lambda a: app.convergence(
-            model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine
+            model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine,
+            summary=a.summary,
         )
-    )
+    )  # fmt: skip
 
 
 def _add_compare(commands: argparse._SubParsersAction) -> None:
@@ -342,6 +348,7 @@ def _scenario_options(args: argparse.Namespace) -> dict[str, Any]:
         "model": args.model, "elbow": args.elbow, "dt": args.dt,
         "integrator": args.integrator, "out": args.out, "json_path": args.json,
         "report": not args.no_report, "command": args.command_line,
+        "summary": args.summary,
     }  # fmt: skip
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
 from validate.app.progress import bar
+from validate.app.terminal import show, show_checks
 
 
 def crosscheck(
@@ -29,6 +30,7 @@ def crosscheck(
     report: bool,
     command: str,
     against: Path | None = None,
+    summary: bool = False,
 ) -> int:
     """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
 
@@ -68,7 +70,7 @@ def crosscheck(
                 found, page, json_path=json_path, command=command, date=started
             )
         write(json_path, found.to_json(), page, page_text)
-        print(sweep.text(found))
+        show(sweep.text(found, failing_only=summary))
         print_written(json_path, page)
         return EXIT_PASS if found.passed else EXIT_FAIL
     if model is None:
@@ -92,6 +94,9 @@ def crosscheck(
             result, page, json_path=json_path, command=command, date=started
         )
     write(json_path, result.to_json(), page, page_text)
-    print(text.crosscheck(result))
+    show_checks(
+        text.crosscheck(result), title=f"crosscheck of {result.model_path}",
+        checks=result.checks, verdict=result.verdict(), summary=summary,
+    )  # fmt: skip
     print_written(json_path, page)
     return EXIT_PASS if result.passed else EXIT_FAIL

@@ -15,6 +15,7 @@ from pathlib import Path
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
 from validate.app.progress import bar
+from validate.app.terminal import show_checks
 from validate.errors import ValidateError
 from validate.task.scenario import (
     Scenario,
@@ -55,6 +56,7 @@ def run_scenario(
     generate: bool = False,
     series_path: Path | None = None,
     engine: str = "mujoco",
+    summary: bool = False,
 ) -> int:
     """Runs one scenario end to end and writes its JSON (and page).
 
@@ -70,6 +72,7 @@ def run_scenario(
         command: The command line, for the page's provenance.
         series_path: Where to write every row of the time series (.npz), or None.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
+        summary: Print only the verdict and the failing checks (`--summary`).
     """
     if engine == "warp":
         # Refused first, before anything is read or written, with the install command.
@@ -117,7 +120,10 @@ def run_scenario(
         if series_path is not None:  # first: the largest, so the likeliest to fail
             outputs.write_series(series_path, results.series_arrays())
         write(json_path, json_text, page, page_text, then=kept.written)
-    print(text.run(results))
+    show_checks(
+        text.run(results), title=results.settings.title, checks=results.checks,
+        verdict=text.verdict_line(results.checks), summary=summary,
+    )  # fmt: skip
     for warning in results.warnings:
         print(f"warning: {warning}")
     if r.generated:
@@ -220,6 +226,7 @@ def engines(
     json_path: Path | None,
     report: bool,
     command: str,
+    summary: bool = False,
 ) -> int:
     """MuJoCo C and MuJoCo Warp side by side on one scenario; writes its JSON (and page).
 
@@ -255,7 +262,10 @@ def engines(
                 found, r.page, json_path=r.json_path, command=command, date=started
             )
         write(r.json_path, found.to_json(), r.page, page_text, then=kept.written)
-    print(text.engines(found))
+    show_checks(
+        text.engines(found), title=f"MuJoCo C vs MuJoCo Warp: {found.title}",
+        checks=found.checks, verdict=text.verdict_line(found.checks), summary=summary,
+    )  # fmt: skip
     if r.generated:
         print(f"\nwrote {r.model_path} (generated from the scenario's [arm])")
     print_written(r.json_path, r.page)
@@ -269,6 +279,7 @@ def convergence(
     out: Path,
     json_path: Path | None,
     engine: str = "mujoco",
+    summary: bool = False,
 ) -> int:
     """Runs the full convergence study of Example 3A and writes its JSON.
 
@@ -297,6 +308,9 @@ def convergence(
         )
 
     write(json_path, results.to_json(), None, None)
-    print(text.study(results))
+    show_checks(
+        text.study(results), title=f"Convergence study: {results.title}",
+        checks=results.checks, verdict=text.verdict_line(results.checks), summary=summary,
+    )  # fmt: skip
     print_written(json_path, None)
     return EXIT_PASS if results.passed else EXIT_FAIL

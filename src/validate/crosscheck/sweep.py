@@ -128,13 +128,16 @@ def _sha256(path: Path) -> str:
         return ""
 
 
-def text(s: Sweep) -> str:
-    """The sweep as terminal lines: one per robot, then the counts."""
+def text(s: Sweep, *, failing_only: bool = False) -> str:
+    """The sweep as terminal lines: one per robot (`failing_only`: per failing robot, for
+    `--summary`), then the counts."""
     lines = [f"example-robot-data: {len(s.rows)} robots, {s.n_states} states each, seed {s.seed}"]
     width = max([5, *(len(r.robot) for r in s.rows)])
     lines.append(f"  {'robot':<{width}}  {'dof':>3}  verdict   {'gap [N*m]':>10}  "
                  f"{'remains':>10}  {'time [s]':>8}  explained by / why")  # fmt: skip
     for r in s.rows:
+        if failing_only and r.verdict != "FAIL":
+            continue
         if r.verdict == "REFUSED":
             lines.append(f"  {r.robot:<{width}}  {'-':>3}  REFUSED   {'':>10}  {'':>10}  "
                          f"{r.seconds:>8.2f}  {r.reason}")  # fmt: skip
