@@ -1,5 +1,5 @@
 """Progress of long work: on a terminal's stderr only, never redirected, never on stdout
-(validate.app.progress, docs/report.md#progress-and-the-terminal)."""
+(validate.app.progress, docs/report.md#progress)."""
 
 from __future__ import annotations
 
