@@ -133,6 +133,10 @@ def _add_output_options(cmd: argparse.ArgumentParser, *, default_json: str, repo
     cmd.add_argument(
         "--json", type=Path, metavar="PATH", help=f"results file (default: DIR/{default_json})"
     )
+    cmd.add_argument(
+        "--summary", action="store_true",
+        help="print only the verdict and the failing checks (or robots)",
+    )  # fmt: skip
     if report:
         cmd.add_argument(
             "--no-report", action="store_true",
@@ -300,6 +304,7 @@ def _add_crosscheck(commands: argparse._SubParsersAction) -> None:
             allow=tuple(a.allow) if a.strict or a.allow else None,
             package_dirs=tuple(a.package_dir), out=a.out, json_path=a.json,
             report=not a.no_report, command=a.command_line, against=a.against,
+            summary=a.summary,
         )
     )  # fmt: skip
 
@@ -323,7 +328,7 @@ def _add_convergence(commands: argparse._SubParsersAction) -> None:
     cmd.set_defaults(
         handler=lambda a: app.convergence(
             model=a.model, elbow=a.elbow, out=a.out, json_path=a.json, engine=a.engine,
-            report=not a.no_report, command=a.command_line,
+            report=not a.no_report, command=a.command_line, summary=a.summary,
         )
     )  # fmt: skip
 
@@ -353,6 +358,7 @@ def _scenario_options(args: argparse.Namespace) -> dict[str, Any]:
         "model": args.model, "elbow": args.elbow, "dt": args.dt,
         "integrator": args.integrator, "out": args.out, "json_path": args.json,
         "report": not args.no_report, "command": args.command_line,
+        "summary": args.summary,
     }  # fmt: skip
 
 

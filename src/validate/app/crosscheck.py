@@ -9,6 +9,8 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.progress import bar
+from validate.app.terminal import show, show_checks
 from validate.errors import ValidateError
 
 
@@ -31,6 +33,7 @@ def crosscheck(
     against: Path | None = None,
     paths: Sequence[Path] = (),
     jobs: int = 1,
+    summary: bool = False,
 ) -> int:
     """Cross-checks mj_inverse against RNEA on one model file and writes its JSON (and page).
 
@@ -66,18 +69,19 @@ def crosscheck(
         page = refuse_foreign(json_path, inputs=[], report=report)
         outputs.ensure_writable_dir(json_path.parent)
         started = datetime.now(UTC)
-        found = sweep.sweep(
-            models=models, root=root, jobs=jobs,
-            n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
-            package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
-        )  # fmt: skip
+        with bar("crosscheck --erd all" if not paths else "crosscheck") as progress:
+            found = sweep.sweep(
+                models=models, root=root, jobs=jobs, progress=progress,
+                n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+                package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
+            )  # fmt: skip
         page_text = None
         if page is not None:
             page_text = html.crosscheck_sweep_page(
                 found, page, json_path=json_path, command=command, date=started
             )
         write(json_path, found.to_json(), page, page_text)
-        print(sweep.text(found))
+        show(sweep.text(found, failing_only=summary))
         print_written(json_path, page)
         return EXIT_PASS if found.passed else EXIT_FAIL
     if model is None:
@@ -101,6 +105,9 @@ def crosscheck(
             result, page, json_path=json_path, command=command, date=started
         )
     write(json_path, result.to_json(), page, page_text)
-    print(text.crosscheck(result))
+    show_checks(
+        text.crosscheck(result), title=f"crosscheck of {result.model_path}",
+        checks=result.checks, verdict=result.verdict(), summary=summary,
+    )  # fmt: skip
     print_written(json_path, page)
     return EXIT_PASS if result.passed else EXIT_FAIL

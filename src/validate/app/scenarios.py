@@ -14,6 +14,8 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.progress import bar
+from validate.app.terminal import show_checks
 from validate.errors import ValidateError
 from validate.task.scenario import (
     Scenario,
@@ -54,6 +56,7 @@ def run_scenario(
     generate: bool = False,
     series_path: Path | None = None,
     engine: str = "mujoco",
+    summary: bool = False,
 ) -> int:
     """Runs one scenario end to end and writes its JSON (and page).
 
@@ -69,6 +72,7 @@ def run_scenario(
         command: The command line, for the page's provenance.
         series_path: Where to write every row of the time series (.npz), or None.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
+        summary: Print only the verdict and the failing checks (`--summary`).
     """
     if engine == "warp":
         # Refused first, before anything is read or written, with the install command.
@@ -103,7 +107,8 @@ def run_scenario(
         started = datetime.now(UTC)
         # A diverging run is a failing run like any other (its stability check fails), so
         # it gets its results, page and model too.
-        results = pipeline.run(sc, model_path=model_path, engine=engine)
+        with bar(sc.name) as progress:
+            results = pipeline.run(sc, model_path=model_path, engine=engine, progress=progress)
         # Both outputs are made before either is written, so a failure while drawing cannot
         # leave a new JSON beside an old page; a failing run gets its page too.
         json_text = results.to_json()
@@ -115,7 +120,10 @@ def run_scenario(
         if series_path is not None:  # first: the largest, so the likeliest to fail
             outputs.write_series(series_path, results.series_arrays())
         write(json_path, json_text, page, page_text, then=kept.written)
-    print(text.run(results))
+    show_checks(
+        text.run(results), title=results.settings.title, checks=results.checks,
+        verdict=text.verdict_line(results.checks), summary=summary,
+    )  # fmt: skip
     for warning in results.warnings:
         print(f"warning: {warning}")
     if r.generated:
@@ -218,6 +226,7 @@ def engines(
     json_path: Path | None,
     report: bool,
     command: str,
+    summary: bool = False,
 ) -> int:
     """MuJoCo C and MuJoCo Warp side by side on one scenario; writes its JSON (and page).
 
@@ -245,14 +254,18 @@ def engines(
     outputs.ensure_writable_dir(r.json_path.parent)
     with _model_kept(r) as kept:
         started = datetime.now(UTC)
-        found = sidebyside.run(sc, model_path=r.model_path)
+        with bar(f"engines {sc.name}") as progress:
+            found = sidebyside.run(sc, model_path=r.model_path, progress=progress)
         page_text = None
         if r.page is not None:
             page_text = html.engines_page(
                 found, r.page, json_path=r.json_path, command=command, date=started
             )
         write(r.json_path, found.to_json(), r.page, page_text, then=kept.written)
-    print(text.engines(found))
+    show_checks(
+        text.engines(found), title=f"MuJoCo C vs MuJoCo Warp: {found.title}",
+        checks=found.checks, verdict=text.verdict_line(found.checks), summary=summary,
+    )  # fmt: skip
     if r.generated:
         print(f"\nwrote {r.model_path} (generated from the scenario's [arm])")
     print_written(r.json_path, r.page)
@@ -268,6 +281,7 @@ def convergence(
     engine: str = "mujoco",
     report: bool = True,
     command: str = "python -m validate convergence",
+    summary: bool = False,
 ) -> int:
     """Runs the full convergence study of Example 3A and writes its JSON (and page).
 
@@ -291,13 +305,19 @@ def convergence(
     outputs.ensure_writable_dir(json_path.parent)
 
     started = datetime.now(UTC)
-    results = pipeline.convergence_study(sc, model_path=model_path, engine=engine)
+    with bar("convergence") as progress:
+        results = pipeline.convergence_study(
+            sc, model_path=model_path, engine=engine, progress=progress
+        )
     page_text = None
     if page is not None:
         page_text = html.convergence_page(
             results, page, json_path=json_path, command=command, date=started
         )
     write(json_path, results.to_json(), page, page_text)
-    print(text.study(results))
+    show_checks(
+        text.study(results), title=f"Convergence study: {results.title}",
+        checks=results.checks, verdict=text.verdict_line(results.checks), summary=summary,
+    )  # fmt: skip
     print_written(json_path, page)
     return EXIT_PASS if results.passed else EXIT_FAIL

@@ -21,6 +21,7 @@ from typing import Any
 from validate.crosscheck import erd
 from validate.crosscheck.inverse import run
 from validate.errors import ValidateError
+from validate.progress import Progress, none
 from validate.provenance import Environment, environment
 from validate.results import Command, to_json
 
@@ -132,6 +133,7 @@ def sweep(
     models: dict[str, Path] | None = None,
     root: Path | None = None,
     jobs: int = 1,
+    progress: Progress = none,
     **options: Any,
 ) -> Sweep:
     """Cross-checks the robots named (all by default) with the options of :func:`run`.
@@ -140,6 +142,7 @@ def sweep(
         names: example-robot-data names; None for every robot (without `models`).
         models: name -> file instead (`model_files`), named from the folder `root`.
         jobs: Processes cross-checking models at once; the rows are the same for any.
+        progress: Told each model as it starts (one process) or finishes (several).
     """
     if models is None:
         every = robots()
@@ -153,9 +156,15 @@ def sweep(
         # spawn: Pinocchio's OpenMP threads do not survive a fork.
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-            rows = list(pool.map(_row, tasks))
+            rows = []
+            for k, row in enumerate(pool.map(_row, tasks)):
+                progress(row.robot, k, len(tasks))
+                rows.append(row)
     else:
-        rows = [_row(task) for task in tasks]
+        rows = []
+        for k, task in enumerate(tasks):
+            progress(task[0], k, len(tasks))
+            rows.append(_row(task))
     first = next(iter(chosen.values()))
     digest = hashlib.sha256("\n".join(r.sha256 for r in rows).encode()).hexdigest()
     env = replace(environment(first), model_path=str(folder), model_sha256=digest)
@@ -189,13 +198,16 @@ def _sha256(path: Path) -> str:
         return ""
 
 
-def text(s: Sweep) -> str:
-    """The sweep as terminal lines: one per robot, then the counts."""
+def text(s: Sweep, *, failing_only: bool = False) -> str:
+    """The sweep as terminal lines: one per robot (`failing_only`: per failing robot, for
+    `--summary`), then the counts."""
     lines = [f"{s.source}: {len(s.rows)} robots, {s.n_states} states each, seed {s.seed}"]
     width = max([5, *(len(r.robot) for r in s.rows)])
     lines.append(f"  {'robot':<{width}}  {'dof':>3}  verdict   {'gap [N*m]':>10}  "
                  f"{'remains':>10}  {'time [s]':>8}  explained by / why")  # fmt: skip
     for r in s.rows:
+        if failing_only and r.verdict != "FAIL":
+            continue
         if r.verdict == "REFUSED":
             lines.append(f"  {r.robot:<{width}}  {'-':>3}  REFUSED   {'':>10}  {'':>10}  "
                          f"{r.seconds:>8.2f}  {r.reason}")  # fmt: skip
