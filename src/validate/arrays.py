@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 # Any floating dtype: numpy's linear algebra is typed as returning floating[Any].
+IntArray = NDArray[np.intp]  # indices
 FloatArray = NDArray[np.floating[Any]]
 
 

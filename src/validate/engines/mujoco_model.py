@@ -102,7 +102,7 @@ def load(
             given = text is not None
             text = path.read_text("utf-8") if text is None else text
             if _PACKAGE.search(text) or given:
-                model = mujoco.MjModel.from_xml_string(_resolve_packages(text, package_dirs))
+                model = mujoco.MjModel.from_xml_string(resolve_packages(text, package_dirs))
             else:
                 model = mujoco.MjModel.from_xml_path(str(path))
         except (ValueError, OSError, UnicodeDecodeError) as exc:
@@ -111,7 +111,7 @@ def load(
     return model, tuple(texts)
 
 
-def _resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
+def resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
     dirs = list(package_dirs)
 
     def absolute(match: re.Match[str]) -> str:

@@ -45,6 +45,8 @@ def simulate(
     *,
     dt: float,
     integrator: str,
+    site: str = SITE_NAME,
+    axes: int = 2,
 ) -> Rollout:
     """Runs MuJoCo open loop with `mujoco.rollout` over precomputed controls.
 
@@ -58,6 +60,8 @@ def simulate(
         ctrl: Motor controls [N*m], shape (n, 2); row k acts on step k.
         dt: Timestep in [s].
         integrator: One of "euler", "implicitfast", "rk4".
+        site: The site whose position the rollout records (the book's end effector).
+        axes: How many of its coordinates: 2, (x, y) in the book's plane; 3 for a robot.
     """
     if ctrl.ndim != 2 or ctrl.shape[1] != model.nu:
         raise ValueError(f"ctrl must have shape (n, {model.nu}), got {ctrl.shape}")
@@ -70,31 +74,38 @@ def simulate(
     run_warnings = warnings(data, texts)
     # After an RK4 step, site_xpos belongs to the last stage, not to the new state:
     # measure from the recorded qpos. The run's MjData is reused (a new one costs ~0.5 ms).
-    site = site_positions(run_model, qpos, data=data)
-    return Rollout(t=t, qpos=qpos, qvel=qvel, site=site, warnings=run_warnings)
+    positions = site_positions(run_model, qpos, data=data, site=site, axes=axes)
+    return Rollout(t=t, qpos=qpos, qvel=qvel, site=positions, warnings=run_warnings)
 
 
 def site_positions(
-    model: mujoco.MjModel, qpos: FloatArray, *, data: mujoco.MjData | None = None
+    model: mujoco.MjModel,
+    qpos: FloatArray,
+    *,
+    data: mujoco.MjData | None = None,
+    site: str = SITE_NAME,
+    axes: int = 2,
 ) -> FloatArray:
-    """End-effector site (x, y) in [m] by MuJoCo's forward kinematics, shape (n, 2).
+    """A site's position in [m] by MuJoCo's forward kinematics, shape (n, axes): the
+    book's end effector (x, y) by default.
 
     Args:
         model: The compiled arm.
         qpos: Joint angles [rad], shape (n, 2).
         data: MjData of `model` to compute in (its qpos and kinematics are overwritten);
             a new one when None.
+        site: The site's name. axes: Its first `axes` coordinates.
     """
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE_NAME)
+    found = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
     data = mujoco.MjData(model) if data is None else data
     # Views taken once: every MjData attribute access builds a new array, which made up
     # half the cost of this loop.
     qpos_now, site_xpos = data.qpos, data.site_xpos
-    out = np.empty((len(qpos), 2))
+    out = np.empty((len(qpos), axes))
     for k in range(len(qpos)):
         qpos_now[:] = qpos[k]
         mujoco.mj_kinematics(model, data)
-        out[k] = site_xpos[site, :2]
+        out[k] = site_xpos[found, :axes]
     return out
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -22,6 +23,17 @@ from validate.arrays import FloatArray
 from validate.errors import ValidateError
 from validate.task.path import StraightLinePath
 from validate.task.trajectory import JointTrajectory, sample
+
+
+class Timed(Protocol):
+    """What a step grid is judged by: the book's path, or a robot's line (`track`)."""
+
+    @property
+    def duration(self) -> float: ...
+
+    @property
+    def switch_times(self) -> tuple[float, ...]: ...
+
 
 # dt "divides" a time T when T / dt is within GRID_RTOL * T / dt of an integer N. A dt and
 # a T typed as decimals are each within half an ulp (1.1e-16 relative) of their values, and
@@ -44,7 +56,7 @@ MAX_STEPS = 4_000_000
 FINEST_RERUN = 4
 
 
-def check_timestep(path: StraightLinePath, dt: float) -> None:
+def check_timestep(path: Timed, dt: float) -> None:
     """Refuses a timestep that does not divide the duration and every switch time.
 
     "Divides" to GRID_RTOL relative: the steps of a dt within float64 round-off of a
@@ -73,7 +85,7 @@ def check_timestep(path: StraightLinePath, dt: float) -> None:
             )
 
 
-def refusal(path: StraightLinePath, dt: float) -> str | None:
+def refusal(path: Timed, dt: float) -> str | None:
     """Why a run of `path` at `dt` would be refused, in a few words; None when it is not.
 
     The run's own grid (:func:`check_timestep`) and its finest rerun at dt/4, which
@@ -94,7 +106,7 @@ def refusal(path: StraightLinePath, dt: float) -> str | None:
     return None
 
 
-def step_grid(path: StraightLinePath, dt: float) -> FloatArray:
+def step_grid(path: Timed, dt: float) -> FloatArray:
     """Step times 0, dt, ..., T, containing every switch time exactly.
 
     Args:

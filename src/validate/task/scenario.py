@@ -375,3 +375,6 @@ class _Reader:
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValidateError(f"{self.source}: {table}.{key} = {value} must be finite")
         return (x, y)
+
+
+Reader = _Reader  # the typed TOML access, for the other task files (task/track.py)
