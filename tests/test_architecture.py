@@ -21,12 +21,13 @@ LAYERS = (
     ("arm",),
     ("task",),
     ("engines",),
+    ("robot",),
     ("checks",),
-    ("results", "compare"),
-    ("pipeline", "crosscheck", "sidebyside"),
+    ("results", "compare", "track_results"),
+    ("pipeline", "crosscheck", "sidebyside", "track", "track_sweep"),
     ("render",),
     ("app", "testing"),
-    ("__main__",),
+    ("__main__", "cli_track"),
 )
 MAX_LINES = 400
 

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from validate import app
+from validate import app, cli_track
 from validate.app import EXIT_BAD_INPUT
 from validate.arrays import MAX_ROWS
 from validate.checks import tolerances
@@ -78,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_crosscheck(commands)
     _add_engines(commands)
     _add_compare(commands)
+    cli_track.add(commands, positive_float=_positive_float, add_output_options=_add_output_options)
     return parser
 
 

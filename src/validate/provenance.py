@@ -33,6 +33,11 @@ class Environment:
     model_sha256: str
 
 
+def sha256(path: Path) -> str:
+    """The file's SHA-256, hex."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def environment(model_path: Path) -> Environment:
     """Versions and the model file's hash."""
     return Environment(
@@ -43,7 +48,7 @@ def environment(model_path: Path) -> Environment:
         pinocchio=metadata.version("pin"),
         platform=f"{platform.system()} {platform.machine()}",
         model_path=str(model_path),
-        model_sha256=hashlib.sha256(model_path.read_bytes()).hexdigest(),
+        model_sha256=sha256(model_path),
     )
 
 

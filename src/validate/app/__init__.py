@@ -17,6 +17,7 @@ from validate.app.scenarios import (
     load_scenario,
     run_scenario,
 )
+from validate.app.track import track
 
 __all__ = [
     "EXIT_BAD_INPUT",
@@ -29,4 +30,5 @@ __all__ = [
     "list_scenarios",
     "load_scenario",
     "run_scenario",
+    "track",
 ]

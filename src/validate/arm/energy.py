@@ -51,13 +51,15 @@ def work_of_held_torques(ctrl: FloatArray, theta: FloatArray) -> FloatArray:
     """W(t_k) = sum over earlier steps of tau_j . (theta_{j+1} - theta_j), exact for held tau.
 
     Args:
-        ctrl: Torque held over each step [N*m], shape (N, 2).
-        theta: Joint angles at the step times [rad], shape (N + 1, 2).
+        ctrl: Torque held over each step [N*m], shape (N, nv) (nv = 2 for the book's arm).
+        theta: Joint angles at the step times [rad], shape (N + 1, nv).
 
     Returns:
         Work done since t = 0 [J], shape (N + 1,).
     """
-    if theta.shape != (len(ctrl) + 1, 2):
-        raise ValueError(f"theta must have shape ({len(ctrl) + 1}, 2), got {theta.shape}")
+    if ctrl.ndim != 2 or theta.shape != (len(ctrl) + 1, ctrl.shape[1]):
+        raise ValueError(
+            f"theta must have shape ({len(ctrl) + 1}, {ctrl.shape[-1]}), got {theta.shape}"
+        )
     per_step = (ctrl * np.diff(theta, axis=0)).sum(axis=1)
     return np.concatenate([[0.0], np.cumsum(per_step)])

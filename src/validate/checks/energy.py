@@ -23,6 +23,11 @@ from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
 from validate.engines import mujoco_model, mujoco_sim
 
+# The second energy each balance is checked by, besides MuJoCo's: the book's point-mass
+# formulas for the book's arm; for a robot (`track`), Pinocchio's energy of its URDF.
+POINT_MASS = "point-mass energy"
+PINOCCHIO = "Pinocchio's energy"
+
 
 @dataclass(frozen=True)
 class EnergyBalance:
@@ -56,6 +61,37 @@ class EnergyBalance:
         """E(t) - E(0) - W(t) by MuJoCo's energy [J]."""
         e = self.mujoco_kinetic + self.mujoco_potential
         return e - e[0] - self.work
+
+    @classmethod
+    def of_run(
+        cls,
+        t: FloatArray,
+        qpos: FloatArray,
+        ctrl: FloatArray,
+        *,
+        mujoco_energy: FloatArray,
+        reference_energy: FloatArray,
+        every: int = 1,
+    ) -> EnergyBalance:
+        """The balance of a held-torque run at every `every`-th state, any number of joints.
+
+        Args:
+            t: Step times [s], shape (N + 1,).
+            qpos: The simulated joint positions, shape (N + 1, nv).
+            ctrl: The torque held over each step [N*m], shape (N, nv).
+            mujoco_energy, reference_energy: (potential, kinetic) at the kept states [J],
+                shape (N // every + 1, 2): MuJoCo's, and the second computation's.
+            every: Keep states 0, every, 2 every, ... (N a multiple of it).
+        """
+        kept = slice(None, None, every)
+        return cls(
+            t=t[kept],
+            work=work_of_held_torques(ctrl, qpos)[kept],
+            kinetic=reference_energy[:, 1],
+            potential=reference_energy[:, 0],
+            mujoco_kinetic=mujoco_energy[:, 1],
+            mujoco_potential=mujoco_energy[:, 0],
+        )
 
     def arrays(self) -> dict[str, FloatArray]:
         """Every series, full length, by the name the JSON and the .npz give it."""
@@ -115,19 +151,19 @@ def balance(
         every: Keep states 0, every, 2 every, ... (N a multiple of it).
     """
     kept = slice(None, None, every)
-    point_mass = point_mass_energy(theta[kept], omega[kept], arm)
-    return EnergyBalance(
-        t=t[kept],
-        work=work_of_held_torques(ctrl, theta)[kept],
-        kinetic=point_mass[:, 0],
-        potential=point_mass[:, 1],
-        mujoco_kinetic=mujoco_energy[:, 1],
-        mujoco_potential=mujoco_energy[:, 0],
-    )
+    kinetic, potential = point_mass_energy(theta[kept], omega[kept], arm).T
+    return EnergyBalance.of_run(
+        t, theta, ctrl, mujoco_energy=mujoco_energy,
+        reference_energy=np.stack([potential, kinetic], axis=1), every=every,
+    )  # fmt: skip
 
 
 def checks_of(
-    result: EnergyBalance, *, float32: bool = False, energy_scale: float = 0.0
+    result: EnergyBalance,
+    *,
+    float32: bool = False,
+    energy_scale: float = 0.0,
+    reference: str = POINT_MASS,
 ) -> tuple[Check, ...]:
     """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
     whether the residuals are the integrator's (they shrink at its order and vanish as
@@ -140,6 +176,7 @@ def checks_of(
         energy_scale: The energies' own magnitude along the planned motion [J]
             (:func:`validate.checks.conditioning.energy_scale`); float64's floor is of the
             larger of it and max |W|.
+        reference: What the balance's second energy is: POINT_MASS or PINOCCHIO.
     """
     scale = float(np.abs(result.work).max())
     steps = len(result.t) - 1
@@ -151,7 +188,7 @@ def checks_of(
     mujoco = np.abs(result.residual_mujoco)
     point_mass = np.abs(result.residual_point_mass)
     found = []
-    sources = (("MuJoCo's energy", mujoco), ("point-mass energy", point_mass))
+    sources = (("MuJoCo's energy", mujoco), (reference, point_mass))
     for k_source, (source, residual) in enumerate(sources):
         k = int(np.argmax(residual))
         detail = (
@@ -215,10 +252,15 @@ def _at_floor(floor: float, float32: bool, fails: bool) -> str:
 
 
 def _why(source: str, mujoco_residual: float, bound: float) -> str:
-    if source == "point-mass energy" and mujoco_residual <= bound:
+    if source == POINT_MASS and mujoco_residual <= bound:
         return (
             "MuJoCo's own balance holds, so the model's arm is not the scenario's (the "
             "point-mass energy uses the scenario's masses, lengths and g)"
+        )
+    if source == PINOCCHIO and mujoco_residual <= bound:
+        return (
+            "MuJoCo's own balance holds, so the simulated model's inertias or gravity are "
+            "not the URDF's (Pinocchio's energy is the URDF's)"
         )
     return (
         "energy appears or vanishes that the book has no term for: a first-order "
@@ -228,14 +270,63 @@ def _why(source: str, mujoco_residual: float, bound: float) -> str:
 
 def energy_balance(source: str, value: float, tol: Tolerance, *, detail: str) -> Check:
     """Work of the joint torques against the change of energy by `source`."""
+    ids = {POINT_MASS: CheckId.ENERGY_POINT_MASS, PINOCCHIO: CheckId.ENERGY_PINOCCHIO}
     return make_check(
-        CheckId.ENERGY_MUJOCO if source == "MuJoCo's energy" else CheckId.ENERGY_POINT_MASS,
+        ids.get(source, CheckId.ENERGY_MUJOCO),
         value,
         tol,
         meaning=f"the work of the joint torques equals the change of kinetic plus potential "
         f"energy ({source}) over the run",
         detail=detail,
     )
+
+
+def refined(
+    coarse: EnergyBalance,
+    fine: tuple[EnergyBalance, EnergyBalance] | list[EnergyBalance],
+    *,
+    dts: tuple[float, float, float],
+    integrator: str,
+    steps: int,
+    energy_scale: float,
+    float32: bool = False,
+    reference: str = POINT_MASS,
+) -> EnergyBalance:
+    """`coarse` with both residuals refined by the balances `fine` at dt/2 and dt/4.
+
+    Args:
+        coarse, fine: The balances of the run and its two reruns, on the run's grid.
+        dts: The three timesteps [s]. integrator: The runs' (its energy order).
+        steps: The finest rerun's steps, whose round-off the floor counts.
+        energy_scale: The energies' own size [J]; float64's floor is of the larger of it
+            and max |W| (a 1 um move exchanges 6e-5 J of energies of 15 J).
+        float32: MuJoCo Warp's states: float32's noise, not float64's.
+        reference: What the second energy is (POINT_MASS or PINOCCHIO).
+    """
+    scale = float(np.abs(coarse.work).max())
+    floor = (
+        tolerances_float32.float32_state_floor(scale, steps)
+        if float32
+        else tolerances.roundoff_floor(max(scale, energy_scale), steps)
+    )
+    refinements = tuple(
+        verification.refine(
+            (getattr(coarse, name), *(getattr(f, name) for f in fine)),
+            quantity=f"energy residual by {source}",
+            unit="J",
+            dts=dts,
+            expected_order=verification.ENERGY_ORDER[integrator],
+            floor=floor,
+        )
+        for name, source in (
+            ("residual_mujoco", "MuJoCo's energy"),
+            (
+                "residual_point_mass",
+                "the point-mass energy" if reference == POINT_MASS else reference,
+            ),
+        )
+    )
+    return dataclasses.replace(coarse, refinements=refinements)
 
 
 class EnergyStage(Stage):
@@ -256,31 +347,11 @@ class EnergyStage(Stage):
         coarse = of(evidence.rollout, evidence.plan.controls.ctrl, 1)
         (half, quarter) = evidence.reruns
         fine = (of(half.rollout, half.ctrl, 2), of(quarter.rollout, quarter.ctrl, 4))
-        scale = float(np.abs(coarse.work).max())
-        steps = len(evidence.reruns[1].ctrl)
-        # MuJoCo Warp's states are float32: its runs differ by float32's noise, not float64's.
-        # On float64 the round-off of E(t) - E(0) - W(t) is of the energies' own size (a
-        # 1 um move exchanges 6e-5 J of energies of 15 J), not only of the work's.
-        floor = (
-            tolerances_float32.float32_state_floor(scale, steps)
-            if evidence.float32
-            else tolerances.roundoff_floor(max(scale, _energy_scale(evidence)), steps)
-        )
-        refinements = tuple(
-            verification.refine(
-                (getattr(coarse, name), *(getattr(f, name) for f in fine)),
-                quantity=f"energy residual by {source}",
-                unit="J",
-                dts=(evidence.plan.dt, half.dt, quarter.dt),
-                expected_order=verification.ENERGY_ORDER[evidence.scenario.integrator],
-                floor=floor,
-            )
-            for name, source in (
-                ("residual_mujoco", "MuJoCo's energy"),
-                ("residual_point_mass", "the point-mass energy"),
-            )
-        )
-        return dataclasses.replace(coarse, refinements=refinements)
+        return refined(
+            coarse, fine, dts=(evidence.plan.dt, half.dt, quarter.dt),
+            integrator=evidence.scenario.integrator, steps=len(quarter.ctrl),
+            energy_scale=_energy_scale(evidence), float32=evidence.float32,
+        )  # fmt: skip
 
     def checks(self, result: EnergyBalance, evidence: Evidence) -> tuple[Check, ...]:
         return checks_of(result, float32=evidence.float32, energy_scale=_energy_scale(evidence))

@@ -123,6 +123,20 @@ def tracking_tolerance(declared: float | None, length: float) -> Tolerance:
     )
 
 
+def track_tolerance(declared: float | None, reach: float) -> Tolerance:
+    """`track`'s tracking bound [m]: declared, or 1e-6 m per metre of the robot's reach."""
+    if declared is not None:
+        return tracking_tolerance(declared, reach)
+    return Tolerance(
+        TRACKING_PER_METRE * reach,
+        "m",
+        f"what the harness accepts unless the task declares tracking_tolerance: "
+        f"{TRACKING_PER_METRE:g} m per metre of the robot's reach ({reach:.4g} m, its longest "
+        "chain of written offsets), at any dt: the book's share, of the size a frame's error "
+        "scales with (a joint's error moves the frame by it times a lever up to the reach)",
+    )
+
+
 # Solution verification (Roache's grid-convergence index, ASME V&V 20): the run repeated
 # at dt/2 and dt/4. An error of the integrator's alone falls by 2^p a halving and vanishes
 # under Richardson extrapolation, up to the next order's share of it, which shrinks as

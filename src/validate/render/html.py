@@ -226,3 +226,6 @@ def crosscheck_sweep_page(
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
+
+
+environment = _environment  # the one jinja environment, for the other page modules

@@ -1,0 +1,73 @@
+"""The `track` command: a robot's frame along a straight line, open loop in MuJoCo on
+RNEA's torques (one robot), or every arm of example-robot-data (`track --erd all`)."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from pathlib import Path
+
+from validate import outputs
+from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.task.track import Track
+
+
+def track(
+    task: Track,
+    *,
+    package_dirs: tuple[Path, ...],
+    out: Path,
+    json_path: Path | None,
+    report: bool,
+    command: str,
+) -> int:
+    """Runs `task` (its robot an example-robot-data name, a URDF path, or "all")."""
+    from validate.crosscheck import erd
+
+    if task.robot == "all":
+        return _sweep(out=out, json_path=json_path, report=report, command=command)
+    urdf = Path(task.robot) if task.robot.endswith(".urdf") else erd.find(task.robot)
+    if not urdf.is_file():
+        from validate.errors import ValidateError
+
+        raise ValidateError(f"no URDF at {urdf}: give an example-robot-data name or a URDF path")
+    json_path = json_path if json_path is not None else out / f"track-{urdf.stem}.json"
+    inputs = [urdf, *([Path(task.model)] if task.model else [])]
+    page = refuse_foreign(json_path, inputs=inputs, report=report)
+    outputs.ensure_writable_dir(json_path.parent)
+    started = datetime.now(UTC)
+
+    from validate import track as pipeline
+    from validate.render import track_page, track_text
+    from validate.results import to_json
+
+    result = pipeline.run(task, urdf=urdf, package_dirs=package_dirs)
+    page_text = None
+    if page is not None:
+        page_text = track_page.page(
+            result, page, json_path=json_path, command=command, date=started
+        )
+    write(json_path, to_json(result), page, page_text)
+    print(track_text.track(result))
+    print_written(json_path, page)
+    return EXIT_PASS if result.passed else EXIT_FAIL
+
+
+def _sweep(*, out: Path, json_path: Path | None, report: bool, command: str) -> int:
+    from validate import track_sweep
+    from validate.render import track_page, track_text
+    from validate.results import to_json
+
+    json_path = json_path if json_path is not None else out / "track-erd-all.json"
+    page = refuse_foreign(json_path, inputs=[], report=report)
+    outputs.ensure_writable_dir(json_path.parent)
+    started = datetime.now(UTC)
+    found = track_sweep.sweep()
+    page_text = None
+    if page is not None:
+        page_text = track_page.sweep_page(
+            found, page, json_path=json_path, command=command, date=started
+        )
+    write(json_path, to_json(found), page, page_text)
+    print(track_text.sweep(found))
+    print_written(json_path, page)
+    return EXIT_PASS if found.passed else EXIT_FAIL

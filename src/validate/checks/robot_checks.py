@@ -1,0 +1,170 @@
+"""`track`'s checks: the torques three ways, the frame's tracking and its solution
+verification, and the energy balance, for a robot of any number of joints. The
+verification and the energy balance are the book's arm's own functions
+(:mod:`validate.checks.verification`, :mod:`validate.checks.energy`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from validate.arrays import FloatArray, IntArray
+from validate.checks import energy, tolerances, verification
+from validate.checks.check import Check, CheckId, Tolerance, make_check
+from validate.checks.verification import Refinement
+from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
+from validate.engines.runs import Rollout
+from validate.robot import ik
+from validate.task import plan
+from validate.task.line import CartesianLine
+from validate.task.track import Track
+
+RERUNS = (2, 4)  # the solution verification's reruns at dt/2 and dt/4
+
+
+def torques(
+    robot: pinocchio_robot.Robot,
+    sim: mujoco_robot.Simulated,
+    perm: IntArray,
+    states: ik.Motion,
+    *,
+    two_files: bool,
+    explained_by: tuple[str, ...] = (),
+) -> list[Check]:
+    """RNEA against CRBA q'' + NLE (one model) and against mj_inverse (the simulated one).
+
+    `explained_by` are the effects the parity's attribution found MuJoCo applies and RNEA
+    lacks (contacts, damping, ...): named on a failing mj_inverse row as the likely cause.
+    """
+    rnea = pinocchio_robot.rnea(robot, states.theta, states.omega, states.alpha)
+    crba = pinocchio_robot.crba_nle(robot, states.theta, states.omega, states.alpha)
+    inverse = mujoco_model.inverse(
+        sim.model, states.theta[:, perm], states.omega[:, perm], states.alpha[:, perm]
+    )
+    scale = float(np.abs(rnea).max())
+    same = tolerances.torque_tolerance(scale)
+    across = tolerances.crosscheck_tolerance(
+        tolerances.CROSSCHECK_ATOL,
+        tolerances.CROSSCHECK_RTOL_WRITTEN if two_files else tolerances.CROSSCHECK_RTOL,
+        scale,
+        two_files=two_files,
+    )
+    n = len(rnea)
+    gap_crba = np.abs(crba - rnea)
+    gap_mj = np.abs(inverse.tau - rnea[:, perm])
+    worst = robot.names[int(perm[int(np.argmax(gap_mj.max(axis=0)))])]
+    mj_detail = f"over {n} states, largest at joint {worst}"
+    if gap_mj.max() > across.value and explained_by:
+        mj_detail += (
+            f"; MuJoCo applies what RNEA has no term for: {', '.join(explained_by)} (the "
+            "parity's attribution); switch them off in the simulated model or add them to "
+            "the torques"
+        )
+    if inverse.contact_states:
+        mj_detail += f"; {inverse.contact_states} of {n} states have a contact"
+    return [
+        make_check(
+            CheckId.TRACK_TORQUE_CRBA,
+            float(gap_crba.max()),
+            same,
+            meaning="Pinocchio's RNEA and CRBA q'' + nonLinearEffects give the same "
+            "torques on the plan's states (two algorithms, one model)",
+            detail=f"over {n} states; largest torque {scale:.4g} N*m",
+        ),
+        make_check(
+            CheckId.TRACK_TORQUE_MJ_INVERSE,
+            float(gap_mj.max()),
+            across,
+            meaning="MuJoCo's mj_inverse on the simulated model gives RNEA's torques on "
+            "the plan's states",
+            detail=mj_detail,
+        ),
+    ]
+
+
+def tracking(
+    norm: FloatArray,
+    angle: FloatArray,
+    r: Refinement,
+    tol: Tolerance,
+    reach: float,
+    t: FloatArray,
+    task: Track,
+    line: CartesianLine,
+) -> list[Check]:
+    k = int(np.nanargmax(norm)) if np.isfinite(norm).any() else 0
+    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
+    if not norm.max() <= tol.value and math.isfinite(r.errors[0]):
+        needed = r.dt_for(tol.value)
+        why = plan.refusal(line, plan.suggest_dt(needed, (line.duration, *line.switch_times)))
+        detail += (
+            f"; about dt = {needed:.2g} s would meet it"
+            if why is None
+            else "; no dt the harness accepts meets it with this integrator"
+            + ("" if task.integrator == "rk4" else ": try --integrator rk4")
+        )
+    angle_tol = Tolerance(
+        tol.value / reach,
+        "rad",
+        f"the position tolerance over the reach ({tol.value:.3g} m / "
+        f"{reach:.4g} m): a turn that moves a point at the reach by as much",
+    )
+    return [
+        make_check(
+            CheckId.TRACKING,
+            float(norm.max()),
+            tol,
+            meaning="MuJoCo, driven open loop by RNEA's torques, keeps the frame on the "
+            "commanded point of the straight line",
+            detail=detail,
+        ),
+        make_check(
+            CheckId.TRACKING_ORIENTATION,
+            float(np.nanmax(angle)),
+            angle_tol,
+            meaning="the frame keeps its start orientation",
+            detail=f"largest rotation from the start orientation over {len(t)} steps",
+        ),
+        verification.order_check(CheckId.TRACKING_ORDER, r),
+        verification.vanishes_check(CheckId.TRACKING_VANISHES, r),
+    ]
+
+
+def energy_balance(
+    sim: mujoco_robot.Simulated,
+    robot: pinocchio_robot.Robot,
+    perm: IntArray,
+    runs: list[Rollout],
+    ctrls: list[FloatArray],
+    dt: float,
+    integrator: str,
+) -> list[Check]:
+    inverse_perm = np.argsort(perm)  # MuJoCo's order -> the URDF's
+
+    def of(run: Rollout, ctrl: FloatArray, every: int) -> energy.EnergyBalance:
+        qpos, qvel = run.qpos[::every], run.qvel[::every]
+        reference = pinocchio_robot.energies(robot, qpos[:, inverse_perm], qvel[:, inverse_perm])
+        return energy.EnergyBalance.of_run(
+            run.t,
+            run.qpos,
+            ctrl[:, perm],
+            mujoco_energy=mujoco_model.energies(sim.model, qpos, qvel),
+            reference_energy=reference,
+            every=every,
+        )
+
+    balances = [of(r, c, k) for r, c, k in zip(runs, ctrls, (1, *RERUNS), strict=True)]
+    e = balances[0].mujoco_kinetic + np.abs(balances[0].mujoco_potential)
+    result = energy.refined(
+        balances[0],
+        balances[1:],
+        dts=(dt, dt / 2, dt / 4),
+        integrator=integrator,
+        energy_scale=float(np.nanmax(e)),
+        steps=len(ctrls[2]),
+        reference=energy.PINOCCHIO,
+    )
+    return list(
+        energy.checks_of(result, energy_scale=float(np.nanmax(e)), reference=energy.PINOCCHIO)
+    )

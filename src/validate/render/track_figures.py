@@ -1,0 +1,145 @@
+"""`track`'s figures: the frame's error against time with its tolerance, the joint
+angles, the torque computations' differences, and the error against dt with the
+integrator's reference slope. From the results alone."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from validate.render.figures import (
+    TOLERANCE,
+    SvgFigure,
+    line,
+    log_axis,
+    mark_switches,
+    new_figure,
+    plot_indices,
+    style,
+    svg_figure,
+)
+
+if TYPE_CHECKING:
+    from validate.track_results import TrackResults
+
+# Line styles as well as colours: a curve stays told apart in grey.
+_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1)), (0, (3, 1, 1, 1, 1, 1)))
+_COLOURS = ("#332288", "#AA4499", "#117733", "#DDCC77", "#88CCEE", "#CC6677")
+
+
+def figures(r: TrackResults) -> tuple[SvgFigure, ...]:
+    """The page's figures, in its order."""
+    return (_error(r), _order(r), _joints(r), _torques(r))
+
+
+def _tolerance(r: TrackResults) -> float:
+    return next(c.tolerance for c in r.checks if c.name.startswith("tracking: max end"))
+
+
+def _error(r: TrackResults) -> SvgFigure:
+    s = r.series
+    fig_id = "fig-track-error"
+    with style(fig_id):
+        fig = new_figure(7.0, 3.0)
+        ax = fig.add_subplot()
+        k = plot_indices(s.error)
+        line(ax, s.t[k], s.error[k], color="#0072B2", label="distance from the line's point")
+        ax.axhline(_tolerance(r), label="tolerance", **TOLERANCE)
+        mark_switches(ax, r.settings.switch_times)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("error [m]")
+        ax.legend(loc="upper left")
+        passed = r.max_error_m <= _tolerance(r)
+        caption = (
+            f"The simulated frame's distance from the commanded point at dt = "
+            f"{r.settings.dt:g} s: largest {r.max_error_m:.3g} m, "
+            + ("within" if passed else "above")
+            + f" the {_tolerance(r):.3g} m tolerance (dashed). Open loop, an integrator's "
+            "error grows over the move; the dotted lines are the profile's switch times."
+        )
+        return svg_figure(fig_id, fig, title="Tracking error of the frame", caption=caption)
+
+
+def _order(r: TrackResults) -> SvgFigure:
+    ref = r.refinement
+    fig_id = "fig-track-order"
+    with style(fig_id):
+        fig = new_figure(4.6, 3.2)
+        ax = fig.add_subplot()
+        dts, errs = np.array(ref.dts), np.array(ref.errors)
+        ax.loglog(dts, errs, "o-", color="#0072B2", label="largest error")
+        slope = errs[0] * (dts / dts[0]) ** ref.expected_order
+        ax.loglog(dts, slope, ls="--", color="#777777", label=f"slope {ref.expected_order}")
+        ax.axhline(_tolerance(r), label="tolerance", **TOLERANCE)
+        log_axis(ax)
+        ax.set_xlabel("dt [s]")
+        ax.set_ylabel("error [m]")
+        ax.legend(loc="lower right")
+        caption = (
+            f"The largest error at dt, dt/2 and dt/4 (observed order {ref.observed_order:.3g}, "
+            f"expected {ref.expected_order}): an integrator's error falls along the reference "
+            "slope; an error of the model's physics stays level."
+        )
+        return svg_figure(fig_id, fig, title="Error against dt", caption=caption)
+
+
+def _joints(r: TrackResults) -> SvgFigure:
+    s = r.series
+    fig_id = "fig-track-joints"
+    with style(fig_id):
+        fig = new_figure(7.0, 3.2, right=2.2)
+        ax = fig.add_subplot()
+        k = plot_indices(*s.theta.T)
+        for j, name in enumerate(r.settings.names):
+            line(ax, s.t[k], s.theta[k, j], color=_COLOURS[j % 6], ls=_STYLES[j % 6], label=name)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("joint [rad or m]")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        caption = (
+            "The joint trajectory of exact inverse kinematics along the line "
+            f"({r.settings.equations} by {len(r.settings.active)} joints"
+            + (f"; {', '.join(r.settings.locked)} locked" if r.settings.locked else "")
+            + ")."
+        )
+        return svg_figure(fig_id, fig, title="Joint angles", caption=caption)
+
+
+def _torques(r: TrackResults) -> SvgFigure:
+    s = r.series
+    fig_id = "fig-track-torques"
+    with style(fig_id):
+        fig = new_figure(7.0, 3.0)
+        ax = fig.add_subplot()
+        floor = 1e-300  # a zero difference drawn at the axis' bottom, not dropped
+        k = plot_indices(s.tau_crba_gap, s.tau_mj_gap)
+        line(
+            ax,
+            s.t[k],
+            np.maximum(s.tau_crba_gap[k], floor),
+            color="#D55E00",
+            ls="--",
+            label="|CRBA q'' + NLE - RNEA|",
+        )
+        line(
+            ax,
+            s.t[k],
+            np.maximum(s.tau_mj_gap[k], floor),
+            color="#009E73",
+            ls="-",
+            label="|mj_inverse - RNEA|",
+        )
+        ax.set_yscale("log")
+        ax.set_ylim(
+            bottom=max(
+                1e-17, 0.1 * float(np.min(s.tau_crba_gap[s.tau_crba_gap > 0], initial=1e-16))
+            )
+        )
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("largest difference [N·m]")
+        ax.legend(loc="upper left")
+        caption = (
+            "How far the other two torque computations are from RNEA's at each state (the "
+            "largest over the joints): round-off when the models agree."
+        )
+        return svg_figure(fig_id, fig, title="Torques three ways", caption=caption)

@@ -1,0 +1,61 @@
+"""`track`'s pages: one robot's run, and the sweep over example-robot-data's arms."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from validate import provenance
+from validate.render import track_figures
+from validate.render.html import environment, json_link
+
+if TYPE_CHECKING:
+    from validate.track_results import TrackResults
+    from validate.track_sweep import TrackSweep
+
+
+def page(
+    r: TrackResults, path: Path, *, json_path: Path | None, command: str, date: datetime
+) -> str:
+    """The run's page, as HTML for writing at `path` beside (and linking to) the JSON."""
+    failed = [(k, c.name) for k, c in enumerate(r.checks, start=1) if not c.passed]
+    tolerance = next(c.tolerance for c in r.checks if c.name.startswith("tracking: max end"))
+    return (
+        environment()
+        .get_template("track.html.j2")
+        .render(
+            verdict_word="PASS" if r.passed else "FAIL",
+            dated=True,
+            r=r,
+            s=r.settings,
+            failed=failed,
+            tolerance=tolerance,
+            environment=r.environment,
+            provenance=provenance.collect(command=command, date=date),
+            figures=track_figures.figures(r),
+            json_href=json_link(path, json_path) if json_path is not None else None,
+        )
+    )
+
+
+def sweep_page(
+    found: TrackSweep, path: Path, *, json_path: Path | None, command: str, date: datetime
+) -> str:
+    """The sweep's page: one row per arm, failures first."""
+    order = {"FAIL": 0, "REFUSED": 1, "PASS": 2}
+    rows = sorted(found.rows, key=lambda row: order[row.verdict])
+    counts = {v: sum(row.verdict == v for row in found.rows) for v in order}
+    return (
+        environment()
+        .get_template("track_sweep.html.j2")
+        .render(
+            s=found,
+            rows=rows,
+            counts=counts,
+            dated=True,
+            environment=found.environment,
+            provenance=provenance.collect(command=command, date=date),
+            json_href=json_link(path, json_path) if json_path is not None else None,
+        )
+    )
