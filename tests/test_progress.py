@@ -72,7 +72,10 @@ def test_crosscheck_erd_all_shows_its_progress_on_a_pty_and_none_redirected(tmp_
     updates = UPDATE.findall(seen)
     assert status in (0, 1), seen[-2000:]
     assert len(updates) >= 10, seen[:2000]
-    assert len({k for k, _ in updates}) == len(updates)  # each robot once
+    # Each robot counted in order (tqdm redraws a slow robot's line once a second, so a
+    # count may repeat on a loaded machine, never go back).
+    counts = [int(k) for k, _ in updates]
+    assert counts == sorted(counts) and len(set(counts)) >= 10
     assert int(updates[-1][0]) == int(updates[-1][1]) - 1
     assert b"example-robot-data: " in seen
     assert time.perf_counter() - started < 120
