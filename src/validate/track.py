@@ -20,7 +20,6 @@ Before any of it the task is judged feasible (:mod:`validate.robot.feasibility`)
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -32,11 +31,13 @@ from validate.checks import robot_checks, stability, tolerances, verification
 from validate.checks import warnings as warning_checks
 from validate.checks.check import Check
 from validate.checks.robot_checks import RERUNS
+from validate.checks.tolerances_float32 import open_loop_growth
+from validate.crosscheck import erd, meshes
 from validate.crosscheck import inverse as parity
-from validate.crosscheck import meshes
 from validate.crosscheck.states import model_format
 from validate.engines import mujoco_model, mujoco_robot, mujoco_sim, pinocchio_robot
 from validate.engines.frames import pinocchio_size
+from validate.errors import ValidateError
 from validate.robot import feasibility, ik
 from validate.task import plan
 from validate.task.line import CartesianLine
@@ -97,13 +98,9 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     found_parity = parity.run(model_path, package_dirs=package_dirs, against=against)
     check_list += found_parity.checks
 
+    torques = robot_checks.three_ways(robot, sim, perm, states)
     check_list += robot_checks.torques(
-        robot,
-        sim,
-        perm,
-        states,
-        two_files=against is not None,
-        explained_by=found_parity.explained_by,
+        robot, torques, perm, two_files=against is not None, explained_by=found_parity.explained_by
     )
     runs = [
         mujoco_sim.simulate(
@@ -120,15 +117,11 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     ]
     commanded = line.sample(grids[0]).p
     errors = [r.site[::k] - commanded for k, r in zip((1, *RERUNS), runs, strict=True)]
-    angles = [
-        _angles(sim.model, r.qpos[::k], states.theta[0], robot, perm)
-        for k, r in zip((1, *RERUNS), runs, strict=True)
-    ]
+    angles = [_angles(sim.model, r.qpos[::k]) for k, r in zip((1, *RERUNS), runs, strict=True)]
     steps = RERUNS[-1] * (len(grids[0]) - 1)
     scale = max(line.position_scale, reach)
-    growth = math.exp(
-        math.sqrt(abs(float(pinocchio_robot.gravity(robot)[2])) / reach) * task.duration
-    )
+    g = abs(float(pinocchio_robot.gravity(robot)[2]))
+    growth = open_loop_growth(task.duration, reach, g)  # an inverted pendulum of the reach
     refinement = verification.refine(
         (errors[0], errors[1], errors[2]),
         quantity="frame position error",
@@ -165,15 +158,11 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
             f"{', ...' if len(sim.removed) > 4 else ''}) were replaced by one motor per joint: "
             "track drives joint torques"
         )
-    contacts = mujoco_robot.contact_count(sim.model, runs[0].qpos)
+    contacts = torques.inverse.contact_states
     if contacts:
-        notes.append(f"{contacts} of {len(runs[0].qpos)} simulated states have a contact")
+        notes.append(f"{contacts} of {len(states.t)} planned states have a contact")
     grid_n = len(grids[0])
-    tau_states = pinocchio_robot.rnea(robot, states.theta, states.omega, states.alpha)
-    crba = pinocchio_robot.crba_nle(robot, states.theta, states.omega, states.alpha)
-    inv = mujoco_model.inverse(
-        sim.model, states.theta[:, perm], states.omega[:, perm], states.alpha[:, perm]
-    ).tau
+    tau_states, crba, inv = torques.rnea, torques.crba, torques.inverse.tau
     series = TrackSeries(
         t=grids[0],
         error=norm,
@@ -233,22 +222,14 @@ def _simulated(
     if model_format(path) == "urdf":
         stripped = meshes.without_unreadable_meshes(path)
         raw = path.read_text("utf-8") if stripped is None else stripped[0]
-        text = mujoco_model.resolve_packages(raw, (*package_dirs, *_erd_dirs()))
+        text = mujoco_model.resolve_packages(raw, (*package_dirs, *erd.package_dirs()))
     return mujoco_robot.load(
         path, text=text, parent_joint=robot.parent_joint, placement=robot.placement
     )
 
 
-def _erd_dirs() -> tuple[Path, ...]:
-    from validate.crosscheck import erd
-
-    return erd.package_dirs()
-
-
 def _permutation(mj: tuple[str, ...], pin: tuple[str, ...], model: Path, urdf: Path) -> IntArray:
     """Index of each MuJoCo joint in the URDF's order (x[:, perm] is in MuJoCo's order)."""
-    from validate.errors import ValidateError
-
     if sorted(mj) != sorted(pin):
         only = sorted(set(mj) ^ set(pin))
         raise ValidateError(
@@ -258,9 +239,7 @@ def _permutation(mj: tuple[str, ...], pin: tuple[str, ...], model: Path, urdf: P
     return np.array([pin.index(n) for n in mj])
 
 
-def _angles(
-    model: Any, qpos: FloatArray, theta0: FloatArray, robot: pinocchio_robot.Robot, perm: IntArray
-) -> FloatArray:
+def _angles(model: Any, qpos: FloatArray) -> FloatArray:
     """The frame's rotation away from its start orientation [rad], per state."""
     _, rotation = mujoco_robot.frames(model, qpos)
     start = rotation[0]

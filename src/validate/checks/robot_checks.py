@@ -6,6 +6,7 @@ verification and the energy balance are the book's arm's own functions
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,14 +21,41 @@ from validate.task import plan
 from validate.task.line import CartesianLine
 from validate.task.track import Track
 
-RERUNS = (2, 4)  # the solution verification's reruns at dt/2 and dt/4
+# The solution verification's reruns, at dt/2 and dt/4 (the book's arm's too).
+RERUNS = (2, plan.FINEST_RERUN)
+
+
+@dataclass(frozen=True)
+class ThreeWays:
+    """The torques of the plan's states by three computations [N*m], shape (n, nv).
+
+    Attributes:
+        rnea: Pinocchio's RNEA on the URDF, in the URDF's joint order.
+        crba: Pinocchio's CRBA q'' + nonLinearEffects, in the URDF's joint order.
+        inverse: MuJoCo's `mj_inverse` on the simulated model, in MuJoCo's order.
+    """
+
+    rnea: FloatArray
+    crba: FloatArray
+    inverse: mujoco_model.Inverse
+
+
+def three_ways(
+    robot: pinocchio_robot.Robot, sim: mujoco_robot.Simulated, perm: IntArray, states: ik.Motion
+) -> ThreeWays:
+    """Each computation once, on the plan's states (the checks and the page read them)."""
+    q, v, a = states.theta, states.omega, states.alpha
+    return ThreeWays(
+        rnea=pinocchio_robot.rnea(robot, q, v, a),
+        crba=pinocchio_robot.crba_nle(robot, q, v, a),
+        inverse=mujoco_model.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
+    )
 
 
 def torques(
     robot: pinocchio_robot.Robot,
-    sim: mujoco_robot.Simulated,
+    found: ThreeWays,
     perm: IntArray,
-    states: ik.Motion,
     *,
     two_files: bool,
     explained_by: tuple[str, ...] = (),
@@ -37,11 +65,7 @@ def torques(
     `explained_by` are the effects the parity's attribution found MuJoCo applies and RNEA
     lacks (contacts, damping, ...): named on a failing mj_inverse row as the likely cause.
     """
-    rnea = pinocchio_robot.rnea(robot, states.theta, states.omega, states.alpha)
-    crba = pinocchio_robot.crba_nle(robot, states.theta, states.omega, states.alpha)
-    inverse = mujoco_model.inverse(
-        sim.model, states.theta[:, perm], states.omega[:, perm], states.alpha[:, perm]
-    )
+    rnea, crba, inverse = found.rnea, found.crba, found.inverse
     scale = float(np.abs(rnea).max())
     same = tolerances.torque_tolerance(scale)
     across = tolerances.crosscheck_tolerance(
@@ -159,7 +183,7 @@ def energy_balance(
     result = energy.refined(
         balances[0],
         balances[1:],
-        dts=(dt, dt / 2, dt / 4),
+        dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
         integrator=integrator,
         energy_scale=float(np.nanmax(e)),
         steps=len(ctrls[2]),

@@ -107,21 +107,3 @@ def frames(model: mujoco.MjModel, qpos: FloatArray) -> tuple[FloatArray, FloatAr
         position[k] = data.site_xpos[site]
         rotation[k] = data.site_xmat[site].reshape(3, 3)
     return position, rotation
-
-
-def energies_of(model: mujoco.MjModel, qpos: FloatArray, qvel: FloatArray) -> FloatArray:
-    """MuJoCo's (potential, kinetic) energy [J], shape (n, 2)."""
-    return mujoco_model.energies(model, qpos, qvel)
-
-
-def contact_count(model: mujoco.MjModel, qpos: FloatArray) -> int:
-    """How many of the states `qpos` (n, nq) have an active contact (a collision)."""
-    data = mujoco.MjData(model)
-    found = 0
-    for q in qpos:
-        if not np.all(np.isfinite(q)):
-            continue
-        data.qpos[:] = q
-        mujoco.mj_fwdPosition(model, data)
-        found += int(data.ncon > 0)
-    return found

@@ -209,7 +209,7 @@ def _newton(
         # The rotation that takes the frame back to its start orientation, world axes.
         error = np.concatenate([target - position, pinocchio_robot.log3(rotation0 @ rotation.T)])
         e = _rows(redundancy, error)
-        size = float(np.linalg.norm(_scale_rows(redundancy, e, reach, inverse=True)))
+        size = float(np.linalg.norm(_in_metres(redundancy, e, reach)))
         if size <= stop:
             break
         try:
@@ -244,14 +244,12 @@ def _rows(redundancy: Redundancy, six: FloatArray) -> FloatArray:
     return redundancy.plane @ six[:3]
 
 
-def _scale_rows(
-    redundancy: Redundancy, e: FloatArray, reach: float, *, inverse: bool
-) -> FloatArray:
-    """Angular rows times the reach (inverse=True) so the pose error is in metres."""
+def _in_metres(redundancy: Redundancy, e: FloatArray, reach: float) -> FloatArray:
+    """The pose error in metres: its angular rows times the reach."""
     if redundancy.equations != "pose":
         return e
     out = np.array(e, dtype=float)
-    out[3:] *= reach if inverse else 1.0 / reach
+    out[3:] *= reach
     return out
 
 
