@@ -7,7 +7,7 @@ from typing import Any
 
 from validate import provenance
 from validate.arrays import Decimation, FloatArray, decimation
-from validate.checks.check import Check
+from validate.checks.check import Check, CheckId
 from validate.checks.verification import Refinement
 from validate.robot.feasibility import Feasibility
 
@@ -84,6 +84,11 @@ class TrackResults:
     @property
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
+
+    @property
+    def tracking_tolerance_m(self) -> float:
+        """The tracking check's tolerance [m] (what the page draws the error against)."""
+        return next(c.tolerance for c in self.checks if c.name == CheckId.TRACKING)
 
     def json_fields(self) -> dict[str, Any]:
         fields = {k: getattr(self, k) for k in self.__dataclass_fields__}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 from validate import track
 from validate.crosscheck import erd
@@ -42,6 +43,11 @@ class TrackSweep:
     environment: Environment
 
     @property
+    def counts(self) -> dict[str, int]:
+        """How many rows have each verdict, PASS, FAIL and REFUSED."""
+        return {v: sum(r.verdict == v for r in self.rows) for v in ("PASS", "FAIL", "REFUSED")}
+
+    @property
     def passed(self) -> bool:
         """No arm failed (a refusal is a task the arm cannot do, not a failed check)."""
         return all(r.verdict != "FAIL" for r in self.rows)
@@ -56,27 +62,30 @@ class TrackSweep:
         }
 
 
-def arms() -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(the arms' names, the other URDFs' names), by the module's rule."""
-    found: list[str] = []
+def arms() -> tuple[dict[str, Path], tuple[str, ...]]:
+    """(the arms, name -> URDF; the other URDFs' names), by the module's rule."""
+    found: dict[str, Path] = {}
     others: list[str] = []
     for name, path in sorted(erd.models().items()):
         try:
             ok = pinocchio_robot.is_serial_arm(path, gripper_joints=GRIPPER_JOINTS)
         except ValidateError:
             ok = False
-        (found if ok else others).append(name)
-    return tuple(found), tuple(others)
+        if ok:
+            found[name] = path
+        else:
+            others.append(name)
+    return found, tuple(others)
 
 
 def sweep() -> TrackSweep:
     """Runs each arm's default task."""
-    names, others = arms()
+    found, others = arms()
     rows, hashes = [], []
-    for name in names:
-        hashes.append(sha256(erd.find(name)))
+    for name, urdf in found.items():
+        hashes.append(sha256(urdf))
         try:
-            r = track.run(Track(robot=name), urdf=erd.find(name))
+            r = track.run(Track(robot=name), urdf=urdf)
         except ValidateError as exc:
             rows.append(TrackRow(name, "REFUSED", None, None, str(exc)))
             continue
@@ -98,6 +107,6 @@ def sweep() -> TrackSweep:
         )
     # The robots folder as the model: the sha256 of the rows' URDF hashes, in order.
     digest = hashlib.sha256("".join(sha for sha in hashes).encode()).hexdigest()
-    first = erd.find(names[0])
+    first = next(iter(found.values()))
     env = replace(environment(first), model_path=str(erd.robots_dir()), model_sha256=digest)
     return TrackSweep(tuple(rows), others, env)

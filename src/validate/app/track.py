@@ -3,6 +3,7 @@ RNEA's torques (one robot), or every arm of example-robot-data (`track --erd all
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -41,15 +42,11 @@ def track(
     from validate.results import to_json
 
     result = pipeline.run(task, urdf=urdf, package_dirs=package_dirs)
-    page_text = None
-    if page is not None:
-        page_text = track_page.page(
-            result, page, json_path=json_path, command=command, date=started
-        )
-    write(json_path, to_json(result), page, page_text)
-    print(track_text.track(result))
-    print_written(json_path, page)
-    return EXIT_PASS if result.passed else EXIT_FAIL
+    return _publish(
+        json_path, page, to_json(result), track_text.track(result), result.passed,
+        draw=lambda at: track_page.page(result, at, json_path=json_path, command=command,
+                                        date=started),
+    )  # fmt: skip
 
 
 def _sweep(*, out: Path, json_path: Path | None, report: bool, command: str) -> int:
@@ -62,12 +59,26 @@ def _sweep(*, out: Path, json_path: Path | None, report: bool, command: str) -> 
     outputs.ensure_writable_dir(json_path.parent)
     started = datetime.now(UTC)
     found = track_sweep.sweep()
-    page_text = None
-    if page is not None:
-        page_text = track_page.sweep_page(
-            found, page, json_path=json_path, command=command, date=started
-        )
-    write(json_path, to_json(found), page, page_text)
-    print(track_text.sweep(found))
+    return _publish(
+        json_path, page, to_json(found), track_text.sweep(found), found.passed,
+        draw=lambda at: track_page.sweep_page(found, at, json_path=json_path,
+                                              command=command, date=started),
+    )  # fmt: skip
+
+
+def _publish(
+    json_path: Path,
+    page: Path | None,
+    json_text: str,
+    shown: str,
+    passed: bool,
+    *,
+    draw: Callable[[Path], str],
+) -> int:
+    """Draws the page at `page` (when asked for), writes the results then the page, prints `shown`
+    and what was written; the exit status of `passed`."""
+    page_text = draw(page) if page is not None else None
+    write(json_path, json_text, page, page_text)
+    print(shown)
     print_written(json_path, page)
-    return EXIT_PASS if found.passed else EXIT_FAIL
+    return EXIT_PASS if passed else EXIT_FAIL

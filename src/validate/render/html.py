@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import shlex
+from collections.abc import Sequence
 from datetime import UTC, datetime
 from functools import cache
 from importlib import metadata
@@ -22,6 +23,7 @@ import jinja2
 from markupsafe import Markup
 
 from validate import provenance
+from validate.checks.check import Check
 from validate.outputs import PAGE_MARKER
 from validate.render import crosscheck_figures, engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
@@ -171,7 +173,7 @@ def run_page(
     """
     json_href = json_link(page, json_path) if json_path is not None else None
     # (row number, name) of each failing check, for the banner's links to its row.
-    failed = [(k, c.name) for k, c in enumerate(results.checks, start=1) if not c.passed]
+    failed = failed_rows(results.checks)
     template = _environment().get_template("report.html.j2")
     return template.render(
         verdict_word="PASS" if results.passed else "FAIL",
@@ -204,7 +206,7 @@ def convergence_page(
         json_path: The JSON results to link to, or None.
         command: The command line, for provenance. date: When it ran (aware datetime).
     """
-    failed = [(k, c.name) for k, c in enumerate(results.checks, start=1) if not c.passed]
+    failed = failed_rows(results.checks)
     return (
         _environment()
         .get_template("convergence.html.j2")
@@ -221,6 +223,11 @@ def convergence_page(
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
+
+
+def failed_rows(checks: Sequence[Check]) -> list[tuple[int, str]]:
+    """(row number from 1, name) of each failing check: the banner links to each row."""
+    return [(k, c.name) for k, c in enumerate(checks, start=1) if not c.passed]
 
 
 def json_link(page: Path, json_path: Path) -> str:
@@ -246,7 +253,7 @@ def crosscheck_page(
         command: The command line, for provenance; the footer omits it when None.
         date: When the cross-check was made (aware datetime); omitted when None.
     """
-    failed = [(k, c.name) for k, c in enumerate(result.checks, start=1) if not c.passed]
+    failed = failed_rows(result.checks)
     template = _environment().get_template("crosscheck.html.j2")
     return template.render(
         verdict_word="PASS" if result.passed else "FAIL",
@@ -272,7 +279,7 @@ def engines_page(
         json_path: The JSON results to link to, or None.
         command: The command line, for provenance. date: When it ran (aware datetime).
     """
-    failed = [(k, c.name) for k, c in enumerate(r.checks, start=1) if not c.passed]
+    failed = failed_rows(r.checks)
     return (
         _environment()
         .get_template("engines.html.j2")

@@ -33,10 +33,6 @@ def figures(r: TrackResults) -> tuple[SvgFigure, ...]:
     return (_error(r), _order(r), _joints(r), _torques(r))
 
 
-def _tolerance(r: TrackResults) -> float:
-    return next(c.tolerance for c in r.checks if c.name.startswith("tracking: max end"))
-
-
 def _error(r: TrackResults) -> SvgFigure:
     s = r.series
     fig_id = "fig-track-error"
@@ -45,17 +41,17 @@ def _error(r: TrackResults) -> SvgFigure:
         ax = fig.add_subplot()
         k = plot_indices(s.error)
         line(ax, s.t[k], s.error[k], color="#0072B2", label="distance from the line's point")
-        ax.axhline(_tolerance(r), label="tolerance", **TOLERANCE)
+        ax.axhline(r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
         mark_switches(ax, r.settings.switch_times)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("error [m]")
         ax.legend(loc="upper left")
-        passed = r.max_error_m <= _tolerance(r)
+        passed = r.max_error_m <= r.tracking_tolerance_m
         caption = (
             f"The simulated frame's distance from the commanded point at dt = "
             f"{r.settings.dt:g} s: largest {r.max_error_m:.3g} m, "
             + ("within" if passed else "above")
-            + f" the {_tolerance(r):.3g} m tolerance (dashed). Open loop, an integrator's "
+            + f" the {r.tracking_tolerance_m:.3g} m tolerance (dashed). Open loop, an integrator's "
             "error grows over the move; the dotted lines are the profile's switch times."
         )
         return svg_figure(fig_id, fig, title="Tracking error of the frame", caption=caption)
@@ -71,7 +67,7 @@ def _order(r: TrackResults) -> SvgFigure:
         ax.loglog(dts, errs, "o-", color="#0072B2", label="largest error")
         slope = errs[0] * (dts / dts[0]) ** ref.expected_order
         ax.loglog(dts, slope, ls="--", color="#777777", label=f"slope {ref.expected_order}")
-        ax.axhline(_tolerance(r), label="tolerance", **TOLERANCE)
+        ax.axhline(r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
         log_axis(ax)
         ax.set_xlabel("dt [s]")
         ax.set_ylabel("error [m]")

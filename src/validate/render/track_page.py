@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from validate import provenance
 from validate.render import track_figures
-from validate.render.html import environment, json_link
+from validate.render.html import environment, failed_rows, json_link
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -19,8 +19,7 @@ def page(
     r: TrackResults, path: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
     """The run's page, as HTML for writing at `path` beside (and linking to) the JSON."""
-    failed = [(k, c.name) for k, c in enumerate(r.checks, start=1) if not c.passed]
-    tolerance = next(c.tolerance for c in r.checks if c.name.startswith("tracking: max end"))
+    failed = failed_rows(r.checks)
     return (
         environment()
         .get_template("track.html.j2")
@@ -30,7 +29,7 @@ def page(
             r=r,
             s=r.settings,
             failed=failed,
-            tolerance=tolerance,
+            tolerance=r.tracking_tolerance_m,
             environment=r.environment,
             provenance=provenance.collect(command=command, date=date),
             figures=track_figures.figures(r),
@@ -45,14 +44,13 @@ def sweep_page(
     """The sweep's page: one row per arm, failures first."""
     order = {"FAIL": 0, "REFUSED": 1, "PASS": 2}
     rows = sorted(found.rows, key=lambda row: order[row.verdict])
-    counts = {v: sum(row.verdict == v for row in found.rows) for v in order}
     return (
         environment()
         .get_template("track_sweep.html.j2")
         .render(
             s=found,
             rows=rows,
-            counts=counts,
+            counts=found.counts,
             dated=True,
             environment=found.environment,
             provenance=provenance.collect(command=command, date=date),

@@ -51,7 +51,7 @@ def sweep(found: TrackSweep) -> str:
         lines.append(
             f"  {row.robot:<{width}}  {row.verdict:<8}  {error:>12}  {order:>5}  {row.detail}"
         )
-    counts = {v: sum(r.verdict == v for r in found.rows) for v in ("PASS", "FAIL", "REFUSED")}
+    counts = found.counts
     lines += [
         "",
         f"{counts['PASS']} PASS, {counts['FAIL']} FAIL, {counts['REFUSED']} REFUSED of "
