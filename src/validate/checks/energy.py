@@ -151,11 +151,11 @@ def balance(
         every: Keep states 0, every, 2 every, ... (N a multiple of it).
     """
     kept = slice(None, None, every)
-    kinetic, potential = point_mass_energy(theta[kept], omega[kept], arm).T
+    # (kinetic, potential) reversed to MuJoCo's (potential, kinetic), as of_run takes them.
+    point_mass = point_mass_energy(theta[kept], omega[kept], arm)[:, ::-1]
     return EnergyBalance.of_run(
-        t, theta, ctrl, mujoco_energy=mujoco_energy,
-        reference_energy=np.stack([potential, kinetic], axis=1), every=every,
-    )  # fmt: skip
+        t, theta, ctrl, mujoco_energy=mujoco_energy, reference_energy=point_mass, every=every
+    )
 
 
 def checks_of(

@@ -16,7 +16,6 @@ are the same robot.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from validate import provenance
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
 from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals
@@ -273,7 +273,7 @@ def run(
     return Crosscheck(
         model_path=str(path), model_format=fmt,
         against=None if against is None else str(against), against_format=pin_fmt,
-        against_sha256=None if against is None else _sha256(against),
+        against_sha256=None if against is None else provenance.sha256(against),
         joints=names, n_states=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
         gravity_mujoco=g_mj, gravity_pinocchio=g_pin, torque_scale=scale, bound=tol.value,
         plain=pair.gap(()), steps=found.steps, remaining=found.remaining,
@@ -283,10 +283,6 @@ def run(
         notes=tuple(notes), environment=environment(path),
         cautions=cautions(mj_model, states[0], found.steps, urdf=fmt == "urdf"),
     )  # fmt: skip
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _match_names(
