@@ -141,3 +141,14 @@ def test_task_toml_is_validated(tmp_path: Path) -> None:
         task_file.parse('robot = "ur5_robot"\nmvoe = [0, 0, 0.1]\n', source="t", folder=tmp_path)
     with pytest.raises(ValidateError, match="move must be a list of 3 numbers"):
         task_file.parse('robot = "ur5_robot"\nmove = [0, 0]\n', source="t", folder=tmp_path)
+
+
+def test_the_sweeps_json_carries_its_provenance() -> None:
+    from validate import provenance, track_sweep
+    from validate.results import jsonable
+
+    env = provenance.environment(erd.find(UR5))
+    row = track_sweep.TrackRow(UR5, "PASS", 4e-7, 2.0, "frame tool0")
+    doc = jsonable(track_sweep.TrackSweep((row,), ("go1",), env))
+    assert doc["environment"]["model_sha256"] == env.model_sha256
+    assert doc["rows"][0]["verdict"] == "PASS" and doc["passed"] is True

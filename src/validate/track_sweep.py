@@ -58,6 +58,7 @@ class TrackSweep:
             "sweep": "erd all",
             "rows": self.rows,
             "not_arms": self.not_arms,
+            "environment": self.environment,
             "passed": self.passed,
         }
 
