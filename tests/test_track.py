@@ -96,7 +96,9 @@ def test_a_heavier_forearm_fails_naming_the_body_and_does_not_vanish(tmp_path: P
     assert "forearm_link" in r.parity_verdict
     kinematics = _check(r, CheckId.CROSSCHECK_KINEMATICS)
     assert not kinematics.passed and "forearm_link" in kinematics.detail
-    assert not _check(r, CheckId.TRACKING).passed
+    tracking = _check(r, CheckId.TRACKING)
+    assert not tracking.passed
+    assert "does not vanish" in tracking.detail and "--dt" not in tracking.detail  # no dt cures it
     assert not _check(r, CheckId.TRACKING_VANISHES).passed
     assert r.refinement.extrapolated > 0.5 * r.refinement.errors[0]
 

@@ -134,7 +134,7 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     tol = tolerances.track_tolerance(task.tracking_tolerance, reach)
     norm = np.linalg.norm(errors[0], axis=1)
     check_list += robot_checks.tracking(
-        norm, angles[0], refinement, tol, reach, grids[0], task, line
+        norm, angles[0], refinement, tol, reach, grids[0], task, line, scale=scale, growth=growth
     )
     check_list += robot_checks.energy_balance(sim, robot, perm, runs, ctrls, dt, task.integrator)
     found_warnings = tuple(sim.warnings) + tuple(

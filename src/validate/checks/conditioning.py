@@ -57,8 +57,11 @@ def position_floor(scenario: Scenario, dt: float, *, factor: int = 1) -> Toleran
 
 
 def _grows(scenario: Scenario) -> str:
-    exponent = math.log(growth(scenario))
-    return f"open-loop error grows x e^{exponent:.3g} over {scenario.duration:g} s"
+    return _grows_over(growth(scenario), scenario.duration)
+
+
+def _grows_over(growth: float, duration: float) -> str:
+    return f"open-loop error grows x e^{math.log(growth):.3g} over {duration:g} s"
 
 
 def refuse_unmeetable(scenario: Scenario) -> None:
@@ -187,26 +190,40 @@ def refuse(scenario: Scenario, *, generated: bool) -> None:
 
 
 def dt_advice(scenario: Scenario, needed: float, tol: float) -> tuple[str, str]:
+    """:func:`dt_advice_for` the book's arm on `scenario`'s path."""
+    return dt_advice_for(
+        scenario.path, scenario.integrator, needed, tol,
+        scale=position_scale(scenario), growth=growth(scenario),
+    )  # fmt: skip
+
+
+def dt_advice_for(
+    task: plan.Timed, integrator: str, needed: float, tol: float, *, scale: float, growth: float
+) -> tuple[str, str]:
     """What the tracking detail advises when a dt <= `needed` [s] would meet `tol` [m]:
     the dt to use, or, where the harness would refuse it or its grown round-off floor is
     above `tol`, that no accepted dt meets the tolerance with this integrator; with the
-    options to rerun with ("--dt X", "--integrator rk4", or "" when none would do)."""
-    times = [scenario.duration, *scenario.switch_times]
+    options to rerun with ("--dt X", "--integrator rk4", or "" when none would do).
+
+    Args:
+        task: The run's duration and switch times (the book's path, or a robot's line).
+        integrator: The run's. scale: X of the position floor [m] (the path's coordinates
+            and the arm's reach). growth: The task's open-loop growth over its duration.
+    """
+    times = [task.duration, *task.switch_times]
     advised = plan.suggest_dt(needed, times)
     said = f"; by the observed order, dt <= {needed:.3g} s meets {tol:.3g} m"
-    refused = plan.refusal(scenario.path, advised)
+    refused = plan.refusal(task, advised)
     if refused is None:
-        floor = position_floor(scenario, advised).value
+        floor = tolerances.open_loop_floor(scale, round(task.duration / advised), growth).value
         if floor <= tol:
             return f"{said}: use --dt {advised:g}", f"--dt {advised:g}"
-        refused = (
-            f"at dt = {advised:g} s float64's round-off, {_grows(scenario)}, reaches {floor:.3g} m"
-        )
-    rerun = "--integrator rk4" if scenario.integrator != "rk4" else ""
+        grows = _grows_over(growth, task.duration)
+        refused = f"at dt = {advised:g} s float64's round-off, {grows}, reaches {floor:.3g} m"
+    rerun = "--integrator rk4" if integrator != "rk4" else ""
     other = f"use {rerun}" if rerun else "shorten the move or loosen the tolerance"
     return (
-        f"{said}, but {refused}: no accepted dt meets the tolerance with "
-        f"{scenario.integrator}; {other}"
+        f"{said}, but {refused}: no accepted dt meets the tolerance with {integrator}; {other}"
     ), rerun
 
 

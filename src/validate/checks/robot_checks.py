@@ -11,8 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arrays import FloatArray, IntArray
-from validate.checks import energy, tolerances, verification
+from validate.checks import conditioning, energy, tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
+from validate.checks.tracking import NOT_VANISHING
 from validate.checks.verification import Refinement
 from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
 from validate.engines.runs import Rollout
@@ -116,18 +117,37 @@ def tracking(
     t: FloatArray,
     task: Track,
     line: CartesianLine,
+    *,
+    scale: float,
+    growth: float,
 ) -> list[Check]:
+    """The frame's position and orientation against their tolerances, and the position
+    error's solution verification; a failing position names the dt that meets it (the
+    book's arm's :func:`validate.checks.conditioning.dt_advice_for`) unless the error
+    does not vanish as dt -> 0.
+
+    Args:
+        scale, growth: X of the position floor [m] and the task's open-loop growth.
+    """
     k = int(np.nanargmax(norm)) if np.isfinite(norm).any() else 0
     detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
-    if not norm.max() <= tol.value and math.isfinite(r.errors[0]):
-        needed = r.dt_for(tol.value)
-        why = plan.refusal(line, plan.suggest_dt(needed, (line.duration, *line.switch_times)))
-        detail += (
-            f"; about dt = {needed:.2g} s would meet it"
-            if why is None
-            else "; no dt the harness accepts meets it with this integrator"
-            + ("" if task.integrator == "rk4" else ": try --integrator rk4")
-        )
+    cause = rerun = ""
+    vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
+    if not norm.max() <= tol.value:
+        if not vanishes.passed:
+            detail += NOT_VANISHING
+        elif math.isfinite(r.errors[0]):
+            # The book's arm's advice: only a dt the harness accepts and at which the grown
+            # round-off is within the tolerance.
+            advice, rerun = conditioning.dt_advice_for(
+                line, task.integrator, r.dt_for(tol.value), tol.value, scale=scale, growth=growth
+            )
+            detail += advice
+            cause = (
+                f"the integrator: {task.integrator}'s error at dt = {task.dt:g} s, which "
+                "shrinks with dt"
+                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
+            )
     angle_tol = Tolerance(
         tol.value / reach,
         "rad",
@@ -142,6 +162,8 @@ def tracking(
             meaning="MuJoCo, driven open loop by RNEA's torques, keeps the frame on the "
             "commanded point of the straight line",
             detail=detail,
+            cause=cause,
+            rerun=rerun,
         ),
         make_check(
             CheckId.TRACKING_ORIENTATION,
@@ -151,7 +173,7 @@ def tracking(
             detail=f"largest rotation from the start orientation over {len(t)} steps",
         ),
         verification.order_check(CheckId.TRACKING_ORDER, r),
-        verification.vanishes_check(CheckId.TRACKING_VANISHES, r),
+        vanishes,
     ]
 
 

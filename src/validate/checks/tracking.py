@@ -55,6 +55,11 @@ class TrackingError:
 # Independent float32 roundings grow like a random walk, by sqrt(2) when the steps double
 # (dt halved); an error of the physics stays the same, a truncation error shrinks.
 ROUNDOFF_GROWTH = math.sqrt(2.0)
+# What a failing tracking row says when its error stays as dt -> 0 (no dt is advised).
+NOT_VANISHING = (
+    "; no smaller dt meets the tolerance: the error does not vanish as dt -> 0 "
+    "(see the solution verification)"
+)
 # Told apart from float32 by MuJoCo C at the same dt, which refining dt cannot do.
 ENGINES_HINT = "python -m validate engines compares Warp with MuJoCo C at the same dt"
 
@@ -131,10 +136,7 @@ def tracking(
                 f"dt cannot tell a physics error of that size from it ({ENGINES_HINT})"
             )
         elif not vanishes:
-            detail += (
-                "; no smaller dt meets the tolerance: the error does not vanish as dt -> 0 "
-                "(see the solution verification)"
-            )
+            detail += NOT_VANISHING
         else:
             # Only a dt the harness accepts, and at which the task's grown round-off is
             # within the tolerance, is advised; else the detail says none meets it.
