@@ -20,6 +20,7 @@ Before any of it the task is judged feasible (:mod:`validate.robot.feasibility`)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from validate.checks import warnings as warning_checks
 from validate.checks.check import Check
 from validate.checks.robot_checks import RERUNS
 from validate.checks.tolerances_float32 import open_loop_growth
+from validate.checks.verification import Refinement
 from validate.crosscheck import erd, meshes
 from validate.crosscheck import inverse as parity
 from validate.crosscheck.states import model_format
@@ -55,14 +57,16 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     name = urdf.stem
     default_frame, default_q0 = STARTS.get(name, (None, None))
     robot = pinocchio_robot.load(urdf, task.frame or default_frame)
+    feasibility.has_mass(robot)
     reach = pinocchio_size(robot.model).reach
     data = robot.model.createData()
-    move = task.move or (0.0, 0.0, float(f"{MOVE_SHARE * reach:.1g}"))
+    length = float(f"{MOVE_SHARE * reach:.1g}")
 
     def plan_line(theta0: FloatArray) -> tuple[CartesianLine, ik.Redundancy]:
         p0, _ = pinocchio_robot.pose(robot, data, theta0)
-        line = CartesianLine(p0, np.array(move, dtype=float), task.duration, task.profile)
-        return line, ik.resolve(robot, theta0, active=task.active)
+        redundancy = ik.resolve(robot, theta0, active=task.active)
+        move = ik.planned_move(redundancy, task.move, length)
+        return CartesianLine(p0, move, task.duration, task.profile), redundancy
 
     q0 = task.q0 or default_q0
     if q0 is None:
@@ -87,20 +91,37 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     n_states = len(grids[0]) + len(line.switch_times)
     cuts = np.cumsum([n_states, *(len(m) for m in mids)])[:-1]
     states, *held = (_rows(motion, part) for part in np.split(np.arange(len(times)), cuts))
-    ctrls = [pinocchio_robot.rnea(robot, m.theta, m.omega, m.alpha) for m in held]
+    ctrls = [
+        pinocchio_robot.with_damping(
+            robot, pinocchio_robot.rnea(robot, m.theta, m.omega, m.alpha), m.omega
+        )
+        for m in held
+    ]
     found = feasibility.judge(robot, states, ctrls[0], reach=reach)  # refuses the infeasible
 
     model_path = Path(task.model) if task.model else urdf
-    sim = _simulated(model_path, robot, package_dirs)
+    sim = _simulated(model_path, robot, package_dirs, free_space=not task.model)
     perm = _permutation(sim.joints, robot.names, model_path, urdf)
+    grid_n = len(grids[0])
+    feasibility.stable_step(
+        mujoco_robot.damping_rate(sim.model, states.theta[:grid_n][:, perm]),
+        grids[0],
+        dt=dt,
+        integrator=task.integrator,
+        times=(task.duration, *line.switch_times),
+    )
     check_list: list[Check] = []
     against = urdf if task.model else None
     found_parity = parity.run(model_path, package_dirs=package_dirs, against=against)
     check_list += found_parity.checks
 
     torques = robot_checks.three_ways(robot, sim, perm, states)
+    # The file's effects the parity found, but for the contacts a free-space load took off.
+    explained = tuple(
+        e for e in found_parity.explained_by if not (e == "contacts" and not task.model)
+    )
     check_list += robot_checks.torques(
-        robot, torques, perm, two_files=against is not None, explained_by=found_parity.explained_by
+        robot, torques, perm, two_files=against is not None, explained_by=explained
     )
     runs = [
         mujoco_sim.simulate(
@@ -117,27 +138,47 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     ]
     commanded = line.sample(grids[0]).p
     errors = [r.site[::k] - commanded for k, r in zip((1, *RERUNS), runs, strict=True)]
-    angles = [_angles(sim.model, r.qpos[::k]) for k, r in zip((1, *RERUNS), runs, strict=True)]
+    _, planned = mujoco_robot.frames(sim.model, states.theta[:grid_n][:, perm])
+    turns = [
+        _turns(sim.model, r.qpos[::k], planned) for k, r in zip((1, *RERUNS), runs, strict=True)
+    ]
     steps = RERUNS[-1] * (len(grids[0]) - 1)
     scale = max(line.position_scale, reach)
     g = abs(float(pinocchio_robot.gravity(robot)[2]))
     growth = open_loop_growth(task.duration, reach, g)  # an inverted pendulum of the reach
-    refinement = verification.refine(
-        (errors[0], errors[1], errors[2]),
-        quantity="frame position error",
-        unit="m",
-        dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
-        expected_order=verification.TRACKING_ORDER[task.integrator],
-        floor=tolerances.roundoff_floor(scale, steps),
-        amplified_floor=tolerances.open_loop_floor(scale, steps, growth).value,
-    )
+
+    def refined(runs: Sequence[FloatArray], quantity: str, unit: str, over: float) -> Refinement:
+        """The solution verification of `runs`; floors in [m] over `over` ([m] or [m/rad])."""
+        return verification.refine(
+            (runs[0], runs[1], runs[2]),
+            quantity=quantity,
+            unit=unit,
+            dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
+            expected_order=verification.TRACKING_ORDER[task.integrator],
+            floor=tolerances.roundoff_floor(scale, steps) / over,
+            amplified_floor=tolerances.open_loop_floor(scale, steps, growth).value / over,
+        )
+
+    refinement = refined(errors, "frame position error", "m", 1.0)
+    # A turn's round-off as the position's at the reach (the orientation tolerance's lever).
+    turn_refinement = refined(turns, "frame orientation error", "rad", reach)
     tol = tolerances.track_tolerance(task.tracking_tolerance, reach)
     norm = np.linalg.norm(errors[0], axis=1)
+    angle = np.linalg.norm(turns[0], axis=1)
     check_list += robot_checks.tracking(
-        norm, angles[0], refinement, tol, reach, grids[0], task, line, scale=scale, growth=growth
+        norm,
+        angle,
+        (refinement, turn_refinement),
+        tol,
+        reach,
+        grids[0],
+        task,
+        line,
+        scale=scale,
+        growth=growth,
     )
     check_list += robot_checks.energy_balance(sim, robot, perm, runs, ctrls, dt, task.integrator)
-    found_warnings = tuple(sim.warnings) + tuple(
+    found_warnings = tuple(
         f"{w} (in the run at dt = {dt / k:g} s)"
         for k, r in zip((1, *RERUNS), runs, strict=True)
         for w in r.warnings
@@ -158,15 +199,23 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
             f"{', ...' if len(sim.removed) > 4 else ''}) were replaced by one motor per joint: "
             "track drives joint torques"
         )
+    if sim.warnings:
+        # About the file, not a run: MuJoCo compiled it and says what it made of it.
+        notes.append("MuJoCo's compile warnings: " + "; ".join(dict.fromkeys(sim.warnings)))
+    if sim.switched_off:
+        notes.append(
+            "a free-space move: MuJoCo's load of the URDF had its "
+            + " and its ".join(sim.switched_off)
+            + " switched off (RNEA has no term for them; pass the file as --model to keep them)"
+        )
     contacts = torques.inverse.contact_states
     if contacts:
         notes.append(f"{contacts} of {len(states.t)} planned states have a contact")
-    grid_n = len(grids[0])
     tau_states, crba, inv = torques.rnea, torques.crba, torques.inverse.tau
     series = TrackSeries(
         t=grids[0],
         error=norm,
-        angle=angles[0],
+        angle=angle,
         theta=states.theta[:grid_n],
         tau=tau_states[:grid_n],
         tau_crba_gap=np.abs(crba - tau_states).max(axis=1)[:grid_n],
@@ -179,7 +228,7 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         frame=robot.frame,
         names=robot.names,
         q0=tuple(float(x) for x in theta0),
-        move=(float(move[0]), float(move[1]), float(move[2])),
+        move=(float(line.move[0]), float(line.move[1]), float(line.move[2])),
         start=(float(p0[0]), float(p0[1]), float(p0[2])),
         duration=task.duration,
         profile=task.profile.kind,
@@ -199,7 +248,7 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         feasibility=found,
         checks=tuple(check_list),
         max_error_m=float(norm.max()),
-        max_orientation_error_rad=float(angles[0].max()),
+        max_orientation_error_rad=float(angle.max()),
         refinement=refinement,
         parity_verdict=found_parity.verdict(),
         notes=tuple(notes),
@@ -214,17 +263,23 @@ def _rows(motion: ik.Motion, index: IntArray) -> ik.Motion:
 
 
 def _simulated(
-    path: Path, robot: pinocchio_robot.Robot, package_dirs: tuple[Path, ...]
+    path: Path, robot: pinocchio_robot.Robot, package_dirs: tuple[Path, ...], *, free_space: bool
 ) -> mujoco_robot.Simulated:
     """The simulated model: a URDF without the meshes MuJoCo cannot decode (as
-    `crosscheck` compiles it), an MJCF as written; motors and the frame's site added."""
+    `crosscheck` compiles it), an MJCF as written; motors and the frame's site added.
+    The robot's own URDF (no --model) is loaded for free space: contacts and dry friction
+    off, each named (:mod:`validate.engines.mujoco_robot`)."""
     text = None
     if model_format(path) == "urdf":
         stripped = meshes.without_unreadable_meshes(path)
         raw = path.read_text("utf-8") if stripped is None else stripped[0]
         text = mujoco_model.resolve_packages(raw, (*package_dirs, *erd.package_dirs()))
     return mujoco_robot.load(
-        path, text=text, parent_joint=robot.parent_joint, placement=robot.placement
+        path,
+        text=text,
+        parent_joint=robot.parent_joint,
+        placement=robot.placement,
+        free_space=free_space,
     )
 
 
@@ -239,13 +294,14 @@ def _permutation(mj: tuple[str, ...], pin: tuple[str, ...], model: Path, urdf: P
     return np.array([pin.index(n) for n in mj])
 
 
-def _angles(model: Any, qpos: FloatArray) -> FloatArray:
-    """The frame's rotation away from its start orientation [rad], per state."""
+def _turns(model: Any, qpos: FloatArray, planned: FloatArray) -> FloatArray:
+    """The frame's rotation away from its planned orientation (`planned`, (n, 3, 3): the
+    start's, held, for a pose IK) as a rotation vector [rad], shape (n, 3); NaN rows for
+    non-finite states."""
     _, rotation = mujoco_robot.frames(model, qpos)
-    start = rotation[0]
     return np.array(
         [
-            np.linalg.norm(pinocchio_robot.log3(start @ r.T)) if np.all(np.isfinite(r)) else np.nan
-            for r in rotation
+            pinocchio_robot.log3(p @ r.T) if np.all(np.isfinite(r)) else np.full(3, np.nan)
+            for p, r in zip(planned, rotation, strict=True)
         ]
     )

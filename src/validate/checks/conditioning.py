@@ -198,7 +198,14 @@ def dt_advice(scenario: Scenario, needed: float, tol: float) -> tuple[str, str]:
 
 
 def dt_advice_for(
-    task: plan.Timed, integrator: str, needed: float, tol: float, *, scale: float, growth: float
+    task: plan.Timed,
+    integrator: str,
+    needed: float,
+    tol: float,
+    *,
+    scale: float,
+    growth: float,
+    unit: str = "m",
 ) -> tuple[str, str]:
     """What the tracking detail advises when a dt <= `needed` [s] would meet `tol` [m]:
     the dt to use, or, where the harness would refuse it or its grown round-off floor is
@@ -212,14 +219,14 @@ def dt_advice_for(
     """
     times = [task.duration, *task.switch_times]
     advised = plan.suggest_dt(needed, times)
-    said = f"; by the observed order, dt <= {needed:.3g} s meets {tol:.3g} m"
+    said = f"; by the observed order, dt <= {needed:.3g} s meets {tol:.3g} {unit}"
     refused = plan.refusal(task, advised)
     if refused is None:
         floor = tolerances.open_loop_floor(scale, round(task.duration / advised), growth).value
         if floor <= tol:
             return f"{said}: use --dt {advised:g}", f"--dt {advised:g}"
         grows = _grows_over(growth, task.duration)
-        refused = f"at dt = {advised:g} s float64's round-off, {grows}, reaches {floor:.3g} m"
+        refused = f"at dt = {advised:g} s float64's round-off, {grows}, reaches {floor:.3g} {unit}"
     rerun = "--integrator rk4" if integrator != "rk4" else ""
     other = f"use {rerun}" if rerun else "shorten the move or loosen the tolerance"
     return (

@@ -72,6 +72,7 @@ class EnergyBalance:
         mujoco_energy: FloatArray,
         reference_energy: FloatArray,
         every: int = 1,
+        dissipated: FloatArray | None = None,
     ) -> EnergyBalance:
         """The balance of a held-torque run at every `every`-th state, any number of joints.
 
@@ -82,11 +83,16 @@ class EnergyBalance:
             mujoco_energy, reference_energy: (potential, kinetic) at the kept states [J],
                 shape (N // every + 1, 2): MuJoCo's, and the second computation's.
             every: Keep states 0, every, 2 every, ... (N a multiple of it).
+            dissipated: The energy joint damping took out since t = 0 [J], shape (N + 1,)
+                (:func:`validate.engines.mujoco_robot.dissipated`); W is then the work of
+                the torques and the dampers together. None: an undamped model.
         """
         kept = slice(None, None, every)
         return cls(
             t=t[kept],
-            work=work_of_held_torques(ctrl, qpos)[kept],
+            work=(work_of_held_torques(ctrl, qpos) - (0.0 if dissipated is None else dissipated))[
+                kept
+            ],
             kinetic=reference_energy[:, 1],
             potential=reference_energy[:, 0],
             mujoco_kinetic=mujoco_energy[:, 1],

@@ -22,6 +22,8 @@ from validate.task import plan
 from validate.task.line import CartesianLine
 from validate.task.track import Track
 
+# Whose dynamics the torques come from, named when an error does not vanish as dt -> 0.
+URDF = "the URDF's (Pinocchio's reading of it gave the torques)"
 # The solution verification's reruns, at dt/2 and dt/4 (the book's arm's too).
 RERUNS = (2, plan.FINEST_RERUN)
 
@@ -30,9 +32,12 @@ RERUNS = (2, plan.FINEST_RERUN)
 class ThreeWays:
     """The torques of the plan's states by three computations [N*m], shape (n, nv).
 
+    Pinocchio's two carry the URDF's joint damping D q' (which neither algorithm has a
+    term for; :func:`validate.engines.pinocchio_robot.with_damping`); MuJoCo's its own.
+
     Attributes:
-        rnea: Pinocchio's RNEA on the URDF, in the URDF's joint order.
-        crba: Pinocchio's CRBA q'' + nonLinearEffects, in the URDF's joint order.
+        rnea: Pinocchio's RNEA on the URDF + D q', in the URDF's joint order.
+        crba: Pinocchio's CRBA q'' + nonLinearEffects + D q', in the URDF's joint order.
         inverse: MuJoCo's `mj_inverse` on the simulated model, in MuJoCo's order.
     """
 
@@ -47,8 +52,8 @@ def three_ways(
     """Each computation once, on the plan's states (the checks and the page read them)."""
     q, v, a = states.theta, states.omega, states.alpha
     return ThreeWays(
-        rnea=pinocchio_robot.rnea(robot, q, v, a),
-        crba=pinocchio_robot.crba_nle(robot, q, v, a),
+        rnea=pinocchio_robot.with_damping(robot, pinocchio_robot.rnea(robot, q, v, a), v),
+        crba=pinocchio_robot.with_damping(robot, pinocchio_robot.crba_nle(robot, q, v, a), v),
         inverse=mujoco_model.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
     )
 
@@ -111,7 +116,7 @@ def torques(
 def tracking(
     norm: FloatArray,
     angle: FloatArray,
-    r: Refinement,
+    refinements: tuple[Refinement, Refinement],
     tol: Tolerance,
     reach: float,
     t: FloatArray,
@@ -122,38 +127,24 @@ def tracking(
     growth: float,
 ) -> list[Check]:
     """The frame's position and orientation against their tolerances, and the position
-    error's solution verification; a failing position names the dt that meets it (the
-    book's arm's :func:`validate.checks.conditioning.dt_advice_for`) unless the error
-    does not vanish as dt -> 0.
+    error's solution verification; a failing one names the dt that meets it (the book's
+    arm's :func:`validate.checks.conditioning.dt_advice_for`, by its own observed order)
+    unless its error does not vanish as dt -> 0.
 
     Args:
+        refinements: The solution verification of the position and of the orientation.
         scale, growth: X of the position floor [m] and the task's open-loop growth.
     """
-    k = int(np.nanargmax(norm)) if np.isfinite(norm).any() else 0
-    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
-    cause = rerun = ""
-    vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
-    if not norm.max() <= tol.value:
-        if not vanishes.passed:
-            detail += NOT_VANISHING
-        elif math.isfinite(r.errors[0]):
-            # The book's arm's advice: only a dt the harness accepts and at which the grown
-            # round-off is within the tolerance.
-            advice, rerun = conditioning.dt_advice_for(
-                line, task.integrator, r.dt_for(tol.value), tol.value, scale=scale, growth=growth
-            )
-            detail += advice
-            cause = (
-                f"the integrator: {task.integrator}'s error at dt = {task.dt:g} s, which "
-                "shrinks with dt"
-                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
-            )
+    r, turn = refinements
     angle_tol = Tolerance(
         tol.value / reach,
         "rad",
         f"the position tolerance over the reach ({tol.value:.3g} m / "
         f"{reach:.4g} m): a turn that moves a point at the reach by as much",
     )
+    vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r, reference=URDF)
+    position = _judged(norm, r, tol, t, task, line, scale=scale, growth=growth, lever=1.0)
+    turned = _judged(angle, turn, angle_tol, t, task, line, scale=scale, growth=growth, lever=reach)
     return [
         make_check(
             CheckId.TRACKING,
@@ -161,20 +152,65 @@ def tracking(
             tol,
             meaning="MuJoCo, driven open loop by RNEA's torques, keeps the frame on the "
             "commanded point of the straight line",
-            detail=detail,
-            cause=cause,
-            rerun=rerun,
+            **position,
         ),
         make_check(
             CheckId.TRACKING_ORIENTATION,
             float(np.nanmax(angle)),
             angle_tol,
-            meaning="the frame keeps its start orientation",
-            detail=f"largest rotation from the start orientation over {len(t)} steps",
+            meaning="the frame keeps its planned orientation (the start's, held, when the "
+            "inverse kinematics solves the pose)",
+            **turned,
         ),
         verification.order_check(CheckId.TRACKING_ORDER, r),
         vanishes,
     ]
+
+
+def _judged(
+    error: FloatArray,
+    r: Refinement,
+    tol: Tolerance,
+    t: FloatArray,
+    task: Track,
+    line: CartesianLine,
+    *,
+    scale: float,
+    growth: float,
+    lever: float,
+) -> dict[str, str]:
+    """A tracking row's detail, cause and rerun: where its error peaks, and if it fails,
+    the dt that meets it, or that the error does not vanish as dt -> 0 (by `r`).
+
+    Args:
+        lever: [m] per unit of the error (1 for a position, the reach for a turn), so the
+            round-off floor of the advised dt is in the error's unit.
+    """
+    k = int(np.nanargmax(error)) if np.isfinite(error).any() else 0
+    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
+    cause = rerun = ""
+    if not error.max() <= tol.value:
+        if not verification.vanishes_check(CheckId.TRACKING_VANISHES, r, reference=URDF).passed:
+            detail += NOT_VANISHING
+        elif math.isfinite(r.errors[0]):
+            # The book's arm's advice: only a dt the harness accepts and at which the grown
+            # round-off is within the tolerance.
+            advice, rerun = conditioning.dt_advice_for(
+                line,
+                task.integrator,
+                r.dt_for(tol.value),
+                tol.value,
+                scale=scale / lever,
+                growth=growth,
+                unit=tol.unit,
+            )
+            detail += advice
+            cause = (
+                f"the integrator: {task.integrator}'s error at dt = {task.dt:g} s, which "
+                "shrinks with dt"
+                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
+            )
+    return {"detail": detail, "cause": cause, "rerun": rerun}
 
 
 def energy_balance(
@@ -189,15 +225,18 @@ def energy_balance(
     inverse_perm = np.argsort(perm)  # MuJoCo's order -> the URDF's
 
     def of(run: Rollout, ctrl: FloatArray, every: int) -> energy.EnergyBalance:
+        ctrl = ctrl[:, perm]
+        lost = mujoco_robot.dissipated(sim.model, run.qpos, run.qvel, ctrl, dt=dt / every)
         qpos, qvel = run.qpos[::every], run.qvel[::every]
         reference = pinocchio_robot.energies(robot, qpos[:, inverse_perm], qvel[:, inverse_perm])
         return energy.EnergyBalance.of_run(
             run.t,
             run.qpos,
-            ctrl[:, perm],
+            ctrl,
             mujoco_energy=mujoco_model.energies(sim.model, qpos, qvel),
             reference_energy=reference,
             every=every,
+            dissipated=lost,
         )
 
     balances = [of(r, c, k) for r, c, k in zip(runs, ctrls, (1, *RERUNS), strict=True)]

@@ -195,8 +195,9 @@ def _at_roundoff(r: Refinement, span: str) -> str:
     )
 
 
-def vanishes_check(name: str, r: Refinement) -> Check:
-    """What is left of `r` when the runs are extrapolated to dt -> 0."""
+def vanishes_check(name: str, r: Refinement, *, reference: str = "the book's") -> Check:
+    """What is left of `r` when the runs are extrapolated to dt -> 0; `reference` is whose
+    dynamics gave the torques (a robot's: "the URDF's"), named when the error remains."""
     tol = tolerances.extrapolation_tolerance(r.errors[0], r.judged_floor, r.unit)
     share = r.extrapolated / r.errors[0] if r.errors[0] > 0 else 0.0
     detail = (
@@ -207,7 +208,7 @@ def vanishes_check(name: str, r: Refinement) -> Check:
         # Above the floor the task's open loop grows round-off to (at most): not round-off.
         detail += (
             f": the {r.quantity} does not vanish as dt -> 0, so it is not the integrator's; "
-            "the model's physics differs from the book's"
+            f"the model's physics differs from {reference}"
         )
     return make_check(
         name,

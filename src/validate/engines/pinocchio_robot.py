@@ -84,7 +84,9 @@ def load(path: Path, frame: str | None) -> Robot:
         near = [f for f in frames if frame.lower() in f.lower()][:5]
         hint = f" (frames with that name in them: {', '.join(near)})" if near else ""
         raise ValidateError(f"{path} has no frame named {frame!r}{hint}; pass --frame NAME")
-    fid = model.getFrameId(frame)
+    # A link and the fixed joint to it may share a name: the link's frame (BODY) is meant.
+    named = [k for k, f in enumerate(model.frames) if f.name == frame]
+    fid = next((k for k in named if model.frames[k].type == pin.FrameType.BODY), named[0])
     f = model.frames[fid]
     joint = int(f.parentJoint)
     if joint == 0:
@@ -95,11 +97,35 @@ def load(path: Path, frame: str | None) -> Robot:
 
 
 def _tip(model: pin.Model) -> str:
-    """The last frame on the robot's deepest chain of joints (its tip link or tool)."""
-    depth = [len(model.supports[j]) for j in range(model.njoints)]
-    deepest = int(np.argmax(depth))
-    on_it = [f for f in model.frames if int(f.parentJoint) == deepest]
-    return str(on_it[-1].name)
+    """The last frame on the robot's hand: down the tree of joints from the base while
+    each joint carries exactly one more, to the joint after which the tree branches (a
+    hand's fingers) or ends (its last link or tool); on the deepest branch at the base."""
+    children: dict[int, list[int]] = {j: [] for j in range(model.njoints)}
+    for j in range(1, model.njoints):
+        children[int(model.parents[j])].append(j)
+
+    def depth(j: int) -> int:
+        return 1 + max((depth(c) for c in children[j]), default=0)
+
+    joint = max(children[0], key=depth)
+    while len(children[joint]) == 1:
+        joint = children[joint][0]
+    # The links welded to that joint form a tree of fixed frames: its tool is the leaf
+    # link nearest the joint (a flange or tool0, not a fixed finger's tip); the last such.
+    frames = list(model.frames)
+    on_it = [k for k, f in enumerate(frames) if int(f.parentJoint) == joint]
+    parents = {int(frames[k].parentFrame) for k in on_it}
+
+    def hops(k: int) -> int:
+        n = 0
+        while int(frames[k].parentJoint) == joint and frames[k].type != pin.FrameType.JOINT:
+            k, n = int(frames[k].parentFrame), n + 1
+        return n
+
+    leaves = [k for k in on_it if k not in parents and frames[k].type == pin.FrameType.BODY]
+    nearest = min((hops(k) for k in leaves), default=0)
+    tips = [k for k in leaves if hops(k) == nearest] or on_it
+    return str(frames[tips[-1]].name)
 
 
 def configuration(robot: Robot, theta: FloatArray) -> FloatArray:
@@ -154,6 +180,19 @@ def log3(rotation: FloatArray) -> FloatArray:
 def rnea(robot: Robot, theta: FloatArray, omega: FloatArray, alpha: FloatArray) -> FloatArray:
     """Joint torques by RNEA [N*m] (or [N]), states and result shape (n, nv)."""
     return pinocchio_model.rnea_by_name(robot.model, robot.names, theta, omega, alpha)
+
+
+def damping(robot: Robot) -> FloatArray:
+    """The URDF's viscous joint damping (`<dynamics damping>`) as Pinocchio reads it
+    [N*m*s/rad] (or [N*s/m]), in velocity order, shape (nv,): RNEA has no term for it, so
+    `track`'s torques add D q' (:func:`with_damping`)."""
+    return np.array(robot.model.damping, dtype=float)
+
+
+def with_damping(robot: Robot, tau: FloatArray, omega: FloatArray) -> FloatArray:
+    """`tau` + D q' [N*m]: the torque that moves the damped joints as `tau` moves the
+    undamped ones, shapes (n, nv)."""
+    return tau + omega * damping(robot)
 
 
 def crba_nle(robot: Robot, theta: FloatArray, omega: FloatArray, alpha: FloatArray) -> FloatArray:

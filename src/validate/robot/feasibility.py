@@ -21,6 +21,7 @@ from validate.engines.pinocchio_robot import Robot
 from validate.errors import ValidateError
 from validate.robot import ik
 from validate.robot.ik import Motion, Redundancy
+from validate.task import plan
 from validate.task.line import CartesianLine
 
 # The smallest sigma_min of the scaled Jacobian the harness runs: within 1 % of a
@@ -28,6 +29,11 @@ from validate.task.line import CartesianLine
 # torques' sensitivity to round-off grows as 1/sigma_min^2; a task that close to one
 # tests the inverse kinematics, not the simulator.
 SIGMA_MIN = 0.01
+# RK4's stability limit on the negative real axis: the real root of its amplification
+# factor's |R(z)| = 1, z^3 + 4 z^2 + 12 z + 24 = 0 (z = -2.7853); a damped mode of rate
+# lambda is stable only while dt * lambda <= it. MuJoCo's euler and implicitfast take
+# damping implicitly and have no such limit.
+RK4_REAL_LIMIT = float(-min(r.real for r in np.roots([1.0, 4.0, 12.0, 24.0]) if abs(r.imag) < 1e-9))
 # Candidates of the automatic start: seeded, so every run picks the same one.
 START_CANDIDATES = 16
 START_SEED = 0
@@ -80,6 +86,17 @@ def start(robot: Robot, q0: Sequence[float] | None) -> FloatArray:
             f"[{lim.lower[k]:g}, {lim.upper[k]:g}]: choose a start within them"
         )
     return theta
+
+
+def has_mass(robot: Robot) -> None:
+    """Refuses a robot whose joints move no mass (a URDF of kinematics only, with no
+    `<inertial>`): torques cannot drive it, and every torque would be 0."""
+    moved = sum(float(robot.model.inertias[j].mass) for j in range(1, robot.model.njoints))
+    if not moved > 0.0:
+        raise ValidateError(
+            f"every link the joints of {robot.frame!r}'s robot move is massless in the URDF "
+            "(no <inertial>): torques cannot drive it; track needs the links' inertias"
+        )
 
 
 def judge(robot: Robot, states: Motion, ctrl: FloatArray, *, reach: float) -> Feasibility:
@@ -141,7 +158,7 @@ def choose_start(
     START_CANDIDATES configurations drawn with seed START_SEED, each joint uniform over
     the middle half of its limits (of [-pi/2, pi/2] without limits); each candidate's
     line (`plan_line`) is solved at 11 times, and the candidate whose line stays inside
-    the limits with the largest smallest sigma_min is taken.
+    the position and velocity limits with the largest smallest sigma_min is taken.
 
     Raises:
         ValidateError: no candidate's line is feasible; give --q0.
@@ -152,22 +169,57 @@ def choose_start(
     mid, half = 0.5 * (lo + hi), 0.25 * (hi - lo)
     rng = np.random.default_rng(START_SEED)
     best, best_sigma = None, -np.inf
+    why = {"outside the position limits": 0, "over a velocity limit": 0, "near a singularity": 0}
     for _ in range(START_CANDIDATES):
         theta0 = rng.uniform(mid - half, mid + half)
         try:
             line, redundancy = plan_line(theta0)
             t = np.linspace(0.0, line.duration, 11)
             motion = ik.solve(robot, line, redundancy, theta0, t, reach=reach)
+        except ik.FrameNotMovedError:
+            raise  # the frame, not the start: no candidate can help
         except ValidateError:
+            why["near a singularity"] += 1
             continue
-        inside = np.all((motion.theta >= lim.lower) & (motion.theta <= lim.upper))
         sigma = float(np.min(motion.sigma_min))
-        if inside and sigma > best_sigma:
+        if not np.all((motion.theta >= lim.lower) & (motion.theta <= lim.upper)):
+            why["outside the position limits"] += 1
+        elif not np.all(np.abs(motion.omega) <= lim.velocity):
+            why["over a velocity limit"] += 1
+        elif sigma < SIGMA_MIN:
+            why["near a singularity"] += 1
+        elif sigma > best_sigma:
             best, best_sigma = theta0, sigma
-    if best is None or best_sigma < SIGMA_MIN:
+    if best is None:
+        said = ", ".join(f"{n} {w}" for w, n in why.items() if n)
         raise ValidateError(
             f"none of {START_CANDIDATES} seeded start configurations moves frame "
-            f"{robot.frame!r} along the line within the limits and away from singularities: "
-            f"give --q0 with {robot.nv} values in the order {', '.join(robot.names)}"
+            f"{robot.frame!r} along the line ({said}): give --q0 with {robot.nv} values in "
+            f"the order {', '.join(robot.names)}, or a longer --duration or shorter --move"
         )
     return best
+
+
+def stable_step(
+    rate: FloatArray, t: FloatArray, *, dt: float, integrator: str, times: Sequence[float]
+) -> None:
+    """Refuses a run whose explicit integrator is unstable for the model's joint damping:
+    rk4 with dt * max rate above RK4_REAL_LIMIT (`rate` from
+    :func:`validate.engines.mujoco_robot.damping_rate` at times `t`; `times` the task's
+    duration and switch times, which an advised dt must divide).
+
+    Raises:
+        ValidateError: naming the rate, the dt it allows, and the two ways out.
+    """
+    if integrator != "rk4" or not len(rate):
+        return
+    k = int(np.argmax(rate))
+    if dt * rate[k] <= RK4_REAL_LIMIT:
+        return
+    largest = RK4_REAL_LIMIT / rate[k]
+    raise ValidateError(
+        f"the joint damping makes the model stiff: M^-1 D reaches {rate[k]:.3g} 1/s (at "
+        f"t = {t[k]:.3g} s), and rk4 is stable only for dt <= {largest:.2g} s "
+        f"({RK4_REAL_LIMIT:.4g} / rate): use --dt {plan.suggest_dt(largest, times):g}, or "
+        "--integrator implicitfast, which takes damping implicitly"
+    )

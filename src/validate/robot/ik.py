@@ -42,6 +42,10 @@ MAX_ITERATIONS = 30
 _EPS = float(np.finfo(float).eps)
 
 
+class FrameNotMovedError(ValidateError):
+    """A joint of the redundancy resolution cannot move the frame in any configuration."""
+
+
 @dataclass(frozen=True)
 class Redundancy:
     """How the frame's motion is resolved into joint motion.
@@ -83,6 +87,49 @@ class Motion:
     residual: FloatArray
 
 
+# A given move may leave a 2-joint arm's plane by this share of its length (the plane of
+# a URDF whose axes are written to a few digits is tilted by round-off of them): it is
+# projected onto the plane, and said; a larger part out of the plane is refused.
+OFF_PLANE_SHARE = 0.01
+# The default move's direction: the first of +z, +x, +y whose projection on a 2-joint
+# arm's plane keeps at least this much of it (cos 60 deg).
+IN_PLANE_SHARE = 0.5
+
+
+def planned_move(redundancy: Redundancy, move: Sequence[float] | None, length: float) -> FloatArray:
+    """The displacement [m], shape (3,): `move`, or `length` along +z; for a 2-joint arm
+    (`redundancy.plane`) projected on the plane its joints move the frame in, the default
+    along the first of +z, +x, +y that lies well within it.
+
+    Raises:
+        ValidateError: `move` leaves the plane by more than OFF_PLANE_SHARE of its length.
+    """
+    plane = redundancy.plane
+    if plane is None:
+        return np.array(move if move is not None else (0.0, 0.0, length), dtype=float)
+    if move is not None:
+        given = np.array(move, dtype=float)
+        projected = plane.T @ (plane @ given)
+        off = float(np.linalg.norm(given - projected))
+        if off > OFF_PLANE_SHARE * float(np.linalg.norm(given)):
+            normal = np.cross(plane[0], plane[1])
+            raise ValidateError(
+                f"the move leaves the plane joints {' and '.join(redundancy.active)} move the "
+                f"frame in by {off:.3g} m (the plane's normal is {_vector(normal)}): give a "
+                f"move in it, e.g. --move {' '.join(f'{x:.4g}' for x in projected)}"
+            )
+        return projected
+    for axis in np.eye(3)[[2, 0, 1]]:
+        projected = plane.T @ (plane @ axis)
+        if np.linalg.norm(projected) >= IN_PLANE_SHARE:
+            return length * projected / np.linalg.norm(projected)
+    raise AssertionError("a plane keeps at least 1/sqrt(3) of one of three orthogonal axes")
+
+
+def _vector(x: FloatArray) -> str:
+    return "(" + ", ".join(f"{v:.3g}" for v in x) + ")"
+
+
 def resolve(robot: Robot, theta0: FloatArray, *, active: Sequence[str] | None = None) -> Redundancy:
     """The redundancy resolution of `robot`'s frame from start angles `theta0`.
 
@@ -115,11 +162,24 @@ def resolve(robot: Robot, theta0: FloatArray, *, active: Sequence[str] | None = 
             )
     locked = tuple(j for j in robot.names if j not in chosen)
     plane = None
-    if m == 2:
+    if m < 6:
         data = robot.model.createData()
         cols = [robot.names.index(j) for j in chosen]
         jac = pinocchio_robot.jacobian(robot, data, theta0)[:3, cols]
-        plane = np.linalg.svd(jac)[0][:, :2].T
+        # A joint whose axis passes through the frame's origin cannot move it (its linear
+        # column, axis x (p - anchor), is zero in every configuration for the chain's last).
+        size = np.linalg.norm(jac, axis=0)
+        idle = [
+            j for j, x in zip(chosen, size, strict=True) if x <= NEWTON_ULPS * _EPS * size.max()
+        ]
+        if idle:
+            raise FrameNotMovedError(
+                f"frame {robot.frame!r} lies on the axis of joint {idle[0]!r}, which then "
+                f"cannot move it: the {equations} needs {m} joints that do; give --frame a "
+                "frame away from that axis, or --active other joints"
+            )
+        if m == 2:
+            plane = np.linalg.svd(jac)[0][:, :2].T
     return Redundancy(equations, chosen, locked, plane)
 
 
