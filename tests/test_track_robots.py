@@ -146,3 +146,18 @@ def test_default_frames_are_the_hands_tool_and_names_prefer_links() -> None:
     robot = pinocchio_robot.load(erd.find("so100"), "gripper")  # a link and its joint
     frame = robot.model.frames[robot.frame_id]
     assert frame.name == "gripper" and frame.type == pinocchio_robot.pin.FrameType.BODY
+
+
+def test_track_all_passes_eight_arms_and_says_why_of_every_other() -> None:
+    """Issue 20's sweep: at least 8 arms PASS with their default task; a FAIL names its
+    failing check, a refusal its reason and what to change."""
+    from validate import track_sweep
+
+    found = track_sweep.sweep()
+    counts = found.counts
+    assert counts["PASS"] >= 8, [(r.robot, r.verdict) for r in found.rows]
+    for row in found.rows:
+        if row.verdict == "FAIL":
+            assert any(row.detail.startswith(f"{c}: ") for c in CheckId), row
+        elif row.verdict == "REFUSED":
+            assert row.detail and ":" in row.detail, row
