@@ -103,6 +103,20 @@ def test_a_heavier_forearm_fails_naming_the_body_and_does_not_vanish(tmp_path: P
     assert r.refinement.extrapolated > 0.5 * r.refinement.errors[0]
 
 
+def test_an_mjcf_written_to_six_digits_passes_its_drift_named(tmp_path: Path) -> None:
+    """MjSpec.to_xml writes 6 significant digits (diaginertia 0.0494433 for the URDF's
+    0.049443313556): the parity finds the files alike within written precision, and what
+    stays of the tracking error and of Pinocchio's energy residual as dt -> 0 is their
+    difference, computed from both files (the heavier forearm above gets no such share)."""
+    model = _ur5_mjcf(tmp_path, forearm_scale=1.0)
+    r = track.run(Track(robot=UR5, model=str(model)), urdf=erd.find(UR5))
+    assert r.passed, [(c.name, c.value, c.tolerance) for c in r.checks if not c.passed]
+    vanishes = _check(r, CheckId.TRACKING_VANISHES)
+    assert vanishes.value > 0.1 * r.refinement.errors[0]  # more than the integrator's share
+    assert "two files' difference" in vanishes.detail
+    assert "two files' difference" in _check(r, CheckId.ENERGY_VANISHES).detail
+
+
 def test_cli_writes_json_and_page_and_exits_0(tmp_path: Path, capsys) -> None:
     assert main(["track", UR5, "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out

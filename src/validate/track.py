@@ -39,6 +39,7 @@ from validate.crosscheck import inverse as parity
 from validate.crosscheck.states import model_format
 from validate.engines import mujoco_model, mujoco_robot, mujoco_sim, pinocchio_robot
 from validate.engines.frames import pinocchio_size
+from validate.engines.runs import Rollout
 from validate.errors import ValidateError
 from validate.robot import feasibility, ik
 from validate.task import plan
@@ -165,6 +166,8 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     tol = tolerances.track_tolerance(task.tracking_tolerance, reach)
     norm = np.linalg.norm(errors[0], axis=1)
     angle = np.linalg.norm(turns[0], axis=1)
+    alike = against is not None and found_parity.passed
+    drift = _written_drift(sim, held[-1], perm, runs[-1], dt / RERUNS[-1], task) if alike else 0.0
     check_list += robot_checks.tracking(
         norm,
         angle,
@@ -176,8 +179,11 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         line,
         scale=scale,
         growth=growth,
+        allowance=drift,
     )
-    check_list += robot_checks.energy_balance(sim, robot, perm, runs, ctrls, dt, task.integrator)
+    check_list += robot_checks.energy_balance(
+        sim, robot, perm, runs, ctrls, dt, task.integrator, alike=alike
+    )
     found_warnings = tuple(
         f"{w} (in the run at dt = {dt / k:g} s)"
         for k, r in zip((1, *RERUNS), runs, strict=True)
@@ -256,6 +262,34 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         environment=provenance.environment(model_path),
         urdf_sha256=provenance.sha256(urdf),
     )
+
+
+def _written_drift(
+    sim: mujoco_robot.Simulated,
+    held: ik.Motion,
+    perm: IntArray,
+    finest: Rollout,
+    dt: float,
+    task: Track,
+) -> float:
+    """How far apart [m] the frame ends up when the simulated file is driven by its own
+    inverse dynamics (mj_inverse at the same held states) rather than by the URDF's RNEA,
+    on the finest run: the drift of two files the parity found alike within their written
+    precision, which the tracking error may keep as dt -> 0."""
+    own = mujoco_model.inverse(
+        sim.model, held.theta[:, perm], held.omega[:, perm], held.alpha[:, perm]
+    ).tau
+    run = mujoco_sim.simulate(
+        sim.model,
+        finest.qpos[0],
+        np.zeros(sim.model.nv),
+        own,
+        dt=dt,
+        integrator=task.integrator,
+        site=mujoco_robot.SITE,
+        axes=3,
+    )
+    return float(np.nanmax(np.linalg.norm(run.site - finest.site, axis=1)))
 
 
 def _rows(motion: ik.Motion, index: IntArray) -> ik.Motion:

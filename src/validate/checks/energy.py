@@ -170,6 +170,7 @@ def checks_of(
     float32: bool = False,
     energy_scale: float = 0.0,
     reference: str = POINT_MASS,
+    allowance: float = 0.0,
 ) -> tuple[Check, ...]:
     """Work vs energy change by MuJoCo's energy and by the point-mass formulas, and
     whether the residuals are the integrator's (they shrink at its order and vanish as
@@ -183,6 +184,8 @@ def checks_of(
             (:func:`validate.checks.conditioning.energy_scale`); float64's floor is of the
             larger of it and max |W|.
         reference: What the balance's second energy is: POINT_MASS or PINOCCHIO.
+        allowance: What may remain of the second energy's residual as dt -> 0 because it
+            is another file's energy, alike within written precision [J] (0: one model).
     """
     scale = float(np.abs(result.work).max())
     steps = len(result.t) - 1
@@ -223,7 +226,8 @@ def checks_of(
         found.append(verification.order_check(CheckId.ENERGY_ORDER, mujoco_refined))
         # Both residuals must vanish: the worse of the two speaks for them.
         vanish = [
-            verification.vanishes_check(CheckId.ENERGY_VANISHES, r) for r in result.refinements
+            verification.vanishes_check(CheckId.ENERGY_VANISHES, r, allowance=a)
+            for r, a in zip(result.refinements, (0.0, allowance), strict=True)
         ]
         found.append(max(vanish, key=lambda c: c.value / c.tolerance if c.tolerance else math.inf))
     return tuple(found)

@@ -125,6 +125,7 @@ def tracking(
     *,
     scale: float,
     growth: float,
+    allowance: float = 0.0,
 ) -> list[Check]:
     """The frame's position and orientation against their tolerances, and the position
     error's solution verification; a failing one names the dt that meets it (the book's
@@ -134,6 +135,8 @@ def tracking(
     Args:
         refinements: The solution verification of the position and of the orientation.
         scale, growth: X of the position floor [m] and the task's open-loop growth.
+        allowance: The frame's drift [m] two files alike within their written precision
+            cause (:func:`validate.checks.verification.vanishes_check`; 0: one model).
     """
     r, turn = refinements
     angle_tol = Tolerance(
@@ -142,9 +145,28 @@ def tracking(
         f"the position tolerance over the reach ({tol.value:.3g} m / "
         f"{reach:.4g} m): a turn that moves a point at the reach by as much",
     )
-    vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r, reference=URDF)
-    position = _judged(norm, r, tol, t, task, line, scale=scale, growth=growth, lever=1.0)
-    turned = _judged(angle, turn, angle_tol, t, task, line, scale=scale, growth=growth, lever=reach)
+    vanishes = verification.vanishes_check(
+        CheckId.TRACKING_VANISHES, r, reference=URDF, allowance=allowance
+    )
+    turn_vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, turn).passed
+    position, turned = (
+        _judged(
+            e,
+            ref,
+            tl,
+            vanishing=v,
+            t=t,
+            task=task,
+            line=line,
+            scale=scale,
+            growth=growth,
+            lever=lever,
+        )
+        for e, ref, tl, v, lever in (
+            (norm, r, tol, vanishes.passed, 1.0),
+            (angle, turn, angle_tol, turn_vanishes, reach),
+        )
+    )
     return [
         make_check(
             CheckId.TRACKING,
@@ -171,18 +193,20 @@ def _judged(
     error: FloatArray,
     r: Refinement,
     tol: Tolerance,
+    *,
+    vanishing: bool,
     t: FloatArray,
     task: Track,
     line: CartesianLine,
-    *,
     scale: float,
     growth: float,
     lever: float,
 ) -> dict[str, str]:
     """A tracking row's detail, cause and rerun: where its error peaks, and if it fails,
-    the dt that meets it, or that the error does not vanish as dt -> 0 (by `r`).
+    the dt that meets it (by `r`), or that the error does not vanish as dt -> 0.
 
     Args:
+        vanishing: Whether the error vanishes as dt -> 0 (its vanishes_check passed).
         lever: [m] per unit of the error (1 for a position, the reach for a turn), so the
             round-off floor of the advised dt is in the error's unit.
     """
@@ -190,7 +214,7 @@ def _judged(
     detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
     cause = rerun = ""
     if not error.max() <= tol.value:
-        if not verification.vanishes_check(CheckId.TRACKING_VANISHES, r, reference=URDF).passed:
+        if not vanishing:
             detail += NOT_VANISHING
         elif math.isfinite(r.errors[0]):
             # The book's arm's advice: only a dt the harness accepts and at which the grown
@@ -221,7 +245,17 @@ def energy_balance(
     ctrls: list[FloatArray],
     dt: float,
     integrator: str,
+    *,
+    alike: bool = False,
 ) -> list[Check]:
+    """The work of the held torques (less the dampers') against MuJoCo's energy and
+    Pinocchio's energy of the URDF, at dt, dt/2 and dt/4.
+
+    Args:
+        alike: The simulated file is another than the URDF, and the parity found them
+            alike within written precision: Pinocchio's residual may then keep their
+            energies' difference, max |dE(t) - dE(0)| on the finest run's states.
+    """
     inverse_perm = np.argsort(perm)  # MuJoCo's order -> the URDF's
 
     def of(run: Rollout, ctrl: FloatArray, every: int) -> energy.EnergyBalance:
@@ -250,6 +284,14 @@ def energy_balance(
         steps=len(ctrls[2]),
         reference=energy.PINOCCHIO,
     )
+    finest = balances[-1]
+    apart = (finest.kinetic + finest.potential) - (finest.mujoco_kinetic + finest.mujoco_potential)
+    allowance = float(np.nanmax(np.abs(apart - apart[0]))) if alike else 0.0
     return list(
-        energy.checks_of(result, energy_scale=float(np.nanmax(e)), reference=energy.PINOCCHIO)
+        energy.checks_of(
+            result,
+            energy_scale=float(np.nanmax(e)),
+            reference=energy.PINOCCHIO,
+            allowance=allowance,
+        )
     )

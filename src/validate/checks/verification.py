@@ -25,7 +25,7 @@ import numpy as np
 
 from validate.arrays import FloatArray
 from validate.checks import tolerances
-from validate.checks.check import Check, make_check
+from validate.checks.check import Check, Tolerance, make_check
 
 # The order of the error of each integrator with the torque held at each step's midpoint
 # (tracking), and of the energy balance's residual with held torques.
@@ -195,15 +195,32 @@ def _at_roundoff(r: Refinement, span: str) -> str:
     )
 
 
-def vanishes_check(name: str, r: Refinement, *, reference: str = "the book's") -> Check:
+def vanishes_check(
+    name: str, r: Refinement, *, reference: str = "the book's", allowance: float = 0.0
+) -> Check:
     """What is left of `r` when the runs are extrapolated to dt -> 0; `reference` is whose
-    dynamics gave the torques (a robot's: "the URDF's"), named when the error remains."""
+    dynamics gave the torques (a robot's: "the URDF's"), named when the error remains.
+
+    Args:
+        allowance: What two files the cross-check judged alike within their written
+            precision make of this quantity [r.unit], computed from both (0: one model):
+            it may remain too, as their difference, not the integrator's.
+    """
     tol = tolerances.extrapolation_tolerance(r.errors[0], r.judged_floor, r.unit)
+    if allowance > 0.0:
+        tol = Tolerance(
+            tol.value + allowance,
+            tol.unit,
+            f"{tol.reason}; plus {allowance:.3g} {tol.unit}, what the simulated file and the "
+            "URDF, alike within their written precision (the parity), make of it apart",
+        )
     share = r.extrapolated / r.errors[0] if r.errors[0] > 0 else 0.0
     detail = (
         f"extrapolated to dt -> 0 the {r.quantity} is {r.extrapolated:.3g} {r.unit}, "
         f"{share:.2%} of its {r.errors[0]:.3g} {r.unit} at dt = {r.dts[0]:g} s"
     )
+    if allowance > 0.0:
+        detail += f"; {allowance:.3g} {r.unit} of what may remain is the two files' difference"
     if r.extrapolated > tol.value:
         # Above the floor the task's open loop grows round-off to (at most): not round-off.
         detail += (
