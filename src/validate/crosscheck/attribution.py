@@ -131,9 +131,13 @@ class Pair:
         states: tuple[FloatArray, ...],
         *,
         wanted: tuple[tuple[str, ...], ...] = (),
+        columns: tuple[int, ...] | None = None,
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
+        # The columns of MuJoCo's joints that `names` are (all: None); the others are
+        # joints Pinocchio's reading does not have (:mod:`.toplevel`).
+        self._cols: Any = slice(None) if columns is None else list(columns)
         self.gravity_mujoco = mujoco_model.gravity(mj_model)
         # Every combination attribute() removes, and those in `wanted`, in one loop over
         # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
@@ -166,6 +170,11 @@ class Pair:
         )
 
     def mujoco(self, off: tuple[str, ...]) -> FloatArray:
+        """MuJoCo's torques with `off` removed, on the joints of `names`."""
+        return self.mujoco_all(off)[:, self._cols]
+
+    def mujoco_all(self, off: tuple[str, ...]) -> FloatArray:
+        """MuJoCo's torques with `off` removed, on every joint of MuJoCo's model."""
         key = self._key(off, self._absent)
         if key not in self._mj:
             self._mj[key] = mujoco_model.inverse(
@@ -179,8 +188,9 @@ class Pair:
             "gravity" in off and not self._same_gravity,
         )
         if key not in self._pin:
+            c = self._cols
             self._pin[key] = pinocchio_model.rnea_by_name(
-                self.pin_model, self.names, self.q, self.qd, self.qdd,
+                self.pin_model, self.names, self.q[:, c], self.qd[:, c], self.qdd[:, c],
                 zero_armature=key[0],
                 gravity=np.array(self.gravity_mujoco) if key[1] else None,
             )  # fmt: skip

@@ -26,7 +26,7 @@ import numpy as np
 from validate import provenance
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals
+from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals, toplevel
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
 from validate.crosscheck.cautions import Cautions, cautions
@@ -81,6 +81,8 @@ class Crosscheck:
     `against` is the file Pinocchio read when it is not `model_path` (None: the same).
     `differences` localize a rigid-body gap: per body and quantity, largest first.
     `cautions` inform on the model (self-collision, huge contact forces), not the verdict.
+    `dropped`: the top-level bodies Pinocchio's MJCF parser did not read (None: it read
+    them all); `joints` are then the joints both read.
     """
 
     model_path: str
@@ -113,6 +115,7 @@ class Crosscheck:
     notes: tuple[str, ...]
     cautions: Cautions
     environment: Environment
+    dropped: toplevel.Dropped | None = None
 
     @property
     def passed(self) -> bool:
@@ -144,6 +147,8 @@ class Crosscheck:
                 else "the libraries read different rigid-body dynamics, though every body's "
                 "mass, centre of mass, inertia and joint placement agree"
             )
+        if self.dropped is not None and self.dropped.joints:
+            head += "; " + self.dropped.line()
         failed = [c.name for c in self.checks if not c.passed]
         return ("FAIL: " + ", ".join(failed) + "; " if failed else "PASS: ") + head
 
@@ -221,30 +226,44 @@ def run(
     # MuJoCo names the joints Pinocchio merges in a body with several (same file only).
     same = mj_model if against is None else None
     pin_model = pinocchio_model.load(pin_path, fmt=pin_fmt, compiled=same)
-    names = tuple(j.name for j in joints)
-    _match_names(names, tuple(pinocchio_model.layout(pin_model)), path, pin_path)
-    mj_bodies, pin_bodies = inertial.mujoco_bodies(mj_model), inertial.pinocchio_bodies(pin_model)
+    every = tuple(j.name for j in joints)
+    pin_names = tuple(pinocchio_model.layout(pin_model))
+    lost = toplevel.find(mj_model, every, pin_names, path) if same and fmt == "mjcf" else None
+    names = every if lost is None else tuple(n for n in every if n not in lost.joints)
+    _match_names(names, pin_names, path, pin_path)
+    columns = None if lost is None else tuple(every.index(n) for n in names)
+    mj_bodies = {k: b for k, b in inertial.mujoco_bodies(mj_model).items() if k in names}
+    pin_bodies = inertial.pinocchio_bodies(pin_model)
     if against is not None and (why := bodies.tree_mismatch(mj_bodies, pin_bodies)):
         raise ValidateError(f"the kinematic trees of {path} and {pin_path} differ: {why}")
     ranges = [sample_range(j) for j in joints]
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
-    pair = Pair(mj_model, pin_model, names, states, wanted=() if allow is None else (allow,))
+    wanted = () if allow is None else (allow,)
+    pair = Pair(mj_model, pin_model, names, states, wanted=wanted, columns=columns)
     scale = float(np.abs(pair.rnea(())).max())
     tol = tolerances.crosscheck_tolerance(atol, rtol, scale, two_files=against is not None)
-    found = attribute(pair, model_has(pair, joints), bound=tol.value)
+    shared = tuple(j for j in joints if j.name in names)
+    found = attribute(pair, model_has(pair, shared), bound=tol.value)
+    if lost is not None and lost.joints:
+        cut = [every.index(n) for n in lost.joints]
+        moved = float(np.abs(pair.mujoco_all(EFFECTS)[:, cut]).max())
+        lost = dataclasses.replace(lost, torque=moved)
+    extra = () if lost is None or not lost.joints else (lost.line(),)
     mjcf = pin_fmt == "mjcf"
     gaps = inertial.parser_gaps(pin_path) if mjcf else None
     differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=mjcf, gaps=gaps)
     where = f"; differs most: {differences[0].line()}" if differences else ""
+    where += "".join(f"; {line}" for line in extra)
     check_list = [
         make_check(
             CheckId.CROSSCHECK_RIGID_BODY,
-            found.remaining.max,
+            max(found.remaining.max, 0.0 if lost is None else lost.torque),
             tol,
             meaning=f"with {removed(EFFECTS)}, mj_inverse and RNEA give the same joint "
-            "forces on every state",
+            "forces on every state (on a joint only one library reads, the other's is none)",
             detail=f"largest at {found.remaining.worst_joint}, state "
             f"{found.remaining.worst_state}, over {n} states{where}",
+            cause=toplevel.CAUSE if extra else "",
         )
     ]
     allowed_gap = None if allow is None else pair.gap(tuple(allow))
@@ -259,6 +278,8 @@ def run(
         check_list.append(kinematics.check(robots))
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)
+    if lost is not None and not lost.joints:
+        notes.append(lost.line())
     if dropped:
         notes.append(
             f"{len(dropped)} visual or collision meshes MuJoCo cannot decode or refuses were "
@@ -281,7 +302,7 @@ def run(
         differences=differences, kinematics=robots, allow=None if allow is None else tuple(allow),
         allowed_gap=allowed_gap, closed_form=closed_form, checks=tuple(check_list),
         notes=tuple(notes), environment=environment(path),
-        cautions=cautions(mj_model, states[0], found.steps, urdf=fmt == "urdf"),
+        cautions=cautions(mj_model, states[0], found.steps, urdf=fmt == "urdf"), dropped=lost,
     )  # fmt: skip
 
 
