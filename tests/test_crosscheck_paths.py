@@ -33,6 +33,24 @@ def test_a_folder_is_searched_and_its_rows_named_from_it(tmp_path) -> None:
     assert "notes.txt" not in models and "asset.xml" in models
 
 
+def test_symlinked_folders_are_followed_and_cycles_cut(tmp_path) -> None:
+    """A link to a folder elsewhere is searched; a link back up the tree is not a loop,
+    and a folder reached twice is listed once."""
+    outside = tmp_path / "elsewhere"
+    shutil.copytree(DATA / "dm_control", outside)
+    folder = tmp_path / "corpus"
+    (folder / "models").mkdir(parents=True)
+    (folder / "models" / "linked").symlink_to(outside, target_is_directory=True)
+    (folder / "models" / "up").symlink_to(folder, target_is_directory=True)  # a cycle
+    (folder / "again").symlink_to(outside, target_is_directory=True)  # the same folder twice
+    root, models = sweep.model_files([folder])
+    assert root == folder
+    hopper = [name for name in models if name.endswith("hopper.xml")]
+    assert hopper == ["again/hopper.xml"], sorted(models)
+    assert all(path.is_file() for path in models.values())
+    assert len(models) == len({path.resolve() for path in models.values()})
+
+
 def test_jobs_give_the_rows_one_process_gives(tmp_path) -> None:
     root, models = sweep.model_files([_corpus(tmp_path)])
     one = sweep.sweep(models=models, root=root, jobs=1, n=20)

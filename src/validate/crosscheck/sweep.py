@@ -112,8 +112,7 @@ def model_files(paths: list[Path]) -> tuple[Path, dict[str, Path]]:
     found: dict[Path, None] = {}
     for path in paths:
         if path.is_dir():
-            inside = (p for p in path.rglob("*") if p.suffix.lower() in MODEL_SUFFIXES)
-            found.update(dict.fromkeys(sorted(p for p in inside if p.is_file())))
+            found.update(dict.fromkeys(_inside(path)))
         elif path.is_file():
             found[path] = None
         else:
@@ -125,6 +124,24 @@ def model_files(paths: list[Path]) -> tuple[Path, dict[str, Path]]:
     else:
         root = Path(os.path.commonpath([p.absolute().parent for p in found]))
     return root, {os.path.relpath(p.absolute(), root.absolute()): p for p in found}
+
+
+def _inside(folder: Path) -> list[Path]:
+    """The model files under `folder`, sorted, symlinked folders followed: each folder
+    once (by its real path), so a link to a folder above it or seen before is a cycle
+    cut, not a loop."""
+    seen: set[str] = set()
+    found = []
+    for top, dirs, files in os.walk(folder, followlinks=True):
+        real = os.path.realpath(top)
+        if real in seen:
+            dirs[:] = []
+            continue
+        seen.add(real)
+        dirs[:] = sorted(d for d in dirs if os.path.realpath(os.path.join(top, d)) not in seen)
+        inside = (Path(top, f) for f in files if Path(f).suffix.lower() in MODEL_SUFFIXES)
+        found += [p for p in inside if p.is_file()]
+    return sorted(found)
 
 
 def sweep(
