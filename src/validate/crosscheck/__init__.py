@@ -5,7 +5,9 @@ the gap, :mod:`.bodies` names the body and quantity a rigid-body gap comes from,
 :mod:`.closed` is the closed form of a planar two-link arm, :mod:`.inverse` runs it all
 and judges (one file, or MuJoCo's against Pinocchio's); :mod:`.meshes` compiles a URDF
 without the meshes MuJoCo cannot decode or refuses, :mod:`.refusals` says why a model is
-refused and what to do; :mod:`.erd` finds the robots of example-robot-data.
+refused and what to do; :mod:`.erd` finds the robots of example-robot-data;
+:mod:`.reading` says which library misread a body, :mod:`.toplevel` what Pinocchio's
+MJCF parser drops of a file with several top-level bodies.
 """
 
 from validate.checks import tolerances

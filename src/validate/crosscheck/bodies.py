@@ -34,6 +34,9 @@ class Difference:
         pinocchio: Pinocchio's value.
         relative: |difference| over the quantity's scale (see the module).
         cause: The likely cause, or "".
+        reading: Which library read the file as it states and which misread it, when a
+            third reading tells (:mod:`.reading`), or "".
+        confirmed: The third reading confirms the cause (said "because", not "likely").
     """
 
     joint: str
@@ -45,6 +48,8 @@ class Difference:
     pinocchio: float | list[float] | list[list[float]]
     relative: float
     cause: str
+    reading: str = ""
+    confirmed: bool = False
 
     def line(self) -> str:
         """One line: the body, the quantity, both values, how far apart, the cause."""
@@ -53,12 +58,17 @@ class Difference:
             f"{self._where()}: {self.quantity} MuJoCo {_fmt(self.mujoco)}, Pinocchio "
             f"{_fmt(self.pinocchio)}{unit} ({self.relative:.2g} apart, relative)"
         )
-        return f"{text}; likely {self.cause}" if self.cause else text
+        text += f"; {self.reading}" if self.reading else ""
+        return f"{text}; {self._why()}" if self.cause else text
 
     def short(self) -> str:
-        """The line without the values: for the verdict."""
+        """The line without the values (but for the reading's): for the verdict."""
         text = f"{self._where()}: {self.quantity} {self.relative:.2g} apart (relative)"
-        return f"{text}, likely {self.cause}" if self.cause else text
+        text += f"; {self.reading}" if self.reading else ""
+        return f"{text}, {self._why()}" if self.cause else text
+
+    def _why(self) -> str:
+        return f"{'because' if self.confirmed else 'likely'} {self.cause}"
 
     def _where(self) -> str:
         also = f"; Pinocchio's bodies {self.pinocchio_body}" if self.pinocchio_body else ""
@@ -96,7 +106,7 @@ def compare(
         pin_body = ", ".join(b.bodies)
         pin_body = "" if pin_body == body else pin_body
         # (quantity, unit, MuJoCo's, Pinocchio's, scale, likely cause)
-        scaled, defaulted = _file_causes(a, gaps if mjcf else None)
+        scaled, defaulted = file_causes(a, gaps if mjcf else None)
         rows: list[tuple[str, str, Any, Any, float, str]] = [
             ("mass", "kg", a.mass, b.mass, max(a.mass, b.mass),
              scaled or defaulted or _mass_cause(a, b, mjcf))
@@ -122,7 +132,29 @@ def compare(
     return tuple(sorted(found, key=lambda d: -d.relative))
 
 
-def _file_causes(a: JointBody, gaps: ParserGaps | None) -> tuple[str, str]:
+def agree(a: JointBody, b: JointBody, rtol: float) -> bool:
+    """Whether two readings of one body have the same mass, centre of mass and inertia,
+    each within `rtol` (at least 1e-12, round-off) of its scale: the mass, the body's
+    reach (its centre of mass and anchor), its largest inertia entry."""
+    rtol = max(rtol, 1e-12)
+    length = max(1e-300, *(float(np.abs(np.r_[x.com, x.anchor]).max()) for x in (a, b)))
+    inertia = max(1e-300, float(np.abs(a.inertia).max()), float(np.abs(b.inertia).max()))
+    return bool(
+        abs(a.mass - b.mass) <= rtol * max(a.mass, b.mass)
+        and np.abs(a.com - b.com).max() <= rtol * length
+        and np.abs(a.inertia - b.inertia).max() <= rtol * inertia
+    )
+
+
+def visual_cause(geoms: int) -> str:
+    """The cause of a body Pinocchio's MJCF parser reads without its visual geoms."""
+    return (
+        f"Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity "
+        f"= 0, and these bodies have {geoms}"
+    )
+
+
+def file_causes(a: JointBody, gaps: ParserGaps | None) -> tuple[str, str]:
     """What the file sets and Pinocchio's MJCF parser ignores, for this body: the cause of
     scaled masses and inertias (settotalmass) and of its geoms' masses (<default>)."""
     if gaps is None:
@@ -147,10 +179,7 @@ def _file_causes(a: JointBody, gaps: ParserGaps | None) -> tuple[str, str]:
 
 def _mass_cause(a: JointBody, b: JointBody, mjcf: bool) -> str:
     if mjcf and a.visual_geoms and b.mass < a.mass:
-        return (
-            f"Pinocchio's MJCF parser ignores the mass of geoms with contype = conaffinity "
-            f"= 0, and these bodies have {a.visual_geoms}"
-        )
+        return visual_cause(a.visual_geoms)
     if a.mass == 0.0 or b.mass == 0.0:
         keeps = "Pinocchio" if a.mass == 0.0 else "MuJoCo"
         return f"a massless body: only {keeps} gives it mass"

@@ -26,7 +26,7 @@ import numpy as np
 from validate import provenance
 from validate.checks import tolerances
 from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_id, make_check
-from validate.crosscheck import bodies, closed, erd, kinematics, meshes, refusals, toplevel
+from validate.crosscheck import bodies, closed, erd, kinematics, meshes, reading, refusals, toplevel
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
 from validate.crosscheck.cautions import Cautions, cautions
@@ -252,6 +252,10 @@ def run(
     mjcf = pin_fmt == "mjcf"
     gaps = inertial.parser_gaps(pin_path) if mjcf else None
     differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=mjcf, gaps=gaps)
+    differences = reading.explain(
+        differences, mj_bodies, pin_bodies, path=path, fmt=fmt, pin_path=pin_path,
+        pin_fmt=pin_fmt, rtol=rtol,
+    )  # fmt: skip
     where = f"; differs most: {differences[0].line()}" if differences else ""
     where += "".join(f"; {line}" for line in extra)
     check_list = [
