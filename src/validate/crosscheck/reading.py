@@ -20,16 +20,12 @@ Neither changes a verdict: they say who misread and why, on the rows the verdict
 from __future__ import annotations
 
 import dataclasses
-import math
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
-import mujoco
-
 from validate.crosscheck.bodies import Difference, agree, file_causes, visual_cause
-from validate.engines import inertial
+from validate.engines import inertial, pinocchio_mjcf
 from validate.engines.inertial import JointBody
 
 PIN_MJCF = "Pinocchio's MJCF parser"
@@ -39,41 +35,22 @@ _INERTIAL = ("mass", "centre of mass", "rotational inertia")
 
 def stated_masses(path: Path, fmt: str) -> dict[str, float]:
     """Body (MJCF) or link (URDF) name -> the mass the file writes for it; bodies whose
-    mass comes from a geom's volume and density, or that the file cannot tell, left out."""
-    if fmt == "urdf":
-        try:
-            root = ET.parse(path).getroot()
-        except (ET.ParseError, OSError):
-            return {}
-        found = {}
-        for link in root.iter("link"):
-            mass = link.find("inertial/mass")
-            try:
-                found[link.get("name", "")] = 0.0 if mass is None else float(mass.get("value", ""))
-            except ValueError:
-                continue
-        return found
+    mass comes from a geom's volume and density, or that the file cannot tell, left out
+    (:func:`validate.engines.pinocchio_mjcf.stated_masses` for an MJCF)."""
+    if fmt != "urdf":
+        return pinocchio_mjcf.stated_masses(path)
     try:
-        spec = mujoco.MjSpec.from_file(str(path))
-    except ValueError:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
         return {}
-    how, (low, high) = spec.compiler.inertiafromgeom, spec.compiler.inertiagrouprange
-    if spec.compiler.settotalmass > 0:
-        return {}  # the compiler rescales every mass: the counterfactual compile tells
-    geoms: dict[str, list[float]] = {}
-    for geom in spec.geoms:
-        if low <= geom.group <= high:
-            geoms.setdefault(geom.parent.name, []).append(float(geom.mass))
     found = {}
-    for body in spec.bodies[1:]:
-        if body.explicitinertial and how != mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE:
-            found[body.name] = float(body.mass)
-        elif how != mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE:
-            masses = geoms.get(body.name, [])
-            if not any(math.isnan(m) for m in masses):
-                found[body.name] = float(sum(masses))
-    bound = float(spec.compiler.boundmass)
-    return {name: max(m, bound) if m > 0 or bound > 0 else m for name, m in found.items()}
+    for link in root.iter("link"):
+        mass = link.find("inertial/mass")
+        try:
+            found[link.get("name", "")] = 0.0 if mass is None else float(mass.get("value", ""))
+        except ValueError:
+            continue
+    return found
 
 
 def _stated(masses: dict[str, float], names: tuple[str, ...]) -> float | None:
@@ -83,65 +60,35 @@ def _stated(masses: dict[str, float], names: tuple[str, ...]) -> float | None:
 
 
 # A known parser difference: (what MuJoCo's compile leaves out to read the file as
-# Pinocchio's parser does, how MuJoCo read it, the change to the spec, the cause of a body).
-Counterfactual = tuple[str, str, Callable[[mujoco.MjSpec], None], Callable[[JointBody], str]]
+# Pinocchio's parser does, how MuJoCo read it, pinocchio_mjcf.compiled_as's flags, the
+# cause of a body).
+Counterfactual = tuple[str, str, dict[str, bool], Callable[[JointBody], str]]
 
 
 def _counterfactuals(path: Path, *, visual_geoms: bool) -> list[Counterfactual]:
-    """The known parser differences the MJCF file at `path` has."""
+    """The known parser differences the MJCF file at `path` has; all at once last."""
     gaps = inertial.parser_gaps(path)
-    found: list[Counterfactual] = []
-
-    def visual(spec: mujoco.MjSpec) -> None:
-        for geom in spec.geoms:
-            if geom.contype == 0 and geom.conaffinity == 0:
-                geom.mass = 0.0
-
-    def defaulted(spec: mujoco.MjSpec) -> None:
-        for geom in spec.geoms:
-            default = spec.find_default(geom.classname.name)
-            if default is not None and float(geom.mass) == float(default.geom.mass):
-                geom.mass = float("nan")  # the geom's volume at its density, as Pinocchio
-
-    def unscaled(spec: mujoco.MjSpec) -> None:
-        spec.compiler.settotalmass = -1.0
-
     states = "as the file states"
+    found: list[Counterfactual] = []
     if visual_geoms:
-        found.append(("the geoms of contype = conaffinity = 0 left out", states, visual,
-                      lambda a: visual_cause(a.visual_geoms)))  # fmt: skip
+        found.append(("the geoms of contype = conaffinity = 0 left out", states,
+                      {"visual": True}, lambda a: visual_cause(a.visual_geoms)))  # fmt: skip
     if gaps.default_mass_geoms:
         found.append(("the geom masses set in <default> classes left out (density 1000)",
-                      states, defaulted, lambda a: file_causes(a, gaps)[1]))  # fmt: skip
+                      states, {"defaulted": True}, lambda a: file_causes(a, gaps)[1]))  # fmt: skip
     if gaps.settotalmass is not None:
         total = f'<compiler settotalmass="{gaps.settotalmass:g}">'
         how = f"as its compiler is documented to make of {total}"
-        found.append(("no <compiler settotalmass>", how, unscaled,
+        found.append(("no <compiler settotalmass>", how, {"unscaled": True},
                       lambda a: file_causes(a, gaps)[0]))  # fmt: skip
-    if len(found) > 1:  # a body can have several: all of them at once, last
-        changes = [change for _, _, change, _ in found]
+    if len(found) > 1:  # a body can have several
         causes = [cause for _, _, _, cause in found]
-
-        def every(spec: mujoco.MjSpec) -> None:
-            for change in changes:
-                change(spec)
-
         found.append((
-            " and ".join(what for what, _, _, _ in found), found[-1][1], every,
+            " and ".join(what for what, _, _, _ in found), found[-1][1],
+            {k: v for _, _, flags, _ in found for k, v in flags.items()},
             lambda a: "; ".join(c for c in (cause(a) for cause in causes) if c),
         ))  # fmt: skip
     return found
-
-
-def _compiled(path: Path, change: Callable[[mujoco.MjSpec], None]) -> dict[str, JointBody] | None:
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-        change(spec)
-        with warnings.catch_warnings():  # settotalmass's deprecation
-            warnings.simplefilter("ignore")
-            return inertial.mujoco_bodies(spec.compile())
-    except ValueError:
-        return None
 
 
 def _value(d: Difference, of: str) -> str:
@@ -170,8 +117,8 @@ def explain(
     wrong = {d.joint for d in differences if d.quantity in _INERTIAL}
     if same and fmt == "mjcf" and wrong:
         visual = any(mujoco_bodies[j].visual_geoms for j in wrong)
-        for what, how, change, cause_of in _counterfactuals(path, visual_geoms=visual):
-            bodies = _compiled(path, change)
+        for what, how, flags, cause_of in _counterfactuals(path, visual_geoms=visual):
+            bodies = pinocchio_mjcf.compiled_as(path, **flags)
             for joint in sorted(wrong - set(confirmed)):
                 if bodies is not None and agree(bodies[joint], pinocchio_bodies[joint], rtol):
                     confirmed[joint] = (what, how, cause_of(mujoco_bodies[joint]))

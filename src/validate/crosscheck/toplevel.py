@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-import mujoco
-
+from validate.engines import pinocchio_mjcf
 from validate.errors import ValidateError
 
 CAUSE = "Pinocchio's MJCF parser reads only the first top-level body"
@@ -55,36 +55,29 @@ class Dropped:
         )
 
 
-def _name(model: mujoco.MjModel, obj: mujoco.mjtObj, i: int) -> str:
-    return mujoco.mj_id2name(model, obj, i) or f"#{i}"
-
-
 def find(
-    model: mujoco.MjModel, mujoco_names: tuple[str, ...], pin_names: tuple[str, ...], path: Path
+    model: Any, mujoco_names: tuple[str, ...], pin_names: tuple[str, ...], path: Path
 ) -> Dropped | None:
-    """What Pinocchio dropped of `path`, when its joints are those of MuJoCo's first
-    top-level body exactly; None when the file has one top-level body, or the two
-    readings differ otherwise (left to the caller's refusal).
+    """What Pinocchio dropped of `path` (MuJoCo's compiled `model`), when its joints are
+    those of MuJoCo's first top-level body exactly; None when the file has one top-level
+    body, or the two readings differ otherwise (left to the caller's refusal).
 
     Raises:
         ValidateError: the first top-level body has no joint, so Pinocchio's reading has
             none to compare.
     """
-    body = mujoco.mjtObj.mjOBJ_BODY
-    top = [b for b in range(1, model.nbody) if model.body_parentid[b] == 0]
+    top = pinocchio_mjcf.top_level(model)
     if len(top) < 2:
         return None
-    root = [int(model.body_rootid[int(model.jnt_bodyid[j])]) for j in range(model.njnt)]
-    first = [n for n, r in zip(mujoco_names, root, strict=True) if r == top[0]]
-    if sorted(first) != sorted(pin_names):
+    (first, joints), others = top[0], top[1:]
+    if sorted(joints) != sorted(pin_names):
         return None
-    others = tuple(_name(model, body, b) for b in top[1:])
-    if not first:
+    if not joints:
         raise ValidateError(
-            f"{CAUSE}: in model file {path} that is '{_name(model, body, top[0])}', which has "
-            f"no joint, so Pinocchio reads no joint to compare (MuJoCo reads "
-            f"{', '.join(mujoco_names)} on {', '.join(others)}); put the robot's body first "
-            "in <worldbody>"
+            f"{CAUSE}: in model file {path} that is '{first}', which has no joint, so "
+            f"Pinocchio reads no joint to compare (MuJoCo reads {', '.join(mujoco_names)} on "
+            f"{', '.join(name for name, _ in others)}); put the robot's body first in "
+            "<worldbody>"
         )
-    dropped = tuple(n for n, r in zip(mujoco_names, root, strict=True) if r != top[0])
-    return Dropped(first=_name(model, body, top[0]), bodies=others, joints=dropped)
+    dropped = tuple(n for n in mujoco_names if n not in joints)
+    return Dropped(first=first, bodies=tuple(name for name, _ in others), joints=dropped)
