@@ -4,12 +4,13 @@ the rows and `--allow` agree; the closed form covers or declines every passive f
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from validate import crosscheck
 from validate.__main__ import main
 from validate.checks.check import CheckId, crosscheck_allowed_id
-from validate.crosscheck.attribution import removed
+from validate.crosscheck.attribution import percentiles, removed
 
 # A cart on a 200 N/m slide spring carrying a pole on a hinge with damping 0.3
 # N*m*s/rad: the spring moves the torques by up to 200 * pi = 628 N, the damping by up
@@ -227,3 +228,14 @@ def test_actuator_damping_is_switched_off_with_the_damping(tmp_path) -> None:
     assert 1.0 < abs(loaded[:, 1] - want[:, 1]).max() <= 0.3 * 5
     r = crosscheck.run(path, n=50)
     assert "damping" in r.explained_by and r.passed, r.verdict()
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 7, 100, 1000, 20001])
+def test_the_gaps_percentiles_are_numpys_bit_for_bit(n) -> None:
+    rng = np.random.default_rng(n)
+    for x in (rng.random(n), rng.integers(0, 3, n).astype(float), 10.0 ** rng.normal(0, 8, n)):
+        expected = np.percentile(x, [50, 90, 99])
+        assert np.array_equal(percentiles(x), expected), (x, expected)
+    with_nan = rng.random(n)
+    with_nan[0] = np.nan
+    assert np.isnan(percentiles(with_nan)).all()

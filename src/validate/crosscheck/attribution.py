@@ -50,6 +50,23 @@ def removed(effects: tuple[str, ...]) -> str:
     return ", ".join(DONE[e] for e in EFFECTS if e in effects) or "nothing"
 
 
+_QUANTILES = np.array([50, 90, 99]) / 100
+
+
+def percentiles(x: FloatArray) -> FloatArray:
+    """The 50th, 90th and 99th percentiles of `x`, shape (n,): numpy's default ("linear")
+    method bit for bit (tests/test_crosscheck_attribution.py), without np.percentile's
+    import of numpy.ma, 40-140 ms of a fresh process's first call."""
+    s = np.sort(np.asarray(x, dtype=float))
+    if np.isnan(s[-1]):  # sorted last; numpy's percentiles of them are nan
+        return np.full(3, np.nan)
+    virtual = (len(s) - 1) * _QUANTILES
+    lo = np.floor(virtual).astype(np.intp)
+    a, b, t = s[lo], s[np.minimum(lo + 1, len(s) - 1)], virtual - lo
+    d = b - a
+    return np.where(t >= 0.5, b - d * (1 - t), a + d * t)
+
+
 @dataclass(frozen=True)
 class Gap:
     """|tau_MuJoCo - tau_RNEA| over the states, per state the largest over joints [N*m]."""
@@ -65,7 +82,7 @@ class Gap:
     def of(cls, diff: FloatArray, names: tuple[str, ...]) -> Gap:
         per_state = np.abs(diff).max(axis=1)
         k = int(np.argmax(per_state))
-        p50, p90, p99 = (float(x) for x in np.percentile(per_state, [50, 90, 99]))
+        p50, p90, p99 = (float(x) for x in percentiles(per_state))
         return cls(
             max=float(per_state[k]),
             p50=p50,
