@@ -16,7 +16,7 @@ import pytest
 
 from validate import crosscheck
 from validate.checks.check import CheckId, find
-from validate.crosscheck import toplevel
+from validate.crosscheck import sweep, toplevel
 
 _ARM = """
     <body name="arm" pos="0 0 1">
@@ -81,3 +81,9 @@ def test_a_dropped_body_without_joints_is_a_note_and_passes(tmp_path) -> None:
 def test_one_top_level_body_drops_nothing(tmp_path) -> None:
     result = crosscheck.run(_write(tmp_path, _ARM), n=50)
     assert result.passed and result.dropped is None
+
+
+def test_a_sweeps_row_says_what_pinocchio_dropped(tmp_path) -> None:
+    found = sweep.sweep(models={"m.xml": _write(tmp_path, _ARM, _CART)}, root=tmp_path, n=50)
+    (row,) = found.rows
+    assert row.verdict == "FAIL" and "it drops 'cart' with joint rail" in row.where

@@ -198,11 +198,15 @@ def _row(task: tuple[str, Path, dict[str, Any]]) -> Row:
     except ValidateError as exc:
         return Row(name, str(path), "REFUSED", 0, float("nan"), (), float("nan"), "",
                    str(exc), time.perf_counter() - started, _sha256(path))  # fmt: skip
+    # Where the rigid-body gap is: the first body difference, and what Pinocchio dropped.
+    where = [r.differences[0].short()] if r.differences else []
+    if r.dropped is not None and r.dropped.joints:
+        where.append(r.dropped.line())
     return Row(
         robot=name, path=str(path), verdict="PASS" if r.passed else "FAIL",
         dof=len(r.joints), largest_gap=r.plain.max, explained_by=r.explained_by,
         remaining=r.remaining.max,
-        where=r.differences[0].short() if r.differences else "", reason="",
+        where="; ".join(where), reason="",
         seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
         cautions=r.cautions.lines,
     )  # fmt: skip
