@@ -50,6 +50,23 @@ def removed(effects: tuple[str, ...]) -> str:
     return ", ".join(DONE[e] for e in EFFECTS if e in effects) or "nothing"
 
 
+_QUANTILES = np.array([50, 90, 99]) / 100
+
+
+def percentiles(x: FloatArray) -> FloatArray:
+    """The 50th, 90th and 99th percentiles of `x`, shape (n,): numpy's default ("linear")
+    method bit for bit (tests/test_crosscheck_attribution.py), without np.percentile's
+    import of numpy.ma, 40-140 ms of a fresh process's first call."""
+    s = np.sort(np.asarray(x, dtype=float))
+    if np.isnan(s[-1]):  # sorted last; numpy's percentiles of them are nan
+        return np.full(3, np.nan)
+    virtual = (len(s) - 1) * _QUANTILES
+    lo = np.floor(virtual).astype(np.intp)
+    a, b, t = s[lo], s[np.minimum(lo + 1, len(s) - 1)], virtual - lo
+    d = b - a
+    return np.where(t >= 0.5, b - d * (1 - t), a + d * t)
+
+
 @dataclass(frozen=True)
 class Gap:
     """|tau_MuJoCo - tau_RNEA| over the states, per state the largest over joints [N*m]."""
@@ -65,7 +82,7 @@ class Gap:
     def of(cls, diff: FloatArray, names: tuple[str, ...]) -> Gap:
         per_state = np.abs(diff).max(axis=1)
         k = int(np.argmax(per_state))
-        p50, p90, p99 = (float(x) for x in np.percentile(per_state, [50, 90, 99]))
+        p50, p90, p99 = (float(x) for x in percentiles(per_state))
         return cls(
             max=float(per_state[k]),
             p50=p50,
@@ -131,9 +148,13 @@ class Pair:
         states: tuple[FloatArray, ...],
         *,
         wanted: tuple[tuple[str, ...], ...] = (),
+        columns: tuple[int, ...] | None = None,
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
+        # The columns of MuJoCo's joints that `names` are (all: None); the others are
+        # joints Pinocchio's reading does not have (:mod:`.toplevel`).
+        self._cols: Any = slice(None) if columns is None else list(columns)
         self.gravity_mujoco = mujoco_model.gravity(mj_model)
         # Every combination attribute() removes, and those in `wanted`, in one loop over
         # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
@@ -166,6 +187,11 @@ class Pair:
         )
 
     def mujoco(self, off: tuple[str, ...]) -> FloatArray:
+        """MuJoCo's torques with `off` removed, on the joints of `names`."""
+        return self.mujoco_all(off)[:, self._cols]
+
+    def mujoco_all(self, off: tuple[str, ...]) -> FloatArray:
+        """MuJoCo's torques with `off` removed, on every joint of MuJoCo's model."""
         key = self._key(off, self._absent)
         if key not in self._mj:
             self._mj[key] = mujoco_model.inverse(
@@ -179,8 +205,9 @@ class Pair:
             "gravity" in off and not self._same_gravity,
         )
         if key not in self._pin:
+            c = self._cols
             self._pin[key] = pinocchio_model.rnea_by_name(
-                self.pin_model, self.names, self.q, self.qd, self.qdd,
+                self.pin_model, self.names, self.q[:, c], self.qd[:, c], self.qdd[:, c],
                 zero_armature=key[0],
                 gravity=np.array(self.gravity_mujoco) if key[1] else None,
             )  # fmt: skip
