@@ -310,9 +310,11 @@ def test_sweep_page_renders_in_chromium_like_the_run_page(page: Path, tmp_path: 
               verdict: document.getElementById('verdict-word').textContent.trim(),
               rows: [...document.querySelectorAll('table.robots tbody tr')].map(
                 tr => tr.dataset.verdict),
+              refused: [...document.querySelectorAll('details.refusals li')].map(
+                li => li.dataset.robot),
               tableScroll: (s => s.scrollWidth - s.clientWidth)(
                 document.querySelector('table.robots').closest('.scroll')),
-              // every column on screen, the last (time) included
+              // every column on screen, the last (what explains it) included
               lastColumnRight: document.querySelector('table.robots thead th:last-child')
                 .getBoundingClientRect().right,
               mainRight: document.querySelector('main').getBoundingClientRect().right,
@@ -325,13 +327,17 @@ def test_sweep_page_renders_in_chromium_like_the_run_page(page: Path, tmp_path: 
 
     assert found == [], f"page {sweep_page} in Chromium: {found}"
     assert layout["verdict"] == "FAIL"
-    assert layout["rows"] == ["PASS", "FAIL", "REFUSED"]
+    assert layout["rows"] == ["FAIL", "PASS"]  # failing first; the refusals folded below
+    assert layout["refused"] == ["alex_psyonic_hands"]
     assert layout["scrollWidth"] <= layout["innerWidth"], f"horizontal scrolling: {layout}"
     assert layout["tableScroll"] <= 0, f"the robots table scrolls sideways: {layout}"
     assert layout["lastColumnRight"] <= layout["mainRight"], layout
-    assert layout["failingLink"] == "#robot-2"
-    # The first badge of the robots table is a PASS, as the run page's first check's is.
-    # The banner is the FAIL one (bolt fails, Example 3A passes): same shape, fail colours.
+    assert layout["failingLink"] == "#robot-1"
+    # The first badge of the robots table is bolt's FAIL (failures first), the run page's
+    # first check's a PASS; the banner is the FAIL one (bolt fails, Example 3A passes):
+    # same shapes, fail colours.
+    badge = sweep_family.pop("badge")
+    assert badge == ["rgb(255, 255, 255)", "rgb(179, 38, 30)", run_family.pop("badge")[2]]
     banner, word = sweep_family.pop("banner"), sweep_family.pop("word")
     assert banner[1:] == ["rgb(255, 235, 233)", run_family.pop("banner")[2]], banner
     assert word == [run_family.pop("word")[0], "rgb(179, 38, 30)"], word

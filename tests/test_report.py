@@ -355,6 +355,8 @@ def test_numbers_for_people() -> None:
     assert html.number(1e-9) == "1&#8239;×&#8239;10<sup>\u22129</sup>"
     assert html.number(0.0) == "0" and html.number(16.0) == "16"
     assert html.number(0.284) == "0.284"
+    # Past 3 integer digits, rounded to 3 significant ones, not "g"'s 6.43e+03.
+    assert html.number(6432.1) == "6430" and html.number(-2500.4) == "\u22122500"
     assert html.number(math.nan) == "not finite" and html.number(math.inf) == "infinite"
     assert html.fixed(-0.0004, 3) == "0.000" and html.fixed(-41.41, 2) == "\u221241.41"
     assert figures.sci(4.5912e-7) == "4.59 × 10⁻⁷" and figures.sci(1e-6) == "1 × 10⁻⁶"

@@ -50,7 +50,7 @@ def crosscheck(
     """
     from validate import crosscheck as xc
     from validate.crosscheck import erd
-    from validate.render import html, text
+    from validate.render import crosscheck_sweep, html, text
 
     xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
     if model is None and erd_name == "list":
@@ -81,7 +81,7 @@ def crosscheck(
                 found, page, json_path=json_path, command=command, date=started
             )
         write(json_path, found.to_json(), page, page_text)
-        show(sweep.text(found, failing_only=summary))
+        show(crosscheck_sweep.text(found, failing_only=summary))
         print_written(json_path, page)
         return EXIT_PASS if found.passed else EXIT_FAIL
     if model is None:

@@ -53,7 +53,10 @@ def number(x: float, digits: int = 3, *, scientific: bool = False) -> Markup:
     if x == 0 or (not scientific and x.is_integer() and abs(x) < 1e6):
         return Markup(f"{x:.0f}")
     if not scientific and 1e-3 <= abs(x) < 1e4:
-        return Markup(f"{x:.{digits}g}".replace("-", _MINUS))
+        # 6432.1 -> 6430, not the 6.43e+03 that "g" gives past `digits` integer digits.
+        places = digits - 1 - math.floor(math.log10(abs(x)))
+        text = f"{round(x, places):.{max(places, 0)}f}" if places <= 0 else f"{x:.{digits}g}"
+        return Markup(text.replace("-", _MINUS))
     mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
     mantissa = mantissa.rstrip("0").rstrip(".").replace("-", _MINUS)
     power = str(int(exponent)).replace("-", _MINUS)
@@ -300,38 +303,19 @@ def engines_page(
 def crosscheck_sweep_page(
     sweep: Any, page: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
-    """The page of `crosscheck --erd all`: one row per robot (a verdict or its reason).
+    """The page of `crosscheck --erd all` and `crosscheck PATH...`: one row per robot,
+    FAIL first, the refusals grouped by cause (:mod:`validate.render.crosscheck_sweep`).
 
     Args:
         sweep: A :class:`validate.crosscheck.sweep.Sweep`.
         page: Where the HTML will be written (the JSON link is relative to it).
         json_path: The JSON summary to link to, or None.
-        command: The command line, for provenance.
+        command: The command line, for provenance and each row's own command.
         date: When the sweep was made (aware datetime).
     """
-    counts = {v: sum(r.verdict == v for r in sweep.rows) for v in ("PASS", "FAIL", "REFUSED")}
-    failed = [(k, r.robot) for k, r in enumerate(sweep.rows, start=1) if r.verdict == "FAIL"]
-    # Each row's reason (or body difference) with its file named from the robots
-    # folder: the absolute path, repeated on every row, would set the column's width.
-    folder = sweep.environment.model_path
-    shown = [
-        (r.reason or r.where).replace(r.path, os.path.relpath(r.path, folder)) for r in sweep.rows
-    ]
-    return (
-        _environment()
-        .get_template("crosscheck_sweep.html.j2")
-        .render(
-            s=sweep,
-            counts=counts,
-            failed=failed,
-            shown=shown,
-            seconds=sum(r.seconds for r in sweep.rows),
-            dated=True,
-            environment=sweep.environment,
-            provenance=provenance.collect(command=command, date=date),
-            json_href=json_link(page, json_path) if json_path is not None else None,
-        )
-    )
+    from validate.render import crosscheck_sweep
+
+    return crosscheck_sweep.page(sweep, page, json_path=json_path, command=command, date=date)
 
 
 environment = _environment  # the one jinja environment, for the other page modules

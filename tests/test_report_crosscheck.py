@@ -1,0 +1,147 @@
+"""The cross-check's pages answer their question: the sweep (FAIL first, refusals grouped
+by cause and folded, each row's own command, the bound where the rows carry it) and its
+terminal text. Built from hand-made rows: what is tested is the page, not the physics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from datetime import UTC, datetime
+
+import pytest
+from test_report import parse
+
+from validate import provenance
+from validate.crosscheck.sweep import Row, Sweep
+from validate.render import crosscheck_sweep, html
+from validate.task.scenario import default_model_path
+
+NOW = datetime(2025, 1, 31, 14, 5, 9, tzinfo=UTC)
+FOLDER = "/site-packages/share/example-robot-data/robots"
+
+
+def _row(robot: str, verdict: str, *, remaining: float = 1e-15, reason: str = "") -> Row:
+    path = f"{FOLDER}/{robot}_description/urdf/{robot}.urdf"
+    refused = verdict == "REFUSED"
+    return Row(
+        robot=robot, path=path, verdict=verdict, dof=0 if refused else 6,
+        largest_gap=math.nan if refused else 10.0, explained_by=() if refused else ("contacts",),
+        remaining=math.nan if refused else remaining,
+        where="body 'fore' (joint elbow): mass 0.01 apart (relative)" if verdict == "FAIL" else "",
+        reason=reason.replace("FILE", path), seconds=0.1, sha256="0" * 64,
+    )  # fmt: skip
+
+
+def _inertia(link: str) -> str:
+    return (
+        "model file FILE does not compile in MuJoCo: error 'inertia must have positive "
+        f"eigenvalues' in fullinertia (element '{link}'); fix the URDF's <inertia>"
+    )
+
+
+NO_JOINTS = "model file FILE has no joints: its 2 links are welded to the world; pass a model"
+
+
+@dataclasses.dataclass(frozen=True)
+class BoundRow(Row):
+    """A row that carries the bound it was judged by (the sweep's Row may come to)."""
+
+    bound: float = math.nan
+
+
+@pytest.fixture(scope="module")
+def rows() -> tuple[Row, ...]:
+    return (
+        _row("alpha", "PASS"),
+        _row("beta", "REFUSED", reason=_inertia("base")),
+        _row("gamma", "FAIL", remaining=3.3e-5),
+        _row("delta", "REFUSED", reason=NO_JOINTS),
+        _row("epsilon", "PASS"),
+        _row("zeta", "REFUSED", reason=_inertia("finger_link")),
+    )
+
+
+def _sweep(rows: tuple[Row, ...]) -> Sweep:
+    env = dataclasses.replace(provenance.environment(default_model_path()), model_path=FOLDER)
+    return Sweep(n_states=100, seed=3, rows=rows, environment=env)
+
+
+COMMAND = "python -m validate crosscheck --erd all --states 100 --seed 3 --jobs 2 --out x"
+
+
+def test_rows_fail_first_and_refusals_grouped_by_cause(rows) -> None:
+    s = _sweep(rows)
+    assert [r.robot for r in crosscheck_sweep.judged(s)] == ["gamma", "alpha", "epsilon"]
+    groups = crosscheck_sweep.refusals(s)
+    assert [(g.cause, [r.robot for r in g.rows]) for g in groups] == [
+        ("does not compile in MuJoCo: error 'inertia must have positive eigenvalues' in "
+         "fullinertia", ["beta", "zeta"]),
+        ("has no joints", ["delta"]),
+    ]  # fmt: skip
+
+
+def test_each_row_has_the_command_that_reproduces_it(rows) -> None:
+    s = _sweep(rows)
+    assert crosscheck_sweep.reproduce(s, rows[2], COMMAND) == (
+        "python -m validate crosscheck --states 100 --seed 3 --erd gamma"
+    )
+    folders = dataclasses.replace(s, source="/data/models")
+    paths = "python -m validate crosscheck a.xml more/ --atol=1e-6 --strict --summary --jobs 4"
+    assert crosscheck_sweep.reproduce(folders, rows[0], paths) == (
+        f"python -m validate crosscheck --atol=1e-6 --strict {rows[0].path}"
+    )
+
+
+def test_the_page_puts_failures_first_folds_refusals_and_gives_each_its_command(rows) -> None:
+    s = _sweep(rows)
+    tree = parse(html.crosscheck_sweep_page(s, html.Path("p.html"), json_path=None,
+                                            command=COMMAND, date=NOW))  # fmt: skip
+    table = tree.by_id("robots").find_all("tbody")[0].find_all("tr")
+    assert [r.attrs["data-robot"] for r in table] == ["gamma", "alpha", "epsilon"]
+    assert tree.by_id("verdict").find_all("a")[0].attrs["href"] == "#robot-1"
+    assert "--erd gamma" in tree.by_id("rerun").text()
+    folds = tree.by_id("refused").find_all("details")
+    assert [f.attrs["data-cause"].split(":")[0] for f in folds] == [
+        "does not compile in MuJoCo",
+        "has no joints",
+    ]
+    assert all("open" not in f.attrs for f in folds)  # folded
+    assert [li.attrs["data-robot"] for li in folds[0].find_all("li")] == ["beta", "zeta"]
+    # Each row's file named from the robots folder, and its own command.
+    beta = folds[0].find_all("li")[0]
+    assert FOLDER not in beta.text() and "beta_description/urdf/beta.urdf" in beta.text()
+    assert beta.find_all("code")[0].text().endswith("--erd beta")
+    # Rows without a bound: no bound column rather than a column of dashes.
+    assert "Bound" not in tree.by_id("robots").text()
+
+
+def test_a_bound_and_its_ratio_where_the_rows_carry_the_bound(rows) -> None:
+    bounded = tuple(
+        BoundRow(**r.__dict__, bound=2.2e-5 if r.verdict != "REFUSED" else math.nan) for r in rows
+    )
+    s = _sweep(bounded)
+    tree = parse(html.crosscheck_sweep_page(s, html.Path("p.html"), json_path=None,
+                                            command=COMMAND, date=NOW))  # fmt: skip
+    gamma = tree.by_id("robot-1")
+    (ratio,) = [td for td in gamma.find_all("td") if "ratio" in td.classes()]
+    assert float(ratio.attrs["data-value"]) == pytest.approx(3.3e-5 / 2.2e-5)
+    assert ratio.text().strip() == "1.5"
+    assert "1.5 × its bound" in " ".join(tree.by_id("verdict").text().split())
+    lines = crosscheck_sweep.text(s).splitlines()
+    assert "x bound" in lines[1] and " 1.5 " in lines[2]
+
+
+def test_the_terminal_text_is_failures_first_then_one_line_per_cause(rows) -> None:
+    lines = crosscheck_sweep.text(_sweep(rows)).splitlines()
+    assert lines[0] == "example-robot-data: 6 robots, 100 states each, seed 3"
+    assert [line.split()[0] for line in lines[2:5]] == ["gamma", "alpha", "epsilon"]
+    refused = [line for line in lines if line.startswith("  ") and "robot" not in line][3:]
+    assert refused == [
+        "  2 does not compile in MuJoCo: error 'inertia must have positive eigenvalues' in "
+        "fullinertia: beta, zeta",
+        "  1 has no joints: delta",
+    ]
+    assert lines[-1] == "PASS: 2, FAIL: 1, REFUSED: 3"
+    failing = crosscheck_sweep.text(_sweep(rows), failing_only=True).splitlines()
+    assert [line.split()[0] for line in failing[2:-2]] == ["gamma"]
