@@ -530,8 +530,10 @@ def test_crosscheck_page_says_what_the_json_says(pendulum, tmp_path) -> None:
         r.attrs["data-gap"]: r for r in tree.by_id("gap").find_all("tr") if "data-gap" in r.attrs
     }
     assert float(gaps["as loaded"].find_all("td")[1].attrs["data-value"]) == doc["plain"]["max"]
-    steps = [r.attrs["data-effect"] for r in tree.by_id("attribution").find_all("tr")[1:]]
-    assert steps == [s["effect"] for s in doc["steps"]]
+    # Every effect has its row (those the model does not have folded below the others).
+    rows = tree.by_id("attribution").find_all("tr")
+    steps = [r.attrs["data-effect"] for r in rows if "data-effect" in r.attrs]
+    assert sorted(steps) == sorted(s["effect"] for s in doc["steps"])
     assert tree.by_id("fig-gap").find_all("svg")
     link = tree.by_id("json-link")
     assert (page.parent / link.attrs["href"]).resolve() == json_path.resolve()

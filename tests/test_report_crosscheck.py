@@ -8,13 +8,18 @@ from __future__ import annotations
 import dataclasses
 import math
 from datetime import UTC, datetime
+from pathlib import Path
 
+import mujoco
 import pytest
-from test_report import parse
+from test_crosscheck_parity import URDF, _faulty
+from test_report import Node, parse
 
-from validate import provenance
+from validate import crosscheck, provenance
+from validate.crosscheck import erd
 from validate.crosscheck.sweep import Row, Sweep
 from validate.render import crosscheck_sweep, html
+from validate.render.figures import sci
 from validate.task.scenario import default_model_path
 
 NOW = datetime(2025, 1, 31, 14, 5, 9, tzinfo=UTC)
@@ -95,7 +100,7 @@ def test_each_row_has_the_command_that_reproduces_it(rows) -> None:
 
 def test_the_page_puts_failures_first_folds_refusals_and_gives_each_its_command(rows) -> None:
     s = _sweep(rows)
-    tree = parse(html.crosscheck_sweep_page(s, html.Path("p.html"), json_path=None,
+    tree = parse(html.crosscheck_sweep_page(s, Path("p.html"), json_path=None,
                                             command=COMMAND, date=NOW))  # fmt: skip
     table = tree.by_id("robots").find_all("tbody")[0].find_all("tr")
     assert [r.attrs["data-robot"] for r in table] == ["gamma", "alpha", "epsilon"]
@@ -121,7 +126,7 @@ def test_a_bound_and_its_ratio_where_the_rows_carry_the_bound(rows) -> None:
         BoundRow(**r.__dict__, bound=2.2e-5 if r.verdict != "REFUSED" else math.nan) for r in rows
     )
     s = _sweep(bounded)
-    tree = parse(html.crosscheck_sweep_page(s, html.Path("p.html"), json_path=None,
+    tree = parse(html.crosscheck_sweep_page(s, Path("p.html"), json_path=None,
                                             command=COMMAND, date=NOW))  # fmt: skip
     gamma = tree.by_id("robot-1")
     (ratio,) = [td for td in gamma.find_all("td") if "ratio" in td.classes()]
@@ -145,3 +150,82 @@ def test_the_terminal_text_is_failures_first_then_one_line_per_cause(rows) -> No
     assert lines[-1] == "PASS: 2, FAIL: 1, REFUSED: 3"
     failing = crosscheck_sweep.text(_sweep(rows), failing_only=True).splitlines()
     assert [line.split()[0] for line in failing[2:-2]] == ["gamma"]
+
+
+# --- One cross-check, --against another file: "Same robot?" and what to edit. ---
+
+
+@pytest.fixture(scope="module")
+def arm3(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The parity test's URDF, MuJoCo's MJCF of it, and that MJCF with the forearm 1 %
+    heavier (0.909 kg, not 0.9)."""
+    folder = tmp_path_factory.mktemp("arm3")
+    urdf, mjcf, heavy = folder / "arm3.urdf", folder / "arm3.xml", folder / "heavy.xml"
+    urdf.write_text(URDF)
+    mujoco.mj_saveLastXML(str(mjcf), mujoco.MjModel.from_xml_path(str(urdf)))
+    heavy.write_text(_faulty(mjcf.read_text(), "mass"))
+    return {"urdf": urdf, "mjcf": mjcf, "heavy": heavy}
+
+
+def _page(r: crosscheck.Crosscheck) -> Node:
+    return parse(html.crosscheck_page(r, Path("p.html"), json_path=None, command="c", date=NOW))
+
+
+def test_against_says_same_robot_in_words_with_both_files_and_hashes(arm3) -> None:
+    r = crosscheck.run(arm3["mjcf"], against=arm3["urdf"], n=100)
+    tree = _page(r)
+    same = tree.by_id("same-robot")
+    assert same.find_all("h2")[0].text() == "Same robot? Yes"
+    assert tree.by_id("same-robot-answer").text().startswith("The two files are the same robot")
+    text = same.text()
+    for path in (arm3["mjcf"], arm3["urdf"]):
+        assert str(path) in text and provenance.sha256(path) in text
+    assert r.against_sha256 in tree.by_id("provenance").text()
+    assert all(n.attrs.get("id") != "edit" for n in tree.iter())
+
+
+def test_a_failing_against_names_the_body_and_the_value_to_edit(arm3) -> None:
+    r = crosscheck.run(arm3["heavy"], against=arm3["urdf"], n=100)
+    assert not r.passed
+    tree = _page(r)
+    assert tree.by_id("same-robot").find_all("h2")[0].text() == "Same robot? No"
+    edit = " ".join(tree.by_id("edit").text().split())
+    assert "in heavy.xml the mass of body 'fore' (joint elbow) (<inertial mass>)" in edit
+    assert "0.909 kg there, to 0.9 kg, as arm3.urdf has it" in edit
+    banner = " ".join(tree.by_id("verdict").text().split())
+    assert "Differs first: body 'fore' (joint elbow), its mass: 0.909 kg in heavy.xml, 0.9 kg" in (
+        banner
+    )
+    # The answer before the numbers that lead to it: same robot, bodies, then the gap.
+    order = [n.attrs["id"] for n in tree.iter() if n.tag == "section" and "id" in n.attrs]
+    assert order.index("same-robot") < order.index("bodies") < order.index("gap")
+    caption = tree.by_id("fig-gap").find_all("figcaption")[0].text()
+    assert f"{sci(r.remaining.max)} N·m remains, {sci(r.remaining.max / r.bound)} times" in caption
+
+
+def test_effects_the_model_does_not_have_are_folded(arm3) -> None:
+    r = crosscheck.run(arm3["mjcf"], against=arm3["urdf"], n=100)
+    tree = _page(r)
+    folded = tree.by_id("still")
+    assert folded.tag == "details" and "open" not in folded.attrs
+    hidden = [tr.attrs["data-effect"] for tr in folded.find_all("tr") if "data-effect" in tr.attrs]
+    shown = [
+        tr.attrs["data-effect"]
+        for tr in tree.by_id("attribution").find_all("tr")
+        if "data-effect" in tr.attrs and tr.attrs["data-effect"] not in hidden
+    ]
+    assert sorted(hidden + shown) == sorted(s.effect for s in r.steps)
+    steps = {s.effect: s for s in r.steps}
+    assert hidden and all(steps[e].torque == 0 and not steps[e].explains for e in hidden)
+    assert all(steps[e].torque > 0 or steps[e].explains for e in shown)
+
+
+def test_one_file_names_what_the_libraries_read_differently() -> None:
+    r = crosscheck.run(erd.find("bolt"), n=50)
+    assert not r.passed and r.differences
+    banner = " ".join(_page(r).by_id("verdict").text().split())
+    d = r.differences[0]
+    assert f"Differs first: body {d.body!r} (joint {d.joint}), its {d.quantity}: MuJoCo reads" in (
+        banner
+    )
+    assert f"likely {d.cause}" in banner

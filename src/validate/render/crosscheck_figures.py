@@ -1,17 +1,45 @@
 """The cross-check's figure: the largest gap as loaded and after each attribution step.
 
 Like :mod:`validate.render.run_figures`, it draws from the result alone and returns an
-SvgFigure with a stable id; :func:`validate.render.html.crosscheck_page` places it.
+SvgFigure with a stable id; :func:`validate.render.crosscheck_page.page` places it.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from validate.render.figures import SvgFigure, new_figure, style, svg_figure
+from validate.render.figures import SvgFigure, new_figure, sci, style, svg_figure
 
 if TYPE_CHECKING:  # the type only: drawing imports no engine
     from validate.crosscheck import Crosscheck
+
+
+def caption(r: Crosscheck) -> str:
+    """What the figure shows of this cross-check: the gap as loaded against the bound,
+    what removing the effects it is made of leaves, and what that means."""
+    plain, left, bound = r.plain.max, r.remaining.max, r.bound
+    text = (
+        f"Each bar is the largest gap over the {r.n_states} states with that effect and all "
+        f"to its left removed; the dashed line is the bound, {sci(bound)} N·m. As loaded the "
+        f"gap is {sci(plain)} N·m, "
+    )
+    if plain <= bound:
+        text += "within the bound: the libraries agree with the model as it is."
+    else:
+        made_of = ", ".join(r.explained_by) or "no effect removed"
+        text += f"{sci(plain / bound)} times the bound; it is made of: {made_of}."
+    if left <= bound:
+        text += (
+            f" With every effect removed {sci(left)} N·m remains, under the bound: the two "
+            "libraries read the same rigid-body dynamics."
+        )
+    else:
+        where = r.differences[0].short() if r.differences else "no body differs"
+        text += (
+            f" With every effect removed {sci(left)} N·m remains, {sci(left / bound)} times the "
+            f"bound: the rigid-body dynamics differ ({where})."
+        )
+    return text
 
 
 def gap_figure(r: Crosscheck) -> SvgFigure:
@@ -21,20 +49,15 @@ def gap_figure(r: Crosscheck) -> SvgFigure:
     floor = min(v for v in [*values, r.bound] if v > 0) / 10 if any(values) else 1e-17
     with style("fig-gap"):
         # The run page's figure width, so both pages set figures at one scale.
-        fig = new_figure(10.0, 3.6, left=0.9, bottom=0.8, top=0.3)
+        fig = new_figure(10.0, 3.9, left=0.9, bottom=0.8, top=0.6)
         ax = fig.add_subplot()
         ax.bar(range(len(values)), [max(v, floor) for v in values], color="#3a6ea5")
         ax.axhline(r.bound, color="#a11", linestyle="--", label=f"bound {r.bound:.3g} N·m")
         ax.set_yscale("log")
         ax.set_xticks(range(len(values)), labels, rotation=20)
         ax.set_ylabel("max |τ_MuJoCo − τ_RNEA| [N·m]")
-        ax.legend(loc="upper right")
+        # Above the axes, where no bar can be.
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), frameon=False)
         return svg_figure(
-            "fig-gap",
-            fig,
-            title="The gap as each effect is removed in turn",
-            caption="Each bar is the largest gap over the states with that effect and all "
-            "to its left removed. An effect is part of the gap when removing it moves the "
-            "gap by more than the bound on some state, alone or in turn, whether or not "
-            "the largest gap falls. The last bar must fall below the dashed bound.",
+            "fig-gap", fig, title="The gap as each effect is removed in turn", caption=caption(r)
         )

@@ -12,7 +12,7 @@ import math
 import os
 import shlex
 from collections.abc import Sequence
-from datetime import UTC, datetime
+from datetime import datetime
 from functools import cache
 from importlib import metadata
 from pathlib import Path
@@ -25,7 +25,7 @@ from markupsafe import Markup
 from validate import provenance
 from validate.checks.check import Check
 from validate.outputs import PAGE_MARKER
-from validate.render import crosscheck_figures, engines_figures, run_figures, study_figures
+from validate.render import engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results, StudyResults
@@ -247,7 +247,8 @@ def crosscheck_page(
     command: str | None = None,
     date: datetime | None = None,
 ) -> str:
-    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the JSON.
+    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the
+    JSON (:mod:`validate.render.crosscheck_page`).
 
     Args:
         result: The cross-check to show; a failing one gets its page too, marked FAIL.
@@ -256,19 +257,9 @@ def crosscheck_page(
         command: The command line, for provenance; the footer omits it when None.
         date: When the cross-check was made (aware datetime); omitted when None.
     """
-    failed = failed_rows(result.checks)
-    template = _environment().get_template("crosscheck.html.j2")
-    return template.render(
-        verdict_word="PASS" if result.passed else "FAIL",
-        dated=date is not None,
-        r=result,
-        failed=failed,
-        environment=result.environment,
-        model_name=Path(result.model_path).name,
-        provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
-        gap_figure=crosscheck_figures.gap_figure(result),
-        json_href=json_link(page, json_path) if json_path is not None else None,
-    )
+    from validate.render import crosscheck_page
+
+    return crosscheck_page.page(result, page, json_path=json_path, command=command, date=date)
 
 
 def engines_page(
