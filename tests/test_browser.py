@@ -28,7 +28,7 @@ from websockets.sync.client import ClientConnection, connect
 
 from validate import crosscheck, outputs
 from validate.crosscheck import erd, sweep
-from validate.render import html
+from validate.render import crosscheck_page, crosscheck_sweep, html
 
 FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -253,7 +253,7 @@ def test_crosscheck_page_renders_in_chromium_like_the_run_page(page: Path, tmp_p
     json_path = tmp_path / "crosscheck.json"
     json_path.write_text(result.to_json(), "utf-8")
     xc_page = outputs.page_path(json_path)
-    outputs.write_atomic(xc_page, html.crosscheck_page(result, xc_page, json_path=json_path))
+    outputs.write_atomic(xc_page, crosscheck_page.page(result, xc_page, json_path=json_path))
     with browser(tmp_path / "profile", tmp_path / "chromium.log") as tab:
         open_page(tab, page)
         run_family = tab.evaluate(FAMILY.replace("{table}", "table.checks"))
@@ -294,7 +294,7 @@ def test_sweep_page_renders_in_chromium_like_the_run_page(page: Path, tmp_path: 
     json_path = tmp_path / "crosscheck-erd-all.json"
     json_path.write_text(found_sweep.to_json(), "utf-8")
     sweep_page = outputs.page_path(json_path)
-    text = html.crosscheck_sweep_page(found_sweep, sweep_page, json_path=json_path,
+    text = crosscheck_sweep.page(found_sweep, sweep_page, json_path=json_path,
                                       command="python -m validate crosscheck --erd all",
                                       date=datetime.now(UTC))  # fmt: skip
     outputs.write_atomic(sweep_page, text)

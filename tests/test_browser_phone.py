@@ -1,7 +1,9 @@
 """Every page type on a phone: headless Chromium at 420 px (mobile emulation) must not
 scroll sideways, must keep every figure's text at 9 px or more, and the Euler FAIL page
-must name the one command to rerun, `--integrator rk4`. Screenshots of every page type at
-1400 and 420 px are saved under pytest's tmp dir for a person to look at.
+must name the one command to rerun, `--integrator rk4` (the --against FAIL page the value
+to edit, the sweep its failing robot's own command, track's Euler FAIL its rerun).
+Screenshots of every page type at 1400 and 420 px are saved under pytest's tmp dir for a
+person to look at.
 
 The engines page is drawn from a made-up side by side (its layout is the question here,
 not Warp's numbers: the Warp extra is optional); the others from real runs.
@@ -12,16 +14,20 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from test_browser import DevTools, browser, problems
+from test_crosscheck_parity import URDF, _faulty
 
-from validate import crosscheck, outputs, pipeline, sidebyside
+from validate import crosscheck, outputs, pipeline, sidebyside, track
 from validate.checks.check import CheckId, find
 from validate.crosscheck import erd, sweep
 from validate.engines.mujoco_warp import EngineInfo
-from validate.render import html
+from validate.render import crosscheck_page, crosscheck_sweep, html, track_page
+from validate.results import to_json
 from validate.task.scenario import default_model_path, load_named
+from validate.task.track import Track
 
 PHONE, DESKTOP = 420, 1400
 NOW = datetime.now(UTC)
@@ -41,13 +47,14 @@ LAYOUT = """(() => {
     verdictRight: Math.max(...[...document.querySelectorAll('td.verdict')].map(
       td => td.getBoundingClientRect().right), 0),
     rerun: document.getElementById('rerun')?.textContent ?? null,
+    edit: document.getElementById('edit')?.textContent ?? null,
   };
 })()"""
 
 
 def _write(folder: Path, name: str, result, render) -> Path:
     json_path = folder / f"{name}.json"
-    json_path.write_text(result.to_json(), "utf-8")
+    json_path.write_text(to_json(result), "utf-8")
     page = outputs.page_path(json_path)
     outputs.write_atomic(page, render(page, json_path))
     return page
@@ -78,7 +85,16 @@ def pages(tmp_path_factory: pytest.TempPathFactory, example3a_results) -> dict[s
     euler = pipeline.run(sc.with_options(integrator="euler"), model_path=default_model_path())
     study = pipeline.convergence_study(sc, model_path=default_model_path())
     xc = crosscheck.run(erd.find("double_pendulum_simple"), n=50)
-    robots = sweep.sweep(["double_pendulum_simple", "bolt"], n=50)
+    # A sweep with a failure, a pass and a refusal (its fold and each row's command).
+    robots = sweep.sweep(["double_pendulum_simple", "bolt", "alex_psyonic_hands"], n=50)
+    # --against: MuJoCo's MJCF of a URDF with one body 1 % heavier (the edit banner).
+    urdf, mjcf = folder / "arm3.urdf", folder / "arm3.xml"
+    urdf.write_text(URDF)
+    mujoco.mj_saveLastXML(str(mjcf), mujoco.MjModel.from_xml_path(str(urdf)))
+    mjcf.write_text(_faulty(mjcf.read_text(), "mass"))
+    against = crosscheck.run(mjcf, against=urdf, n=50)
+    tracked = track.run(Track(robot="ur5_robot", integrator="euler"),
+                        urdf=erd.find("ur5_robot"))  # fmt: skip
     run = "python -m validate example3a"
 
     def run_page(results, command):
@@ -93,10 +109,15 @@ def pages(tmp_path_factory: pytest.TempPathFactory, example3a_results) -> dict[s
                                                          json_path=j, command="engines",
                                                          date=NOW)),
         "crosscheck": _write(folder, "crosscheck", xc,
-                             lambda p, j: html.crosscheck_page(xc, p, json_path=j)),
+                             lambda p, j: crosscheck_page.page(xc, p, json_path=j)),
         "sweep": _write(folder, "crosscheck-erd", robots,
-                        lambda p, j: html.crosscheck_sweep_page(robots, p, json_path=j,
+                        lambda p, j: crosscheck_sweep.page(robots, p, json_path=j,
                                                                 command="sweep", date=NOW)),
+        "crosscheck-against": _write(folder, "crosscheck-against", against,
+                                     lambda p, j: crosscheck_page.page(against, p, json_path=j)),
+        "track-euler": _write(folder, "track", tracked,
+                              lambda p, j: track_page.page(tracked, p, json_path=j, date=NOW,
+                                                           command="track ur5_robot")),
         "convergence": _write(folder, "convergence", study,
                               lambda p, j: html.convergence_page(
                                   study, p, json_path=j, date=NOW,
@@ -132,4 +153,7 @@ def test_no_page_scrolls_sideways_on_a_phone(pages: dict[str, Path], tmp_path: P
             assert layout["smallestFigureText"] >= 9 - 1e-6, f"{key}: figure text {layout}"
     assert found[f"run-euler@{PHONE}"]["rerun"].endswith("--integrator rk4")
     assert found[f"run@{PHONE}"]["rerun"] is None
+    assert "the mass of body 'fore'" in found[f"crosscheck-against@{PHONE}"]["edit"]
+    assert found[f"sweep@{PHONE}"]["rerun"].endswith("--erd bolt")
+    assert found[f"track-euler@{PHONE}"]["rerun"].startswith("track ur5_robot")
     print(f"screenshots: {tmp_path}")

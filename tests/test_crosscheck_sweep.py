@@ -10,7 +10,7 @@ from datetime import UTC, datetime
 from validate import crosscheck
 from validate.__main__ import main
 from validate.crosscheck import erd, sweep
-from validate.render import html
+from validate.render import crosscheck_page, crosscheck_sweep
 
 SMALL = ["double_pendulum_simple", "double_pendulum", "TwoDofs"]
 
@@ -60,10 +60,10 @@ def test_the_page_is_the_run_pages_family_and_names_files_from_the_robots_folder
     # Markup only (tests/test_browser.py renders it): the base template's stylesheet, as
     # on a cross-check page; a refusal names its file from the robots folder.
     s = sweep.sweep(["double_pendulum_simple", "alex_psyonic_hands"], n=30)
-    page = html.crosscheck_sweep_page(
+    page = crosscheck_sweep.page(
         s, tmp_path / "sweep.html", json_path=None, command="sweep", date=datetime.now(UTC)
     )
-    single = html.crosscheck_page(
+    single = crosscheck_page.page(
         crosscheck.run(erd.find("double_pendulum_simple"), n=30), tmp_path / "x.html",
         json_path=None,
     )  # fmt: skip

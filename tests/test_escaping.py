@@ -19,7 +19,7 @@ from test_crosscheck_parity import URDF
 
 from validate.__main__ import main
 from validate.crosscheck import sweep
-from validate.render import html
+from validate.render import crosscheck_sweep
 
 EVIL = "<img src=x onerror=alert(1)>"
 ESCAPED = "&lt;img src=x onerror=alert(1)&gt;"
@@ -107,7 +107,7 @@ def test_the_sweep_page_escapes_robot_names_paths_and_reasons(
     monkeypatch.setattr(sweep.erd, "find", files.__getitem__)
     s = sweep.sweep(list(files), n=30)
     assert [r.verdict for r in s.rows] == ["FAIL", "REFUSED"]
-    page = html.crosscheck_sweep_page(
+    page = crosscheck_sweep.page(
         s, tmp_path / "sweep.html", json_path=None, command=f"crosscheck {EVIL}",
         date=datetime.now(UTC),
     )  # fmt: skip

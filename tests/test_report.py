@@ -24,7 +24,7 @@ from validate.__main__ import main
 from validate.arm.printed_equations import EQUATIONS
 from validate.crosscheck import Crosscheck, erd
 from validate.errors import ValidateError
-from validate.render import figures, html, mathml
+from validate.render import crosscheck_page, figures, html, mathml
 from validate.render import run_figures as plots
 from validate.render.table import TABLE_COLUMNS
 from validate.task import scenario
@@ -494,7 +494,7 @@ def pendulum() -> Crosscheck:
 
 def test_both_pages_carry_the_marker_and_the_same_stylesheet(written, pendulum, tmp_path) -> None:
     run_text = written[0].read_text("utf-8")
-    xc_text = html.crosscheck_page(pendulum, tmp_path / "x.html", json_path=tmp_path / "x.json")
+    xc_text = crosscheck_page.page(pendulum, tmp_path / "x.html", json_path=tmp_path / "x.json")
     css = html.stylesheet()
     assert "validate" in css and ".banner" in css and "math" in css
     for text in (run_text, xc_text):
@@ -516,7 +516,7 @@ def test_crosscheck_page_says_what_the_json_says(pendulum, tmp_path) -> None:
     json_path = tmp_path / "crosscheck.json"
     json_path.write_text(pendulum.to_json(), "utf-8")
     doc = json.loads(json_path.read_text("utf-8"))
-    tree = parse(html.crosscheck_page(pendulum, page, json_path=json_path))
+    tree = parse(crosscheck_page.page(pendulum, page, json_path=json_path))
     assert tree.by_id("verdict-word").text().strip() == ("PASS" if doc["passed"] else "FAIL")
     assert tree.by_id("verdict-line").text() == doc["verdict"]
     assert tree.find_all("title")[0].text().startswith("PASS")
@@ -552,7 +552,7 @@ def test_crosscheck_page_escapes_a_hostile_model_path_and_joint_name(pendulum) -
         notes=(evil,),
         environment=dataclasses.replace(pendulum.environment, model_path=f"/tmp/{evil}/m.urdf"),
     )
-    text = html.crosscheck_page(hostile, Path("page.html"), json_path=None,
+    text = crosscheck_page.page(hostile, Path("page.html"), json_path=None,
                                 command=f"validate crosscheck {evil}", date=DATE)  # fmt: skip
     assert "<b onclick" not in text and "<i>" not in text
     assert "&lt;b onclick=&#34;x()&#34;&gt;bold&lt;/b&gt; &amp; &lt;i&gt;" in text

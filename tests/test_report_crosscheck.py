@@ -18,7 +18,7 @@ from test_report import Node, parse
 from validate import crosscheck, provenance
 from validate.crosscheck import erd
 from validate.crosscheck.sweep import Row, Sweep
-from validate.render import crosscheck_sweep, html
+from validate.render import crosscheck_page, crosscheck_sweep
 from validate.render.figures import sci
 from validate.task.scenario import default_model_path
 
@@ -100,7 +100,7 @@ def test_each_row_has_the_command_that_reproduces_it(rows) -> None:
 
 def test_the_page_puts_failures_first_folds_refusals_and_gives_each_its_command(rows) -> None:
     s = _sweep(rows)
-    tree = parse(html.crosscheck_sweep_page(s, Path("p.html"), json_path=None,
+    tree = parse(crosscheck_sweep.page(s, Path("p.html"), json_path=None,
                                             command=COMMAND, date=NOW))  # fmt: skip
     table = tree.by_id("robots").find_all("tbody")[0].find_all("tr")
     assert [r.attrs["data-robot"] for r in table] == ["gamma", "alpha", "epsilon"]
@@ -126,7 +126,7 @@ def test_a_bound_and_its_ratio_where_the_rows_carry_the_bound(rows) -> None:
         BoundRow(**r.__dict__, bound=2.2e-5 if r.verdict != "REFUSED" else math.nan) for r in rows
     )
     s = _sweep(bounded)
-    tree = parse(html.crosscheck_sweep_page(s, Path("p.html"), json_path=None,
+    tree = parse(crosscheck_sweep.page(s, Path("p.html"), json_path=None,
                                             command=COMMAND, date=NOW))  # fmt: skip
     gamma = tree.by_id("robot-1")
     (ratio,) = [td for td in gamma.find_all("td") if "ratio" in td.classes()]
@@ -168,7 +168,7 @@ def arm3(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 
 def _page(r: crosscheck.Crosscheck) -> Node:
-    return parse(html.crosscheck_page(r, Path("p.html"), json_path=None, command="c", date=NOW))
+    return parse(crosscheck_page.page(r, Path("p.html"), json_path=None, command="c", date=NOW))
 
 
 def test_against_says_same_robot_in_words_with_both_files_and_hashes(arm3) -> None:

@@ -50,7 +50,7 @@ def crosscheck(
     """
     from validate import crosscheck as xc
     from validate.crosscheck import erd
-    from validate.render import crosscheck_sweep, html, text
+    from validate.render import crosscheck_page, crosscheck_sweep, text
 
     xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
     if model is None and erd_name == "list":
@@ -77,7 +77,7 @@ def crosscheck(
             )  # fmt: skip
         page_text = None
         if page is not None:
-            page_text = html.crosscheck_sweep_page(
+            page_text = crosscheck_sweep.page(
                 found, page, json_path=json_path, command=command, date=started
             )
         write(json_path, found.to_json(), page, page_text)
@@ -101,7 +101,7 @@ def crosscheck(
     )  # fmt: skip
     page_text = None
     if page is not None:
-        page_text = html.crosscheck_page(
+        page_text = crosscheck_page.page(
             result, page, json_path=json_path, command=command, date=started
         )
     write(json_path, result.to_json(), page, page_text)

@@ -2,9 +2,10 @@
 
 One template family: `base.html.j2` (the head with the generator marker and the one
 stylesheet, `style.css`; the header; the provenance footer), extended by `report.html.j2`
-(a run) and `crosscheck.html.j2` (a cross-check), with the pieces they share in
-`macros.html.j2`. Each page is self-contained (inline SVG figures, inline style, MathML
-equations, no script) and reads only the results; no physics is computed here."""
+(a run), `crosscheck.html.j2` and the others (drawn by `crosscheck_page`,
+`crosscheck_sweep`, `track_page`), with the pieces they share in `macros.html.j2`. Each
+page is self-contained (inline SVG figures, inline style, MathML equations, no script)
+and reads only the results; no physics is computed here."""
 
 from __future__ import annotations
 
@@ -31,8 +32,6 @@ from validate.render.table import TABLE_COLUMNS
 from validate.results import Results, StudyResults
 
 if TYPE_CHECKING:
-    # Annotations only: the cross-check imports Pinocchio, which a run's page must not load.
-    from validate.crosscheck import Crosscheck
     from validate.sidebyside import SideBySide
 
 _DEG = 180.0 / math.pi
@@ -239,29 +238,6 @@ def json_link(page: Path, json_path: Path) -> str:
     return quote(Path(relative).as_posix())
 
 
-def crosscheck_page(
-    result: Crosscheck,
-    page: Path,
-    *,
-    json_path: Path | None,
-    command: str | None = None,
-    date: datetime | None = None,
-) -> str:
-    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the
-    JSON (:mod:`validate.render.crosscheck_page`).
-
-    Args:
-        result: The cross-check to show; a failing one gets its page too, marked FAIL.
-        page: Where the HTML will be written (the JSON link is relative to it).
-        json_path: The JSON results to link to, or None.
-        command: The command line, for provenance; the footer omits it when None.
-        date: When the cross-check was made (aware datetime); omitted when None.
-    """
-    from validate.render import crosscheck_page
-
-    return crosscheck_page.page(result, page, json_path=json_path, command=command, date=date)
-
-
 def engines_page(
     r: SideBySide, page: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
@@ -289,24 +265,6 @@ def engines_page(
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
-
-
-def crosscheck_sweep_page(
-    sweep: Any, page: Path, *, json_path: Path | None, command: str, date: datetime
-) -> str:
-    """The page of `crosscheck --erd all` and `crosscheck PATH...`: one row per robot,
-    FAIL first, the refusals grouped by cause (:mod:`validate.render.crosscheck_sweep`).
-
-    Args:
-        sweep: A :class:`validate.crosscheck.sweep.Sweep`.
-        page: Where the HTML will be written (the JSON link is relative to it).
-        json_path: The JSON summary to link to, or None.
-        command: The command line, for provenance and each row's own command.
-        date: When the sweep was made (aware datetime).
-    """
-    from validate.render import crosscheck_sweep
-
-    return crosscheck_sweep.page(sweep, page, json_path=json_path, command=command, date=date)
 
 
 environment = _environment  # the one jinja environment, for the other page modules

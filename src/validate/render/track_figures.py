@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from validate.checks.check import CheckId
 from validate.render.figures import (
     TOLERANCE,
     SvgFigure,
@@ -16,6 +17,7 @@ from validate.render.figures import (
     mark_switches,
     new_figure,
     plot_indices,
+    sci,
     style,
     svg_figure,
 )
@@ -37,7 +39,7 @@ def _error(r: TrackResults) -> SvgFigure:
     s = r.series
     fig_id = "fig-track-error"
     with style(fig_id):
-        fig = new_figure(7.0, 3.0)
+        fig = new_figure(7.0, 3.0, left=1.0)  # room for 0.00020 and the axis' label
         ax = fig.add_subplot()
         k = plot_indices(s.error)
         line(ax, s.t[k], s.error[k], color="#0072B2", label="distance from the line's point")
@@ -46,13 +48,15 @@ def _error(r: TrackResults) -> SvgFigure:
         ax.set_xlabel("t [s]")
         ax.set_ylabel("error [m]")
         ax.legend(loc="upper left")
-        passed = r.max_error_m <= r.tracking_tolerance_m
+        tol = r.tracking_tolerance_m
+        verdict = (
+            "within" if r.max_error_m <= tol else f"{sci(r.max_error_m / tol)} times"
+        ) + f" the {sci(tol)} m tolerance (dashed)"
         caption = (
-            f"The simulated frame's distance from the commanded point at dt = "
-            f"{r.settings.dt:g} s: largest {r.max_error_m:.3g} m, "
-            + ("within" if passed else "above")
-            + f" the {r.tracking_tolerance_m:.3g} m tolerance (dashed). Open loop, an integrator's "
-            "error grows over the move; the dotted lines are the profile's switch times."
+            f"The simulated frame's distance from the commanded point, {r.settings.integrator} "
+            f"at dt = {r.settings.dt:g} s: largest {sci(r.max_error_m)} m, {verdict}. Open "
+            "loop, an integrator's error grows over the move; the dotted lines are the "
+            "profile's switch times."
         )
         return svg_figure(fig_id, fig, title="Tracking error of the frame", caption=caption)
 
@@ -61,7 +65,7 @@ def _order(r: TrackResults) -> SvgFigure:
     ref = r.refinement
     fig_id = "fig-track-order"
     with style(fig_id):
-        fig = new_figure(4.6, 3.2)
+        fig = new_figure(7.0, 3.0)  # the page's width, as the others: its text at their size
         ax = fig.add_subplot()
         dts, errs = np.array(ref.dts), np.array(ref.errors)
         ax.loglog(dts, errs, "o-", color="#0072B2", label="largest error")
@@ -72,10 +76,16 @@ def _order(r: TrackResults) -> SvgFigure:
         ax.set_xlabel("dt [s]")
         ax.set_ylabel("error [m]")
         ax.legend(loc="lower right")
+        shown = ", ".join(f"{sci(e)} m at {dt:g} s" for e, dt in zip(errs, dts, strict=True))
+        order = (
+            f"too close to round-off for an order ({sci(ref.floor)} {ref.unit})"
+            if not np.isfinite(ref.observed_order)
+            else f"falling at order {ref.observed_order:.3g}, where {r.settings.integrator} "
+            f"gives {ref.expected_order}"
+        )
         caption = (
-            f"The largest error at dt, dt/2 and dt/4 (observed order {ref.observed_order:.3g}, "
-            f"expected {ref.expected_order}): an integrator's error falls along the reference "
-            "slope; an error of the model's physics stays level."
+            f"The largest error: {shown}, {order}. An integrator's error falls along the "
+            "reference slope; an error of the model's physics stays level."
         )
         return svg_figure(fig_id, fig, title="Error against dt", caption=caption)
 
@@ -134,8 +144,15 @@ def _torques(r: TrackResults) -> SvgFigure:
         ax.set_xlabel("t [s]")
         ax.set_ylabel("largest difference [N·m]")
         ax.legend(loc="upper left")
+        found = {c.name: c for c in r.checks}
+        parts = []
+        for name, gap in ((CheckId.TRACK_TORQUE_CRBA, s.tau_crba_gap),
+                          (CheckId.TRACK_TORQUE_MJ_INVERSE, s.tau_mj_gap)):  # fmt: skip
+            c = found.get(name)
+            bound = f" (tolerance {sci(c.tolerance)} N·m)" if c is not None else ""
+            parts.append(f"{name.split(' vs ')[1]} at most {sci(float(np.max(gap)))} N·m{bound}")
         caption = (
             "How far the other two torque computations are from RNEA's at each state (the "
-            "largest over the joints): round-off when the models agree."
+            f"largest over the joints): {'; '.join(parts)}. Round-off when the models agree."
         )
         return svg_figure(fig_id, fig, title="Torques three ways", caption=caption)

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from validate import provenance
 from validate.render import track_figures
-from validate.render.html import environment, failed_rows, json_link
+from validate.render.html import advice, environment, failed_rows, json_link
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -29,6 +29,7 @@ def page(
             r=r,
             s=r.settings,
             failed=failed,
+            advice=advice(r.checks, command),
             tolerance=r.tracking_tolerance_m,
             environment=r.environment,
             provenance=provenance.collect(command=command, date=date),
