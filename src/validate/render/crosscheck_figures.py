@@ -52,7 +52,7 @@ def gap_figure(r: Crosscheck) -> SvgFigure:
         fig = new_figure(10.0, 3.9, left=0.9, bottom=0.8, top=0.6)
         ax = fig.add_subplot()
         ax.bar(range(len(values)), [max(v, floor) for v in values], color="#3a6ea5")
-        ax.axhline(r.bound, color="#a11", linestyle="--", label=f"bound {r.bound:.3g} N·m")
+        ax.axhline(r.bound, color="#a11", linestyle="--", label=f"bound {sci(r.bound)} N·m")
         ax.set_yscale("log")
         ax.set_xticks(range(len(values)), labels, rotation=20)
         ax.set_ylabel("max |τ_MuJoCo − τ_RNEA| [N·m]")
