@@ -2,9 +2,10 @@
 
 One template family: `base.html.j2` (the head with the generator marker and the one
 stylesheet, `style.css`; the header; the provenance footer), extended by `report.html.j2`
-(a run) and `crosscheck.html.j2` (a cross-check), with the pieces they share in
-`macros.html.j2`. Each page is self-contained (inline SVG figures, inline style, MathML
-equations, no script) and reads only the results; no physics is computed here."""
+(a run), `crosscheck.html.j2` and the others (drawn by `crosscheck_page`,
+`crosscheck_sweep`, `track_page`), with the pieces they share in `macros.html.j2`. Each
+page is self-contained (inline SVG figures, inline style, MathML equations, no script)
+and reads only the results; no physics is computed here."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import math
 import os
 import shlex
 from collections.abc import Sequence
-from datetime import UTC, datetime
+from datetime import datetime
 from functools import cache
 from importlib import metadata
 from pathlib import Path
@@ -25,14 +26,12 @@ from markupsafe import Markup
 from validate import provenance
 from validate.checks.check import Check
 from validate.outputs import PAGE_MARKER
-from validate.render import crosscheck_figures, engines_figures, run_figures, study_figures
+from validate.render import engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.results import Results, StudyResults
 
 if TYPE_CHECKING:
-    # Annotations only: the cross-check imports Pinocchio, which a run's page must not load.
-    from validate.crosscheck import Crosscheck
     from validate.sidebyside import SideBySide
 
 _DEG = 180.0 / math.pi
@@ -53,7 +52,10 @@ def number(x: float, digits: int = 3, *, scientific: bool = False) -> Markup:
     if x == 0 or (not scientific and x.is_integer() and abs(x) < 1e6):
         return Markup(f"{x:.0f}")
     if not scientific and 1e-3 <= abs(x) < 1e4:
-        return Markup(f"{x:.{digits}g}".replace("-", _MINUS))
+        # 6432.1 -> 6430, not the 6.43e+03 that "g" gives past `digits` integer digits.
+        places = digits - 1 - math.floor(math.log10(abs(x)))
+        text = f"{round(x, places):.{max(places, 0)}f}" if places <= 0 else f"{x:.{digits}g}"
+        return Markup(text.replace("-", _MINUS))
     mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
     mantissa = mantissa.rstrip("0").rstrip(".").replace("-", _MINUS)
     power = str(int(exponent)).replace("-", _MINUS)
@@ -236,38 +238,6 @@ def json_link(page: Path, json_path: Path) -> str:
     return quote(Path(relative).as_posix())
 
 
-def crosscheck_page(
-    result: Crosscheck,
-    page: Path,
-    *,
-    json_path: Path | None,
-    command: str | None = None,
-    date: datetime | None = None,
-) -> str:
-    """The cross-check's page, as HTML for writing at `page` beside (and linking to) the JSON.
-
-    Args:
-        result: The cross-check to show; a failing one gets its page too, marked FAIL.
-        page: Where the HTML will be written (the JSON link is relative to it).
-        json_path: The JSON results to link to, or None.
-        command: The command line, for provenance; the footer omits it when None.
-        date: When the cross-check was made (aware datetime); omitted when None.
-    """
-    failed = failed_rows(result.checks)
-    template = _environment().get_template("crosscheck.html.j2")
-    return template.render(
-        verdict_word="PASS" if result.passed else "FAIL",
-        dated=date is not None,
-        r=result,
-        failed=failed,
-        environment=result.environment,
-        model_name=Path(result.model_path).name,
-        provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
-        gap_figure=crosscheck_figures.gap_figure(result),
-        json_href=json_link(page, json_path) if json_path is not None else None,
-    )
-
-
 def engines_page(
     r: SideBySide, page: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
@@ -292,43 +262,6 @@ def engines_page(
             model_name=Path(r.environment.model_path).name,
             provenance=provenance.collect(command=command, date=date),
             figures=engines_figures.figures(r),
-            json_href=json_link(page, json_path) if json_path is not None else None,
-        )
-    )
-
-
-def crosscheck_sweep_page(
-    sweep: Any, page: Path, *, json_path: Path | None, command: str, date: datetime
-) -> str:
-    """The page of `crosscheck --erd all`: one row per robot (a verdict or its reason).
-
-    Args:
-        sweep: A :class:`validate.crosscheck.sweep.Sweep`.
-        page: Where the HTML will be written (the JSON link is relative to it).
-        json_path: The JSON summary to link to, or None.
-        command: The command line, for provenance.
-        date: When the sweep was made (aware datetime).
-    """
-    counts = {v: sum(r.verdict == v for r in sweep.rows) for v in ("PASS", "FAIL", "REFUSED")}
-    failed = [(k, r.robot) for k, r in enumerate(sweep.rows, start=1) if r.verdict == "FAIL"]
-    # Each row's reason (or body difference) with its file named from the robots
-    # folder: the absolute path, repeated on every row, would set the column's width.
-    folder = sweep.environment.model_path
-    shown = [
-        (r.reason or r.where).replace(r.path, os.path.relpath(r.path, folder)) for r in sweep.rows
-    ]
-    return (
-        _environment()
-        .get_template("crosscheck_sweep.html.j2")
-        .render(
-            s=sweep,
-            counts=counts,
-            failed=failed,
-            shown=shown,
-            seconds=sum(r.seconds for r in sweep.rows),
-            dated=True,
-            environment=sweep.environment,
-            provenance=provenance.collect(command=command, date=date),
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
