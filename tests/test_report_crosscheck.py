@@ -48,13 +48,6 @@ def _inertia(link: str) -> str:
 NO_JOINTS = "model file FILE has no joints: its 2 links are welded to the world; pass a model"
 
 
-@dataclasses.dataclass(frozen=True)
-class BoundRow(Row):
-    """A row that carries the bound it was judged by (the sweep's Row may come to)."""
-
-    bound: float = math.nan
-
-
 @pytest.fixture(scope="module")
 def rows() -> tuple[Row, ...]:
     return (
@@ -123,7 +116,7 @@ def test_the_page_puts_failures_first_folds_refusals_and_gives_each_its_command(
 
 def test_a_bound_and_its_ratio_where_the_rows_carry_the_bound(rows) -> None:
     bounded = tuple(
-        BoundRow(**r.__dict__, bound=2.2e-5 if r.verdict != "REFUSED" else math.nan) for r in rows
+        dataclasses.replace(r, bound=2.2e-5 if r.verdict != "REFUSED" else math.nan) for r in rows
     )
     s = _sweep(bounded)
     tree = parse(crosscheck_sweep.page(s, Path("p.html"), json_path=None,

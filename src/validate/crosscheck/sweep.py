@@ -45,6 +45,7 @@ class Row:
         seconds: Wall time of its cross-check [s].
         sha256: The URDF's hash.
         cautions: Its cross-check's cautions (self-collision, huge contact forces).
+        bound: The bound its rigid-body gap was judged by [N*m] (nan when refused).
     """
 
     robot: str
@@ -59,6 +60,7 @@ class Row:
     seconds: float
     sha256: str
     cautions: tuple[str, ...] = ()
+    bound: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -208,7 +210,7 @@ def _row(task: tuple[str, Path, dict[str, Any]]) -> Row:
         remaining=r.remaining.max,
         where="; ".join(where), reason="",
         seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
-        cautions=r.cautions.lines,
+        cautions=r.cautions.lines, bound=r.bound,
     )  # fmt: skip
 
 
