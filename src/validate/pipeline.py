@@ -15,7 +15,6 @@ import numpy as np
 from validate import provenance
 from validate.arm import closed_form, kinematics
 from validate.arm.params import Arm
-from validate.arrays import FloatArray
 from validate.checks import audit as audit_checks
 from validate.checks import conditioning, convergence, stability, study_warp
 from validate.checks import warnings as warning_checks
@@ -30,6 +29,8 @@ from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
 from validate.crosscheck import parser_finding
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
+from validate.engines.engine import DEFAULT
+from validate.engines.engine import get as engine_of
 from validate.errors import ValidateError
 from validate.progress import Progress, none
 from validate.results import IdentifiedArm, Results, Series, Settings, StudyResults, TableRow
@@ -66,8 +67,9 @@ def run(
     Args:
         scenario: What to check and how to simulate it.
         model_path: The MJCF file of the arm.
-        engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp simulates and computes the
-            inverse-dynamics torques; the depth stages still use MuJoCo C).
+        engine: An `--engine` choice (:data:`validate.engines.engine.NAMES`): MuJoCo C,
+            or MuJoCo Warp, which then simulates and computes the inverse-dynamics
+            torques (the depth stages still use MuJoCo C).
         progress: Told each simulation and each stage of checks as it starts.
 
     Raises:
@@ -78,7 +80,7 @@ def run(
     convergence.require_quick_study(scenario.path, scenario.arm, scenario.dt)
     conditioning.refuse_unmeetable(scenario)  # a bound the open loop makes unmeetable
     evidence = gather(scenario, model_path=model_path, engine=engine, progress=progress)
-    info = mujoco_warp.info() if engine == "warp" else mujoco_warp.mujoco_c_info()
+    info = evidence.engine.info()
     # Warnings of the engine calls that report none of their own (terms, energies, the
     # round trip) are caught here, so the warnings check sees every MuJoCo call of the run.
     results: dict[Stage, Any] = {}
@@ -161,20 +163,9 @@ def gather(
     s = run_plan.states
     # Pinocchio's RNEA on MuJoCo's compiled parameters: no quirk of a parser can change them.
     pin_model = pinocchio_model.from_mujoco(model)
-    if engine == "warp":
-        # All states in one launch, one per Warp world; Warp raises no MuJoCo warnings.
-        tau_engine = mujoco_warp.inverse(model, s.theta, s.omega, s.alpha)
-        inverse_warnings: tuple[str, ...] = ()
-    else:
-        inverse = mujoco_model.inverse(model, s.theta, s.omega, s.alpha)
-        tau_engine, inverse_warnings = inverse.tau, inverse.warnings
-
-    def simulate(ctrl: FloatArray, dt: float) -> mujoco_sim.Rollout:
-        # ctrl is per joint (tau1, tau2); MuJoCo takes it per actuator.
-        return mujoco_sim.simulate(
-            model, s.theta[0], s.omega[0], mujoco_arm.controls(model, ctrl), dt=dt,
-            integrator=scenario.integrator,
-        )  # fmt: skip
+    eng = engine_of(engine)
+    # On Warp all states in one launch, one per world; Warp raises no MuJoCo warnings.
+    inverse = eng.inverse(model, s.theta, s.omega, s.alpha)
 
     # Solution verification: the same run at dt/2 and dt/4.
     dts = tuple(scenario.dt * f for f in RUN_DTS)
@@ -184,28 +175,18 @@ def gather(
     ]
     conditioning.refuse_torques(ctrls, run_plan.t_grid)  # > mjMAXVAL on the model's arm
     study_runs: dict[str, tuple[mujoco_sim.Rollout, ...]] = {}
-    if engine == "warp":
-        # The three timesteps as three Warp worlds stepping together: 4 n steps, not 7 n;
-        # the quick study's worlds of the same integrator step with them.
-        unit = convergence.time_unit(scenario.path, scenario.arm)
-        study_dts, _ = convergence.require_fit(
-            scenario.path, convergence.study_dts(scenario.path, scenario.dt, unit), unit=unit
-        )
-        same = study_warp.worlds(
-            model, scenario.path, facts.arm, elbow=scenario.elbow, dts=study_dts
-        )[scenario.integrator]
-        runs = mujoco_warp.simulate_refined(
-            model, s.theta[0], s.omega[0],
-            [*(mujoco_arm.controls(model, c) for c in ctrls), *same.ctrls],
-            dts=[*dts, *same.dts], integrator=scenario.integrator,
-        )  # fmt: skip
+    study = _study_worlds(scenario, model, facts.arm) if eng.float32 else None
+    # ctrl is per joint (tau1, tau2); MuJoCo takes it per actuator. On Warp the three
+    # timesteps are three worlds stepping together (4 n steps, not 7 n), and the float32
+    # quick study's worlds of the same integrator step with them.
+    progress(f"{scenario.integrator} at dt = {', '.join(f'{dt:g}' for dt in dts)} s", 0, RUN_STEPS)
+    runs = eng.simulate_refined(
+        model, (s.theta[0], s.omega[0]),
+        [*(mujoco_arm.controls(model, c) for c in ctrls), *(study.ctrls if study else ())],
+        dts=[*dts, *(study.dts if study else ())], integrator=scenario.integrator,
+    )  # fmt: skip
+    if study is not None:
         runs, study_runs[scenario.integrator] = runs[: len(dts)], runs[len(dts) :]
-    else:
-        simulated = []
-        for k, (c, dt) in enumerate(zip(ctrls, dts, strict=True)):
-            progress(f"{scenario.integrator} at dt = {dt:g} s", k, RUN_STEPS)
-            simulated.append(simulate(c, dt))
-        runs = tuple(simulated)
     reruns = [Rerun(dt=dt, ctrl=c, rollout=r) for c, dt, r in zip(ctrls, dts, runs, strict=True)]
     return Evidence(
         scenario=scenario,
@@ -215,13 +196,23 @@ def gather(
         pin_model=pin_model,
         parts=closed_form.torques(s.theta, s.omega, s.alpha, facts.arm),
         tau_rnea=pinocchio_model.rnea(pin_model, s.theta, s.omega, s.alpha),
-        tau_mujoco=tau_engine,
-        inverse_warnings=inverse_warnings,
+        tau_mujoco=inverse.tau,
+        inverse_warnings=inverse.warnings,
         rollout=runs[0],
         reruns=(reruns[1], reruns[2]),
-        engine=engine,
+        engine=eng,
         study_runs=study_runs,
     )
+
+
+def _study_worlds(scenario: Scenario, model: mujoco_model.Model, arm: Arm) -> study_warp.Worlds:
+    """The float32 quick study's worlds of the run's integrator (:mod:`study_warp`)."""
+    unit = convergence.time_unit(scenario.path, scenario.arm)
+    study_dts, _ = convergence.require_fit(
+        scenario.path, convergence.study_dts(scenario.path, scenario.dt, unit), unit=unit
+    )
+    found = study_warp.worlds(model, scenario.path, arm, elbow=scenario.elbow, dts=study_dts)
+    return found[scenario.integrator]
 
 
 def _series(evidence: Evidence, tracking: TrackingError) -> Series:
@@ -254,7 +245,7 @@ def convergence_study(
 
     Args:
         scenario: The task studied. model_path: The MJCF file of the arm.
-        engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo Warp,
+        engine: An `--engine` choice: on MuJoCo Warp (float32) the held-control variants,
             each integrator's runs at every timestep one batched launch over worlds.
 
     Raises:
@@ -262,12 +253,13 @@ def convergence_study(
             times leave too few of the study's steps to fit the orders.
     """
     dts = convergence.require_full_study(scenario.path, scenario.arm, scenario.dt)
+    eng = engine_of(engine)
     unit = convergence.time_unit(scenario.path, scenario.arm)
     model = mujoco_arm.load(model_path)
     facts = mujoco_arm.facts(model)
     path = scenario.path
     study = convergence.run(
-        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=engine,
+        model, path, facts.arm, elbow=scenario.elbow, dts=dts, unit=unit, engine=eng,
         progress=progress,
     )  # fmt: skip
     return StudyResults(
@@ -283,7 +275,7 @@ def convergence_study(
         environment=provenance.environment(model_path),
         # MuJoCo C's study JSON is as it was; Warp's records the engine that ran, under
         # the keys a run's settings use.
-        engine=_engine_settings(mujoco_warp.info()) if engine == "warp" else None,
+        engine=None if eng == DEFAULT else _engine_settings(eng.info()),
     )
 
 

@@ -74,11 +74,11 @@ def run_scenario(
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
         summary: Print only the verdict and the failing checks (`--summary`).
     """
-    if engine == "warp":
-        # Refused first, before anything is read or written, with the install command.
-        from validate.engines import mujoco_warp
+    # An engine that cannot run (Warp without its extra) is refused first, before anything
+    # is read or written, with the install command.
+    from validate.engines import engine as engines
 
-        mujoco_warp.require()
+    engines.get(engine)
     from validate import pipeline
     from validate.checks import conditioning, convergence
     from validate.render import html, text
@@ -289,10 +289,9 @@ def convergence(
         model, elbow, out, json_path, report, command: As for :func:`run_scenario`.
         engine: "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp, the optional extra).
     """
-    if engine == "warp":  # refused first, before anything is read or written
-        from validate.engines import mujoco_warp
+    from validate.engines import engine as engines
 
-        mujoco_warp.require()
+    engines.get(engine)  # refused first, before anything is read or written
     from validate import pipeline
     from validate.checks import convergence as study
     from validate.render import html, text

@@ -51,6 +51,7 @@ from validate.checks.study import (
     observed_order,
 )
 from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, reference_rk4
+from validate.engines.engine import DEFAULT, Engine
 from validate.engines.runs import Divergence, Rollout
 from validate.progress import Progress, none
 from validate.task import plan, trajectory
@@ -66,7 +67,7 @@ def run(
     dts: tuple[float, ...],
     unit: float,
     coarse: int = len(COARSE_FRACTIONS),
-    engine: str = "mujoco",
+    engine: Engine = DEFAULT,
     ran: Mapping[str, Sequence[Rollout]] | None = None,
     progress: Progress = none,
 ) -> ConvergenceStudy:
@@ -81,8 +82,8 @@ def run(
             duration and every switch time are left out.
         unit: The task's time unit [s] (:func:`time_unit`, of the scenario's arm).
         coarse: How many of the first `dts` enter the fourth-order fits only.
-        engine: "mujoco" (MuJoCo C), or "warp": the held-control variants on MuJoCo
-            Warp, batched over worlds and fitted above float32's floor
+        engine: The engine; on a float32 one (MuJoCo Warp) the held-control variants,
+            batched over worlds and fitted above float32's floor
             (:mod:`validate.checks.study_warp`).
         ran: On Warp, the rollouts of an integrator's study worlds that the run's own
             launch already made (pipeline.gather), by integrator.
@@ -92,7 +93,7 @@ def run(
             (:func:`require_fit`).
     """
     dts, coarse_steps = require_fit(path, dts, unit=unit, coarse=coarse)
-    if engine == "warp":
+    if engine.float32:
         return study_warp.run(
             model, path, arm, elbow=elbow, dts=dts, coarse_steps=coarse_steps,
             scale=path.position_scale, unit=unit, ran=ran,

@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from validate.arrays import FloatArray
     from validate.checks.check import Check
     from validate.engines import mujoco_model, mujoco_sim, pinocchio_model
+    from validate.engines.engine import Engine
     from validate.engines.mujoco_arm import ArmFacts
     from validate.task.plan import Plan
     from validate.task.scenario import Scenario
@@ -62,8 +63,8 @@ class Evidence:
         inverse_warnings: MuJoCo warnings of the `mj_inverse` pass.
         rollout: MuJoCo driven open loop by the plan's held controls.
         reruns: The same at dt/2 and dt/4.
-        engine: What simulated and computed `tau_mujoco`: "mujoco" (MuJoCo C, float64)
-            or "warp" (MuJoCo Warp, float32, whose checks take float32's bounds).
+        engine: What simulated and computed `tau_mujoco` (MuJoCo C or MuJoCo Warp):
+            the checks take the bounds of the precision it reports (`float32`).
         study_runs: On Warp, the quick study's worlds of the run's integrator, run as
             more worlds of the run's own launch, by integrator (empty otherwise).
     """
@@ -79,13 +80,13 @@ class Evidence:
     inverse_warnings: tuple[str, ...]
     rollout: mujoco_sim.Rollout
     reruns: tuple[Rerun, Rerun]
-    engine: str = "mujoco"
+    engine: Engine
     study_runs: Mapping[str, tuple[mujoco_sim.Rollout, ...]] = field(default_factory=dict)
 
     @property
     def float32(self) -> bool:
-        """Whether the engine computes in float32 (MuJoCo Warp)."""
-        return self.engine == "warp"
+        """Whether the engine computes in float32, as it reports (MuJoCo Warp)."""
+        return self.engine.float32
 
     @property
     def tau_analytic(self) -> FloatArray:

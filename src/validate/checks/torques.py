@@ -6,7 +6,7 @@ import numpy as np
 
 from validate.arm.closed_form import TorqueParts
 from validate.arrays import FloatArray
-from validate.checks import tolerances, tolerances_float32
+from validate.checks import precision, tolerances
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 
@@ -68,9 +68,9 @@ class TorqueStage(Stage):
         t = evidence.plan.states.t
         scale = parts_scale(evidence.parts)
         tol = tolerances.torque_tolerance(scale)
-        # MuJoCo Warp's mjw.inverse is float32: its bound is float32's (RNEA stays float64).
-        engine_tol = tolerances_float32.float32_torque_tolerance(scale) if evidence.float32 else tol
-        name = "mjw.inverse" if evidence.float32 else "mj_inverse"
+        # The engine's inverse dynamics takes its precision's bound (RNEA stays float64).
+        engine_tol = precision.torque_tolerance(evidence.engine, scale)
+        name = evidence.engine.inverse_name
         return (
             torque_agreement("RNEA", evidence.tau_analytic, evidence.tau_rnea, t, tol=tol),
             torque_agreement(name, evidence.tau_analytic, evidence.tau_mujoco, t, tol=engine_tol),

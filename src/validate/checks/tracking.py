@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.checks import conditioning, tolerances, tolerances_float32, verification
+from validate.checks import conditioning, precision, tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
 from validate.checks.stage import Evidence, Stage
 from validate.checks.verification import Refinement
@@ -67,33 +67,49 @@ ENGINES_HINT = "python -m validate engines compares Warp with MuJoCo C at the sa
 def float32_ceiling(r: Refinement, scenario: Scenario) -> float:
     """The largest end-effector error [m] the harness attributes to float32's round-off:
     the verification's float32 floor, 10 sqrt(N) 2^-24 X (N the finest rerun's steps, X
-    the path's largest coordinate; :func:`validate.checks.tolerances_float32.
-    float32_verification_floor`). Fixed by the task alone; within it refining dt cannot
-    tell float32 from a physics error, above it the error is not called float32's.
+    the path's largest coordinate; :func:`validate.checks.precision.verification_floor`).
+    Fixed by the task alone; within it refining dt cannot tell float32 from a physics
+    error, above it the error is not called float32's.
     """
     path = scenario.path
-    steps = round(path.duration / r.dts[-1])
-    return tolerances_float32.float32_verification_floor(path.position_scale, steps)
+    return precision.verification_floor(path.position_scale, round(path.duration / r.dts[-1]))
 
 
 def float32_floor(r: Refinement, scenario: Scenario) -> float | None:
-    """The error [m] a float32 engine stops at, when the reruns show it; else None.
+    """The error [m] a float32 engine stops at on the scenario's task, when the reruns
+    show it; else None (:func:`validate.checks.precision.float32_floor`)."""
+    path = scenario.path
+    steps = round(path.duration / r.dts[-1])
+    return precision.float32_floor(r, scale=path.position_scale, steps=steps)
 
-    Found from the runs, not assumed: from dt/2 to dt/4 the error stops shrinking at the
-    integrator's order (:func:`validate.checks.verification.stops_shrinking`), and it is
-    within what the harness attributes to float32 (:func:`float32_ceiling`). A float64 run
-    whose order is off would show the same; only float32 runs ask. The floor is the larger
-    of the two finer runs' errors (the smaller may be a lucky dip, which a tolerance set to
-    it would not reliably meet again), but never more than the run's own error at dt.
-    """
-    e = r.errors
-    if not all(math.isfinite(x) for x in e):
-        return None  # a diverged run is the stability check's, not a floor
-    order = r.expected_order
-    if not verification.stops_shrinking((r.dts[1], e[1]), (r.dts[2], e[2]), order=order):
-        return None
-    floor = max(e[1], e[2])
-    return min(floor, e[0]) if floor <= float32_ceiling(r, scenario) else None
+
+def float32_floor_advice(r: Refinement, floor: float, tol: Tolerance) -> str:
+    """What a failing tracking row says when a float32 engine's reruns stopped at `floor`
+    above the tolerance: no dt meets it, and which dt buys nothing."""
+    # Where the second-order truncation error alone would be the floor: a smaller dt buys
+    # nothing. From the coarsest run, by the integrator's order.
+    useful = min(r.dts[0] * (floor / r.errors[0]) ** (1.0 / r.expected_order), r.dts[0])
+    return (
+        f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
+        f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
+        f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
+        f"within the size float32's round-off leaves), so no dt meets "
+        f"{tol.value:.3g} m on Warp and one below {useful:.2g} s buys nothing: use a "
+        f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); refining "
+        f"dt cannot tell a physics error of that size from it ({ENGINES_HINT})"
+    )
+
+
+def float32_floor_note(r: Refinement, floor: float) -> str:
+    """What the order and vanishing rows add when the finer reruns reached float32's
+    floor and the runs were judged against the verification's float32 floor."""
+    return (
+        f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
+        "below it the error no longer shrinks with dt, whatever the physics, so the "
+        f"runs are judged against 10 sqrt(N) u X = {r.floor:.3g} m, the floor within "
+        "which no order is observable; an error of the physics within it would pass "
+        f"unseen ({ENGINES_HINT})"
+    )
 
 
 def tracking(
@@ -123,18 +139,7 @@ def tracking(
     cause = rerun = ""
     if not error <= tol.value:
         if floor is not None and floor > tol.value:
-            # Where the second-order truncation error alone would be the floor: a smaller
-            # dt buys nothing. From the coarsest run, by the integrator's order.
-            useful = min(r.dts[0] * (floor / r.errors[0]) ** (1.0 / r.expected_order), r.dts[0])
-            detail += (
-                f"; below what float32 reaches on this task: about {floor:.2g} m (the error "
-                f"is {r.errors[0]:.3g}, {r.errors[1]:.3g}, {r.errors[2]:.3g} m at dt = "
-                f"{r.dts[0]:g}, {r.dts[1]:g}, {r.dts[2]:g} s: it no longer shrinks with dt; "
-                f"within the size float32's round-off leaves), so no dt meets "
-                f"{tol.value:.3g} m on Warp and one below {useful:.2g} s buys nothing: use a "
-                f"looser tolerance (>= {floor:.2g} m) or --engine mujoco (float64); refining "
-                f"dt cannot tell a physics error of that size from it ({ENGINES_HINT})"
-            )
+            detail += float32_floor_advice(r, floor, tol)
         elif not vanishes:
             detail += NOT_VANISHING
         else:
@@ -176,11 +181,7 @@ class TrackingStage(Stage):
         scale = float(np.abs(p.states.path.p).max())
         steps = len(evidence.reruns[1].ctrl)
         # Below this the runs differ by round-off: float64's, or float32's on MuJoCo Warp.
-        floor = (
-            tolerances_float32.float32_state_floor(scale, steps)
-            if evidence.float32
-            else tolerances.roundoff_floor(scale, steps)
-        )
+        floor = precision.state_floor(evidence, scale, steps)
 
         # On float64 the runs are judged against the floor the open-loop task grows
         # round-off to (Warp's float32 floors are their own).
@@ -207,7 +208,7 @@ class TrackingStage(Stage):
         if evidence.float32 and float32_floor(refinement, evidence.scenario) is not None:
             # The reruns reached float32's floor: their differences are judged against the
             # floor of a verification (10 floors), within which no order is observable.
-            refinement = refine(tolerances_float32.float32_verification_floor(scale, steps))
+            refinement = refine(precision.verification_floor(scale, steps))
         summary = Tracking(
             max_error_m=float(norm.max()),
             rms_error_m=float(np.sqrt(np.mean(norm**2))),
@@ -242,13 +243,7 @@ class TrackingStage(Stage):
         if floor is not None:
             # The finest reruns reached float32's floor, and the runs were judged against
             # the verification's float32 floor (TrackingStage.run): the detail says so.
-            note = (
-                f"; the finer runs are at float32's floor on this task (about {floor:.2g} m): "
-                "below it the error no longer shrinks with dt, whatever the physics, so the "
-                f"runs are judged against 10 sqrt(N) u X = {r.floor:.3g} m, the floor within "
-                "which no order is observable; an error of the physics within it would pass "
-                f"unseen ({ENGINES_HINT})"
-            )
+            note = float32_floor_note(r, floor)
             order = dataclasses.replace(order, detail=order.detail + note)
             vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
         return (

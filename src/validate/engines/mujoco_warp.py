@@ -34,6 +34,7 @@ import mujoco
 import numpy as np
 
 from validate.arrays import FloatArray
+from validate.engines.mujoco_arm import SITE_NAME
 from validate.engines.mujoco_sim import site_positions
 from validate.engines.runs import Rollout
 from validate.errors import ValidateError
@@ -272,6 +273,8 @@ def simulate_refined(
     *,
     dts: Sequence[float],
     integrator: str,
+    site: str = SITE_NAME,
+    axes: int = 2,
 ) -> tuple[Rollout, ...]:
     """The same task at several timesteps (e.g. dt, dt/2, dt/4), one world each, in one run.
 
@@ -287,10 +290,12 @@ def simulate_refined(
         ctrls: Each run's held controls [N*m], shape (n_i, nu).
         dts: Each run's timestep [s], as many as `ctrls`.
         integrator: One of "euler", "implicitfast", "rk4".
+        site, axes: The site whose first `axes` coordinates each Rollout records (the
+            book's end effector (x, y) by default).
     """
     if len(ctrls) != len(dts):
         raise ValueError(f"{len(ctrls)} control sequences for {len(dts)} timesteps")
-    return _run(model, qpos0, qvel0, list(ctrls), list(dts), integrator)
+    return _run(model, qpos0, qvel0, list(ctrls), list(dts), integrator, site=site, axes=axes)
 
 
 def _run(
@@ -300,6 +305,9 @@ def _run(
     ctrls: list[FloatArray],
     dts: list[float],
     integrator: str,
+    *,
+    site: str = SITE_NAME,
+    axes: int = 2,
 ) -> tuple[Rollout, ...]:
     """World i runs ctrls[i] (shape (n_i, nu)) at dts[i]; all step together."""
     if integrator not in _INTEGRATORS:
@@ -341,7 +349,15 @@ def _run(
         rows = len(c) + 1
         q, qd = qpos[i, :rows], qvel[i, :rows]
         t = dt * np.arange(rows, dtype=float)
-        runs.append(Rollout(t=t, qpos=q, qvel=qd, site=site_positions(run_model, q), warnings=()))
+        runs.append(
+            Rollout(
+                t=t,
+                qpos=q,
+                qvel=qd,
+                site=site_positions(run_model, q, site=site, axes=axes),
+                warnings=(),
+            )
+        )
     return tuple(runs)
 
 
