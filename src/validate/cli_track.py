@@ -36,6 +36,16 @@ def add(
         "robot", metavar="ROBOT", nargs="?", help="example-robot-data name, URDF path, or all"
     )
     cmd.add_argument(
+        "--erd", metavar="NAME", help="an example-robot-data name (or all), as crosscheck's"
+    )
+    cmd.add_argument(
+        "--engine",
+        choices=("mujoco", "warp"),
+        default="mujoco",
+        help="the simulator checked: mujoco (MuJoCo C, float64; default) or warp (MuJoCo "
+        "Warp, float32 bounds, needs pip install '.[warp]')",
+    )
+    cmd.add_argument(
         "--task",
         type=Path,
         metavar="TOML",
@@ -113,6 +123,10 @@ def add(
 
 
 def _track(args: argparse.Namespace) -> int:
+    if args.erd is not None:
+        if args.robot is not None:
+            raise ValidateError(f"give ROBOT ({args.robot}) or --erd ({args.erd}), not both")
+        args.robot = args.erd
     if args.task is None and args.robot is None:
         raise ValidateError("give ROBOT (an example-robot-data name, a URDF, or all) or --task")
     base = (
@@ -141,6 +155,7 @@ def _track(args: argparse.Namespace) -> int:
     return app.track(
         task,
         package_dirs=tuple(args.package_dir),
+        engine=args.engine,
         out=args.out,
         json_path=args.json,
         report=not args.no_report,

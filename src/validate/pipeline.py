@@ -28,8 +28,8 @@ from validate.checks.terms import TermsStage
 from validate.checks.torques import TorqueStage
 from validate.checks.tracking import TrackingError, TrackingStage
 from validate.crosscheck import parser_finding
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, mujoco_warp, pinocchio_model
-from validate.engines.engine import DEFAULT
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, pinocchio_model
+from validate.engines.engine import DEFAULT, engine_settings
 from validate.engines.engine import get as engine_of
 from validate.errors import ValidateError
 from validate.progress import Progress, none
@@ -120,7 +120,7 @@ def run(
             controls=plan.HELD_CONTROLS,
             profile=scenario.profile,
             switch_times=tuple(float(ts) for ts in scenario.path.switch_times),
-            **_engine_settings(info),
+            **engine_settings(info),
             **mujoco_sim.model_options(evidence.model),  # what the run's dt, integrator replace
         ),
         checks=tuple(checks),
@@ -275,23 +275,13 @@ def convergence_study(
         environment=provenance.environment(model_path),
         # MuJoCo C's study JSON is as it was; Warp's records the engine that ran, under
         # the keys a run's settings use.
-        engine=None if eng == DEFAULT else _engine_settings(eng.info()),
+        engine=None if eng == DEFAULT else engine_settings(eng.info()),
     )
 
 
 def _stage_name(stage: Stage) -> str:
     """A stage's name for its progress: "TermsStage" -> "terms"."""
     return type(stage).__name__.removesuffix("Stage").lower() + " checks"
-
-
-def _engine_settings(info: mujoco_warp.EngineInfo) -> dict[str, str]:
-    """Which engine ran, under the keys of a run's settings (and a Warp study's JSON)."""
-    return {
-        "engine": info.engine,
-        "engine_version": info.version,
-        "precision": info.precision,
-        "device": info.device,
-    }
 
 
 def book_table(path: StraightLinePath, arm: Arm, *, elbow: str) -> tuple[TableRow, ...]:

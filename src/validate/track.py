@@ -27,7 +27,7 @@ import numpy as np
 
 from validate import provenance
 from validate.arrays import FloatArray, IntArray
-from validate.checks import robot_checks, stability, tolerances, verification
+from validate.checks import precision, robot_checks, stability, tolerances, verification
 from validate.checks import warnings as warning_checks
 from validate.checks.check import Check
 from validate.checks.robot_checks import RERUNS
@@ -35,7 +35,8 @@ from validate.checks.tolerances_float32 import open_loop_growth
 from validate.crosscheck import erd, meshes
 from validate.crosscheck import inverse as parity
 from validate.crosscheck.states import model_format
-from validate.engines import mujoco_model, mujoco_robot, mujoco_sim, pinocchio_robot
+from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
+from validate.engines.engine import DEFAULT, Engine, engine_settings
 from validate.engines.frames import pinocchio_size
 from validate.errors import ValidateError
 from validate.robot import feasibility, ik
@@ -45,8 +46,11 @@ from validate.task.track import MOVE_SHARE, STARTS, Track
 from validate.track_results import TrackResults, TrackSeries, TrackSettings
 
 
-def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> TrackResults:
-    """Runs `task` on the robot of `urdf` (and the simulated model `task.model`, if any).
+def run(
+    task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = (), engine: Engine = DEFAULT
+) -> TrackResults:
+    """Runs `task` on the robot of `urdf` (and the simulated model `task.model`, if any),
+    simulated and its inverse dynamics computed by `engine` (MuJoCo C by default).
 
     Raises:
         ValidateError: an unreadable file, an unknown frame or joint, or a task that is not
@@ -98,23 +102,18 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     found_parity = parity.run(model_path, package_dirs=package_dirs, against=against)
     check_list += found_parity.checks
 
-    torques = robot_checks.three_ways(robot, sim, perm, states)
+    torques = robot_checks.three_ways(robot, sim, perm, states, engine)
     check_list += robot_checks.torques(
-        robot, torques, perm, two_files=against is not None, explained_by=found_parity.explained_by
-    )
-    runs = [
-        mujoco_sim.simulate(
-            sim.model,
-            theta0[perm],
-            np.zeros(robot.nv),
-            c[:, perm],
-            dt=dt / k,
-            integrator=task.integrator,
-            site=mujoco_robot.SITE,
-            axes=3,
+        robot, torques, perm, two_files=against is not None,
+        explained_by=found_parity.explained_by, engine=engine,
+    )  # fmt: skip
+    runs = list(
+        engine.simulate_refined(
+            sim.model, (theta0[perm], np.zeros(robot.nv)), [c[:, perm] for c in ctrls],
+            integrator=task.integrator, dts=[dt / k for k in (1, *RERUNS)],
+            site=mujoco_robot.SITE, axes=3,
         )
-        for k, c in zip((1, *RERUNS), ctrls, strict=True)
-    ]
+    )  # fmt: skip
     commanded = line.sample(grids[0]).p
     errors = [r.site[::k] - commanded for k, r in zip((1, *RERUNS), runs, strict=True)]
     angles = [_angles(sim.model, r.qpos[::k]) for k, r in zip((1, *RERUNS), runs, strict=True)]
@@ -122,21 +121,34 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     scale = max(line.position_scale, reach)
     g = abs(float(pinocchio_robot.gravity(robot)[2]))
     growth = open_loop_growth(task.duration, reach, g)  # an inverted pendulum of the reach
-    refinement = verification.refine(
-        (errors[0], errors[1], errors[2]),
-        quantity="frame position error",
-        unit="m",
-        dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
-        expected_order=verification.TRACKING_ORDER[task.integrator],
-        floor=tolerances.roundoff_floor(scale, steps),
-        amplified_floor=tolerances.open_loop_floor(scale, steps, growth).value,
-    )
+    # On float64 the runs are judged against the floor the open-loop task grows round-off
+    # to; float32's floors are their own (as for the book's arm).
+    grown = None if engine.float32 else tolerances.open_loop_floor(scale, steps, growth).value
+
+    def refine(floor: float) -> verification.Refinement:
+        return verification.refine(
+            (errors[0], errors[1], errors[2]),
+            quantity="frame position error",
+            unit="m",
+            dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
+            expected_order=verification.TRACKING_ORDER[task.integrator],
+            floor=floor,
+            amplified_floor=grown,
+        )
+
+    refinement = refine(precision.state_floor(engine, scale, steps))
+    if precision.floor_reached(engine, refinement, scale=scale, steps=steps) is not None:
+        # The reruns reached float32's floor: judged against a verification's floor.
+        refinement = refine(precision.verification_floor(scale, steps))
     tol = tolerances.track_tolerance(task.tracking_tolerance, reach)
     norm = np.linalg.norm(errors[0], axis=1)
     check_list += robot_checks.tracking(
-        norm, angles[0], refinement, tol, reach, grids[0], task, line, scale=scale, growth=growth
+        norm, angles[0], refinement, tol, reach, grids[0], task, line, scale=scale,
+        growth=growth, engine=engine,
+    )  # fmt: skip
+    check_list += robot_checks.energy_balance(
+        sim, robot, perm, runs, ctrls, dt, task.integrator, engine
     )
-    check_list += robot_checks.energy_balance(sim, robot, perm, runs, ctrls, dt, task.integrator)
     found_warnings = tuple(sim.warnings) + tuple(
         f"{w} (in the run at dt = {dt / k:g} s)"
         for k, r in zip((1, *RERUNS), runs, strict=True)
@@ -193,6 +205,7 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         locked=redundancy.locked,
         reach=reach,
         removed_actuators=sim.removed,
+        **engine_settings(engine.info()),
     )
     return TrackResults(
         settings=settings,

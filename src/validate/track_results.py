@@ -36,6 +36,12 @@ class TrackSettings:
     locked: tuple[str, ...]
     reach: float
     removed_actuators: tuple[str, ...]
+    # Which engine simulated and computed the inverse dynamics (as a run's settings):
+    # "mujoco" (MuJoCo C) or "warp" (MuJoCo Warp), its version, precision and device.
+    engine: str = "mujoco"
+    engine_version: str = ""
+    precision: str = "float64"
+    device: str = "cpu"
 
 
 @dataclass(frozen=True)

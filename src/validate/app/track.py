@@ -20,16 +20,24 @@ def track(
     json_path: Path | None,
     report: bool,
     command: str,
+    engine: str = "mujoco",
 ) -> int:
-    """Runs `task` (its robot an example-robot-data name, a URDF path, or "all")."""
+    """Runs `task` (its robot an example-robot-data name, a URDF path, or "all") on the
+    `--engine` choice `engine` (MuJoCo C by default)."""
     from validate.crosscheck import erd
+    from validate.engines import engine as engines
+    from validate.errors import ValidateError
 
+    # An engine that cannot run (Warp without its extra) is refused first, in one line.
+    simulator = engines.get(engine)
     if task.robot == "all":
+        if simulator != engines.DEFAULT:
+            raise ValidateError(
+                f"track all runs on {engines.DEFAULT.label}: --engine {engine} takes one robot"
+            )
         return _sweep(out=out, json_path=json_path, report=report, command=command)
     urdf = Path(task.robot) if task.robot.endswith(".urdf") else erd.find(task.robot)
     if not urdf.is_file():
-        from validate.errors import ValidateError
-
         raise ValidateError(f"no URDF at {urdf}: give an example-robot-data name or a URDF path")
     json_path = json_path if json_path is not None else out / f"track-{urdf.stem}.json"
     inputs = [urdf, *([Path(task.model)] if task.model else [])]
@@ -41,7 +49,7 @@ def track(
     from validate.render import track_page, track_text
     from validate.results import to_json
 
-    result = pipeline.run(task, urdf=urdf, package_dirs=package_dirs)
+    result = pipeline.run(task, urdf=urdf, package_dirs=package_dirs, engine=simulator)
     return _publish(
         json_path, page, to_json(result), track_text.track(result), result.passed,
         draw=lambda at: track_page.page(result, at, json_path=json_path, command=command,

@@ -5,17 +5,19 @@ verification and the energy balance are the book's arm's own functions
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from validate.arrays import FloatArray, IntArray
-from validate.checks import conditioning, energy, tolerances, verification
+from validate.checks import conditioning, energy, precision, tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
-from validate.checks.tracking import NOT_VANISHING
+from validate.checks.tracking import NOT_VANISHING, float32_floor_advice, float32_floor_note
 from validate.checks.verification import Refinement
 from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
+from validate.engines.engine import DEFAULT, Engine
 from validate.engines.runs import Rollout
 from validate.robot import ik
 from validate.task import plan
@@ -33,7 +35,8 @@ class ThreeWays:
     Attributes:
         rnea: Pinocchio's RNEA on the URDF, in the URDF's joint order.
         crba: Pinocchio's CRBA q'' + nonLinearEffects, in the URDF's joint order.
-        inverse: MuJoCo's `mj_inverse` on the simulated model, in MuJoCo's order.
+        inverse: The engine's inverse dynamics (MuJoCo C's `mj_inverse` or MuJoCo Warp's
+            `mjw.inverse`) on the simulated model, in MuJoCo's order.
     """
 
     rnea: FloatArray
@@ -42,14 +45,18 @@ class ThreeWays:
 
 
 def three_ways(
-    robot: pinocchio_robot.Robot, sim: mujoco_robot.Simulated, perm: IntArray, states: ik.Motion
+    robot: pinocchio_robot.Robot,
+    sim: mujoco_robot.Simulated,
+    perm: IntArray,
+    states: ik.Motion,
+    engine: Engine = DEFAULT,
 ) -> ThreeWays:
     """Each computation once, on the plan's states (the checks and the page read them)."""
     q, v, a = states.theta, states.omega, states.alpha
     return ThreeWays(
         rnea=pinocchio_robot.rnea(robot, q, v, a),
         crba=pinocchio_robot.crba_nle(robot, q, v, a),
-        inverse=mujoco_model.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
+        inverse=engine.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
     )
 
 
@@ -60,6 +67,7 @@ def torques(
     *,
     two_files: bool,
     explained_by: tuple[str, ...] = (),
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     """RNEA against CRBA q'' + NLE (one model) and against mj_inverse (the simulated one).
 
@@ -75,6 +83,7 @@ def torques(
         scale,
         two_files=two_files,
     )
+    across = _with_engine(across, engine, scale)
     n = len(rnea)
     gap_crba = np.abs(crba - rnea)
     gap_mj = np.abs(inverse.tau - rnea[:, perm])
@@ -101,11 +110,21 @@ def torques(
             CheckId.TRACK_TORQUE_MJ_INVERSE,
             float(gap_mj.max()),
             across,
-            meaning="MuJoCo's mj_inverse on the simulated model gives RNEA's torques on "
-            "the plan's states",
+            meaning=f"{engine.label}'s {engine.inverse_name} on the simulated model gives "
+            "RNEA's torques on the plan's states",
             detail=mj_detail,
         ),
     ]
+
+
+def _with_engine(across: Tolerance, engine: Engine, scale: float) -> Tolerance:
+    """The bound on the engine's inverse dynamics against RNEA: the files' own bound
+    `across` on float64; on a float32 engine plus float32's arithmetic on torques of
+    `scale` (:func:`validate.checks.precision.torque_tolerance`; the two errors add)."""
+    if not engine.float32:
+        return across
+    own = precision.torque_tolerance(engine, scale)
+    return Tolerance(across.value + own.value, across.unit, f"{across.reason}; plus {own.reason}")
 
 
 def tracking(
@@ -120,6 +139,7 @@ def tracking(
     *,
     scale: float,
     growth: float,
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     """The frame's position and orientation against their tolerances, and the position
     error's solution verification; a failing position names the dt that meets it (the
@@ -128,13 +148,34 @@ def tracking(
 
     Args:
         scale, growth: X of the position floor [m] and the task's open-loop growth.
+        engine: What ran: on a float32 engine an error that stops shrinking with dt at
+            float32's floor is named as that floor, in the rows' details.
     """
     k = int(np.nanargmax(norm)) if np.isfinite(norm).any() else 0
     detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
+    angle_detail = f"largest rotation from the start orientation over {len(t)} steps"
+    if engine.float32:
+        # Fixed before the run, by the precision the engine reports and the task alone.
+        own = precision.state_floor(engine, scale, len(t) - 1)
+        said = (
+            f"; {engine.label} is float32: its round-off floor on this task is about "
+            f"sqrt(N) u X = {own:.2g} m (N = {len(t) - 1} steps, u = 2^-24, X = {scale:.3g} m)"
+        )
+        detail += said
+        angle_detail += f"{said}, {own / reach:.2g} rad over the reach"
     cause = rerun = ""
     vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, r)
+    order = verification.order_check(CheckId.TRACKING_ORDER, r)
+    floor = precision.floor_reached(engine, r, scale=scale, steps=RERUNS[-1] * (len(t) - 1))
+    if floor is not None:
+        note = float32_floor_note(r, floor)
+        order = dataclasses.replace(order, detail=order.detail + note)
+        vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
     if not norm.max() <= tol.value:
-        if not vanishes.passed:
+        if floor is not None and floor > tol.value:
+            detail += float32_floor_advice(r, floor, tol)
+            cause = f"{engine.label}'s float32 round-off: its error stops at about {floor:.2g} m"
+        elif not vanishes.passed:
             detail += NOT_VANISHING
         elif math.isfinite(r.errors[0]):
             # The book's arm's advice: only a dt the harness accepts and at which the grown
@@ -170,9 +211,9 @@ def tracking(
             float(np.nanmax(angle)),
             angle_tol,
             meaning="the frame keeps its start orientation",
-            detail=f"largest rotation from the start orientation over {len(t)} steps",
+            detail=angle_detail,
         ),
-        verification.order_check(CheckId.TRACKING_ORDER, r),
+        order,
         vanishes,
     ]
 
@@ -185,6 +226,7 @@ def energy_balance(
     ctrls: list[FloatArray],
     dt: float,
     integrator: str,
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     inverse_perm = np.argsort(perm)  # MuJoCo's order -> the URDF's
 
@@ -210,7 +252,13 @@ def energy_balance(
         energy_scale=float(np.nanmax(e)),
         steps=len(ctrls[2]),
         reference=energy.PINOCCHIO,
+        float32=engine.float32,
     )
     return list(
-        energy.checks_of(result, energy_scale=float(np.nanmax(e)), reference=energy.PINOCCHIO)
+        energy.checks_of(
+            result,
+            energy_scale=float(np.nanmax(e)),
+            reference=energy.PINOCCHIO,
+            float32=engine.float32,
+        )
     )

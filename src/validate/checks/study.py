@@ -237,12 +237,12 @@ class ConvergenceStudy:
                     "fit_residual_decades": r.fit_residual,
                     "warnings": r.warnings,
                     "divergences": r.divergences,
-                    **({"floor_from_dt_s": r.floor_from_dt} if self.engine != "mujoco" else {}),
+                    **({"floor_from_dt_s": r.floor_from_dt} if self.fit_floors_m else {}),
                 }
                 for r in self.results
             ],
         }
-        if self.engine != "mujoco":
+        if self.fit_floors_m:  # fitted above each run's float32 floor (MuJoCo Warp's study)
             found |= {
                 "engine": self.engine,
                 "fit_floors_m": self.fit_floors_m,

@@ -197,3 +197,13 @@ def get(name: str | Engine) -> Engine:
     found = ENGINES[name]
     found.require()
     return found
+
+
+def engine_settings(info: EngineInfo) -> dict[str, str]:
+    """Which engine ran, under the keys of a run's settings (and a Warp study's JSON)."""
+    return {
+        "engine": info.engine,
+        "engine_version": info.version,
+        "precision": info.precision,
+        "device": info.device,
+    }
