@@ -132,3 +132,19 @@ def test_track_on_warp_runs_on_its_cpu_device_with_float32_bounds(tmp_path) -> N
     # Warp's error differs from MuJoCo C's by float32's round-off, not by the physics.
     assert abs(found.max_error_m - c_run.max_error_m) < 10 * floor
     assert np.all(np.isfinite(found.series.error))
+
+
+def test_the_bounds_follow_the_precision_the_engine_reports() -> None:
+    from validate.checks import precision, tolerances, tolerances_float32
+
+    c, w = engines.ENGINES["mujoco"], engines.ENGINES["warp"]
+    assert precision.torque_tolerance(c, 30.0) == tolerances.torque_tolerance(30.0)
+    assert precision.torque_tolerance(w, 30.0) == tolerances_float32.float32_torque_tolerance(30.0)
+    assert precision.state_floor(c, 1.5, 4000) == tolerances.roundoff_floor(1.5, 4000)
+    assert precision.state_floor(w, 1.5, 4000) == pytest.approx(math.sqrt(4000) * 2.0**-24 * 1.5)
+
+
+def test_robot_and_erd_together_are_refused(tmp_path, capsys) -> None:
+    code = main(["track", UR5, "--erd", UR5, "--out", str(tmp_path)])
+    assert code == 2 and "not both" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
