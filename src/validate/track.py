@@ -28,7 +28,7 @@ import numpy as np
 
 from validate import provenance
 from validate.arrays import FloatArray, IntArray
-from validate.checks import robot_checks, stability, tolerances, verification
+from validate.checks import precision, robot_checks, stability, tolerances, verification
 from validate.checks import warnings as warning_checks
 from validate.checks.check import Check
 from validate.checks.robot_checks import RERUNS
@@ -37,7 +37,8 @@ from validate.checks.verification import Refinement
 from validate.crosscheck import erd, meshes
 from validate.crosscheck import inverse as parity
 from validate.crosscheck.states import model_format
-from validate.engines import mujoco_model, mujoco_robot, mujoco_sim, pinocchio_robot
+from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
+from validate.engines.engine import DEFAULT, Engine, engine_settings
 from validate.engines.frames import pinocchio_size
 from validate.engines.runs import Rollout
 from validate.errors import ValidateError
@@ -48,8 +49,11 @@ from validate.task.track import MOVE_SHARE, STARTS, Track
 from validate.track_results import TrackResults, TrackSeries, TrackSettings
 
 
-def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> TrackResults:
-    """Runs `task` on the robot of `urdf` (and the simulated model `task.model`, if any).
+def run(
+    task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = (), engine: Engine = DEFAULT
+) -> TrackResults:
+    """Runs `task` on the robot of `urdf` (and the simulated model `task.model`, if any),
+    simulated and its inverse dynamics computed by `engine` (MuJoCo C by default).
 
     Raises:
         ValidateError: an unreadable file, an unknown frame or joint, or a task that is not
@@ -116,27 +120,22 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     found_parity = parity.run(model_path, package_dirs=package_dirs, against=against)
     check_list += found_parity.checks
 
-    torques = robot_checks.three_ways(robot, sim, perm, states)
+    torques = robot_checks.three_ways(robot, sim, perm, states, engine)
     # The file's effects the parity found, but for the contacts a free-space load took off.
     explained = tuple(
         e for e in found_parity.explained_by if not (e == "contacts" and not task.model)
     )
     check_list += robot_checks.torques(
-        robot, torques, perm, two_files=against is not None, explained_by=explained
-    )
-    runs = [
-        mujoco_sim.simulate(
-            sim.model,
-            theta0[perm],
-            np.zeros(robot.nv),
-            c[:, perm],
-            dt=dt / k,
-            integrator=task.integrator,
-            site=mujoco_robot.SITE,
-            axes=3,
+        robot, torques, perm, two_files=against is not None, explained_by=explained,
+        engine=engine,
+    )  # fmt: skip
+    runs = list(
+        engine.simulate_refined(
+            sim.model, (theta0[perm], np.zeros(robot.nv)), [c[:, perm] for c in ctrls],
+            integrator=task.integrator, dts=[dt / k for k in (1, *RERUNS)],
+            site=mujoco_robot.SITE, axes=3,
         )
-        for k, c in zip((1, *RERUNS), ctrls, strict=True)
-    ]
+    )  # fmt: skip
     commanded = line.sample(grids[0]).p
     errors = [r.site[::k] - commanded for k, r in zip((1, *RERUNS), runs, strict=True)]
     _, planned = mujoco_robot.frames(sim.model, states.theta[:grid_n][:, perm])
@@ -147,18 +146,29 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     scale = max(line.position_scale, reach)
     g = abs(float(pinocchio_robot.gravity(robot)[2]))
     growth = open_loop_growth(task.duration, reach, g)  # an inverted pendulum of the reach
+    # On float64 the runs are judged against the floor the open-loop task grows round-off
+    # to; float32's floors are their own (as for the book's arm).
+    grown = None if engine.float32 else tolerances.open_loop_floor(scale, steps, growth).value
 
     def refined(runs: Sequence[FloatArray], quantity: str, unit: str, over: float) -> Refinement:
-        """The solution verification of `runs`; floors in [m] over `over` ([m] or [m/rad])."""
-        return verification.refine(
-            (runs[0], runs[1], runs[2]),
-            quantity=quantity,
-            unit=unit,
-            dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
-            expected_order=verification.TRACKING_ORDER[task.integrator],
-            floor=tolerances.roundoff_floor(scale, steps) / over,
-            amplified_floor=tolerances.open_loop_floor(scale, steps, growth).value / over,
-        )
+        """The solution verification of `runs`, floors in [m] over `over` ([m] or [m/rad]);
+        against a verification's floor where a float32 engine's reruns reached its own."""
+
+        def at(floor: float) -> Refinement:
+            return verification.refine(
+                (runs[0], runs[1], runs[2]),
+                quantity=quantity,
+                unit=unit,
+                dts=(dt, dt / RERUNS[0], dt / RERUNS[1]),
+                expected_order=verification.TRACKING_ORDER[task.integrator],
+                floor=floor / over,
+                amplified_floor=None if grown is None else grown / over,
+            )
+
+        r = at(precision.state_floor(engine, scale, steps))
+        if precision.floor_reached(engine, r, scale=scale / over, steps=steps) is None:
+            return r
+        return at(precision.verification_floor(scale, steps))
 
     refinement = refined(errors, "frame position error", "m", 1.0)
     # A turn's round-off as the position's at the reach (the orientation tolerance's lever).
@@ -167,22 +177,17 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
     norm = np.linalg.norm(errors[0], axis=1)
     angle = np.linalg.norm(turns[0], axis=1)
     alike = against is not None and found_parity.passed
-    drift = _written_drift(sim, held[-1], perm, runs[-1], dt / RERUNS[-1], task) if alike else 0.0
-    check_list += robot_checks.tracking(
-        norm,
-        angle,
-        (refinement, turn_refinement),
-        tol,
-        reach,
-        grids[0],
-        task,
-        line,
-        scale=scale,
-        growth=growth,
-        allowance=drift,
+    drift = (
+        _written_drift(sim, held[-1], perm, runs[-1], dt / RERUNS[-1], task, engine)
+        if alike
+        else 0.0
     )
+    check_list += robot_checks.tracking(
+        norm, angle, (refinement, turn_refinement), tol, reach, grids[0], task, line,
+        scale=scale, growth=growth, allowance=drift, engine=engine,
+    )  # fmt: skip
     check_list += robot_checks.energy_balance(
-        sim, robot, perm, runs, ctrls, dt, task.integrator, alike=alike
+        sim, robot, perm, runs, ctrls, dt, task.integrator, alike=alike, engine=engine
     )
     found_warnings = tuple(
         f"{w} (in the run at dt = {dt / k:g} s)"
@@ -248,6 +253,7 @@ def run(task: Track, *, urdf: Path, package_dirs: tuple[Path, ...] = ()) -> Trac
         locked=redundancy.locked,
         reach=reach,
         removed_actuators=sim.removed,
+        **engine_settings(engine.info()),
     )
     return TrackResults(
         settings=settings,
@@ -271,24 +277,19 @@ def _written_drift(
     finest: Rollout,
     dt: float,
     task: Track,
+    engine: Engine,
 ) -> float:
     """How far apart [m] the frame ends up when the simulated file is driven by its own
-    inverse dynamics (mj_inverse at the same held states) rather than by the URDF's RNEA,
-    on the finest run: the drift of two files the parity found alike within their written
-    precision, which the tracking error may keep as dt -> 0."""
-    own = mujoco_model.inverse(
+    inverse dynamics (the engine's, at the same held states) rather than by the URDF's
+    RNEA, on the finest run: the drift of two files the parity found alike within their
+    written precision, which the tracking error may keep as dt -> 0."""
+    own = engine.inverse(
         sim.model, held.theta[:, perm], held.omega[:, perm], held.alpha[:, perm]
     ).tau
-    run = mujoco_sim.simulate(
-        sim.model,
-        finest.qpos[0],
-        np.zeros(sim.model.nv),
-        own,
-        dt=dt,
-        integrator=task.integrator,
-        site=mujoco_robot.SITE,
-        axes=3,
-    )
+    (run,) = engine.simulate_refined(
+        sim.model, (finest.qpos[0], np.zeros(sim.model.nv)), [own],
+        integrator=task.integrator, dts=[dt], site=mujoco_robot.SITE, axes=3,
+    )  # fmt: skip
     return float(np.nanmax(np.linalg.norm(run.site - finest.site, axis=1)))
 
 

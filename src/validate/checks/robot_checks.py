@@ -5,17 +5,19 @@ verification and the energy balance are the book's arm's own functions
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from validate.arrays import FloatArray, IntArray
-from validate.checks import conditioning, energy, tolerances, verification
+from validate.checks import conditioning, energy, precision, tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
-from validate.checks.tracking import NOT_VANISHING
+from validate.checks.tracking import NOT_VANISHING, float32_floor_advice, float32_floor_note
 from validate.checks.verification import Refinement
 from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
+from validate.engines.engine import DEFAULT, Engine
 from validate.engines.runs import Rollout
 from validate.robot import ik
 from validate.task import plan
@@ -38,7 +40,8 @@ class ThreeWays:
     Attributes:
         rnea: Pinocchio's RNEA on the URDF + D q', in the URDF's joint order.
         crba: Pinocchio's CRBA q'' + nonLinearEffects + D q', in the URDF's joint order.
-        inverse: MuJoCo's `mj_inverse` on the simulated model, in MuJoCo's order.
+        inverse: The engine's inverse dynamics (MuJoCo C's `mj_inverse` or MuJoCo Warp's
+            `mjw.inverse`) on the simulated model, in MuJoCo's order.
     """
 
     rnea: FloatArray
@@ -47,14 +50,18 @@ class ThreeWays:
 
 
 def three_ways(
-    robot: pinocchio_robot.Robot, sim: mujoco_robot.Simulated, perm: IntArray, states: ik.Motion
+    robot: pinocchio_robot.Robot,
+    sim: mujoco_robot.Simulated,
+    perm: IntArray,
+    states: ik.Motion,
+    engine: Engine = DEFAULT,
 ) -> ThreeWays:
     """Each computation once, on the plan's states (the checks and the page read them)."""
     q, v, a = states.theta, states.omega, states.alpha
     return ThreeWays(
         rnea=pinocchio_robot.with_damping(robot, pinocchio_robot.rnea(robot, q, v, a), v),
         crba=pinocchio_robot.with_damping(robot, pinocchio_robot.crba_nle(robot, q, v, a), v),
-        inverse=mujoco_model.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
+        inverse=engine.inverse(sim.model, q[:, perm], v[:, perm], a[:, perm]),
     )
 
 
@@ -65,6 +72,7 @@ def torques(
     *,
     two_files: bool,
     explained_by: tuple[str, ...] = (),
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     """RNEA against CRBA q'' + NLE (one model) and against mj_inverse (the simulated one).
 
@@ -80,6 +88,7 @@ def torques(
         scale,
         two_files=two_files,
     )
+    across = _with_engine(across, engine, scale)
     n = len(rnea)
     gap_crba = np.abs(crba - rnea)
     gap_mj = np.abs(inverse.tau - rnea[:, perm])
@@ -106,11 +115,21 @@ def torques(
             CheckId.TRACK_TORQUE_MJ_INVERSE,
             float(gap_mj.max()),
             across,
-            meaning="MuJoCo's mj_inverse on the simulated model gives RNEA's torques on "
-            "the plan's states",
+            meaning=f"{engine.label}'s {engine.inverse_name} on the simulated model gives "
+            "RNEA's torques on the plan's states",
             detail=mj_detail,
         ),
     ]
+
+
+def _with_engine(across: Tolerance, engine: Engine, scale: float) -> Tolerance:
+    """The bound on the engine's inverse dynamics against RNEA: the files' own bound
+    `across` on float64; on a float32 engine plus float32's arithmetic on torques of
+    `scale` (:func:`validate.checks.precision.torque_tolerance`; the two errors add)."""
+    if not engine.float32:
+        return across
+    own = precision.torque_tolerance(engine, scale)
+    return Tolerance(across.value + own.value, across.unit, f"{across.reason}; plus {own.reason}")
 
 
 def tracking(
@@ -126,6 +145,7 @@ def tracking(
     scale: float,
     growth: float,
     allowance: float = 0.0,
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     """The frame's position and orientation against their tolerances, and the position
     error's solution verification; a failing one names the dt that meets it (the book's
@@ -137,6 +157,8 @@ def tracking(
         scale, growth: X of the position floor [m] and the task's open-loop growth.
         allowance: The frame's drift [m] two files alike within their written precision
             cause (:func:`validate.checks.verification.vanishes_check`; 0: one model).
+        engine: What ran: on a float32 engine an error that stops shrinking with dt at
+            float32's floor is named as that floor, in the rows' details.
     """
     r, turn = refinements
     angle_tol = Tolerance(
@@ -145,28 +167,35 @@ def tracking(
         f"the position tolerance over the reach ({tol.value:.3g} m / "
         f"{reach:.4g} m): a turn that moves a point at the reach by as much",
     )
+    steps = RERUNS[-1] * (len(t) - 1)
     vanishes = verification.vanishes_check(
         CheckId.TRACKING_VANISHES, r, reference=URDF, allowance=allowance
     )
+    order = verification.order_check(CheckId.TRACKING_ORDER, r)
+    floors = [precision.floor_reached(engine, x, scale=scale / lever, steps=steps)
+              for x, lever in ((r, 1.0), (turn, reach))]  # fmt: skip
+    if floors[0] is not None:
+        note = float32_floor_note(r, floors[0])
+        order = dataclasses.replace(order, detail=order.detail + note)
+        vanishes = dataclasses.replace(vanishes, detail=vanishes.detail + note)
+    said = ["", ""]
+    if engine.float32:
+        # Fixed before the run, by the precision the engine reports and the task alone.
+        own = precision.state_floor(engine, scale, len(t) - 1)
+        said[0] = (
+            f"; {engine.label} is float32: its round-off floor on this task is about "
+            f"sqrt(N) u X = {own:.2g} m (N = {len(t) - 1} steps, u = 2^-24, X = {scale:.3g} m)"
+        )
+        said[1] = f"{said[0]}, {own / reach:.2g} rad over the reach"
     turn_vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, turn).passed
     position, turned = (
-        _judged(
-            e,
-            ref,
-            tl,
-            vanishing=v,
-            t=t,
-            task=task,
-            line=line,
-            scale=scale,
-            growth=growth,
-            lever=lever,
+        _judged(e, ref, tl, vanishing=v, floor=f, engine=engine, said=w, t=t, task=task,
+                line=line, scale=scale, growth=growth, lever=lever)
+        for e, ref, tl, v, f, w, lever in (
+            (norm, r, tol, vanishes.passed, floors[0], said[0], 1.0),
+            (angle, turn, angle_tol, turn_vanishes, floors[1], said[1], reach),
         )
-        for e, ref, tl, v, lever in (
-            (norm, r, tol, vanishes.passed, 1.0),
-            (angle, turn, angle_tol, turn_vanishes, reach),
-        )
-    )
+    )  # fmt: skip
     return [
         make_check(
             CheckId.TRACKING,
@@ -184,7 +213,7 @@ def tracking(
             "inverse kinematics solves the pose)",
             **turned,
         ),
-        verification.order_check(CheckId.TRACKING_ORDER, r),
+        order,
         vanishes,
     ]
 
@@ -195,6 +224,9 @@ def _judged(
     tol: Tolerance,
     *,
     vanishing: bool,
+    floor: float | None,
+    engine: Engine,
+    said: str,
     t: FloatArray,
     task: Track,
     line: CartesianLine,
@@ -207,14 +239,22 @@ def _judged(
 
     Args:
         vanishing: Whether the error vanishes as dt -> 0 (its vanishes_check passed).
+        floor: Where a float32 engine's reruns stopped shrinking (None: they did not).
+        said: What the detail says of the engine's precision ("" on float64).
         lever: [m] per unit of the error (1 for a position, the reach for a turn), so the
             round-off floor of the advised dt is in the error's unit.
     """
     k = int(np.nanargmax(error)) if np.isfinite(error).any() else 0
-    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s"
+    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s{said}"
     cause = rerun = ""
     if not error.max() <= tol.value:
-        if not vanishing:
+        if floor is not None and floor > tol.value:
+            detail += float32_floor_advice(r, floor, tol)
+            cause = (
+                f"{engine.label}'s float32 round-off: its error stops at about {floor:.2g} "
+                f"{tol.unit}"
+            )
+        elif not vanishing:
             detail += NOT_VANISHING
         elif math.isfinite(r.errors[0]):
             # The book's arm's advice: only a dt the harness accepts and at which the grown
@@ -247,6 +287,7 @@ def energy_balance(
     integrator: str,
     *,
     alike: bool = False,
+    engine: Engine = DEFAULT,
 ) -> list[Check]:
     """The work of the held torques (less the dampers') against MuJoCo's energy and
     Pinocchio's energy of the URDF, at dt, dt/2 and dt/4.
@@ -255,6 +296,7 @@ def energy_balance(
         alike: The simulated file is another than the URDF, and the parity found them
             alike within written precision: Pinocchio's residual may then keep their
             energies' difference, max |dE(t) - dE(0)| on the finest run's states.
+        engine: What ran (its precision picks the energy's floor).
     """
     inverse_perm = np.argsort(perm)  # MuJoCo's order -> the URDF's
 
@@ -283,6 +325,7 @@ def energy_balance(
         energy_scale=float(np.nanmax(e)),
         steps=len(ctrls[2]),
         reference=energy.PINOCCHIO,
+        float32=engine.float32,
     )
     finest = balances[-1]
     apart = (finest.kinetic + finest.potential) - (finest.mujoco_kinetic + finest.mujoco_potential)
@@ -293,5 +336,6 @@ def energy_balance(
             energy_scale=float(np.nanmax(e)),
             reference=energy.PINOCCHIO,
             allowance=allowance,
+            float32=engine.float32,
         )
     )
