@@ -18,7 +18,7 @@ from validate.__main__ import main
 from validate.arm import closed_form
 from validate.checks import tolerances, tolerances_float32
 from validate.checks.torques import parts_scale
-from validate.engines import mujoco_arm, mujoco_model, mujoco_sim
+from validate.engines import mujoco_arm, mujoco_model, mujoco_sim, native
 from validate.engines import mujoco_warp as warp_engine
 from validate.task import plan
 from validate.task.scenario import default_model_path, load_named
@@ -146,13 +146,17 @@ def test_native_stderr_is_held_unless_the_call_fails(capfd) -> None:
     # text is shown after all, on the restored stderr. No Warp needed: os.write is native.
     import os
 
-    with warp_engine.native_stderr_held():
+    with native.native_stderr_held():
         os.write(2, b"a note from native code\n")
     assert capfd.readouterr().err == ""
-    with pytest.raises(RuntimeError), warp_engine.native_stderr_held():
+    with pytest.raises(RuntimeError), native.native_stderr_held():
         os.write(2, b"why init failed\n")
         raise RuntimeError("init failed")
     assert capfd.readouterr().err == "why init failed\n"
+    with pytest.raises(RuntimeError), native.native_stderr_held(shown_on_error=False):
+        os.write(2, b"said by the caller's error\n")
+        raise RuntimeError("parse failed")
+    assert capfd.readouterr().err == ""
 
 
 @pytest.mark.parametrize("command", ["example3a", "convergence"])

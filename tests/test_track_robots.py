@@ -161,3 +161,16 @@ def test_track_all_passes_eight_arms_and_says_why_of_every_other() -> None:
             assert any(row.detail.startswith(f"{c}: ") for c in CheckId), row
         elif row.verdict == "REFUSED":
             assert row.detail and ":" in row.detail, row
+
+
+def test_a_urdf_pinocchio_cannot_read_is_one_refusal_and_no_native_noise(
+    tmp_path: Path, capfd
+) -> None:
+    """urdfdom writes its parse errors to fd 2 too; the refusal alone says them."""
+    from validate.engines import pinocchio_model
+
+    urdf = tmp_path / "nameless.urdf"
+    urdf.write_text('<robot><link name="a"/></robot>')
+    with pytest.raises(ValidateError, match="Pinocchio cannot read"):
+        pinocchio_model.load(urdf, fmt="urdf")
+    assert capfd.readouterr().err == ""

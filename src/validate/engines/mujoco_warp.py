@@ -22,11 +22,8 @@ import contextlib
 import copy
 import importlib.metadata
 import io
-import os
 import re
-import sys
-import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,6 +33,7 @@ import numpy as np
 from validate.arrays import FloatArray
 from validate.engines.mujoco_arm import SITE_NAME
 from validate.engines.mujoco_sim import site_positions
+from validate.engines.native import native_stderr_held
 from validate.engines.runs import Rollout
 from validate.errors import ValidateError
 
@@ -183,29 +181,6 @@ def _put_model(mjw: Any, model: mujoco.MjModel) -> Any:
         return mjw.put_model(model)
     except Exception as exc:
         raise ValidateError(f"MuJoCo Warp cannot run this model ({_reason(exc)})") from exc
-
-
-@contextlib.contextmanager
-def native_stderr_held() -> Iterator[None]:
-    """Holds what is written to file descriptor 2 (by Python or native code) while the
-    block runs; shows it on stderr only if the block raises, once fd 2 is restored."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile() as held:
-        os.dup2(held.fileno(), 2)
-        try:
-            yield
-        except BaseException:
-            sys.stderr.flush()  # Python's buffered text belongs to the held file too
-            os.dup2(saved, 2)
-            held.seek(0)
-            sys.stderr.write(held.read().decode(errors="replace"))
-            sys.stderr.flush()
-            raise
-        finally:
-            sys.stderr.flush()
-            os.dup2(saved, 2)
-            os.close(saved)
 
 
 def _device(wp: Any) -> Any:

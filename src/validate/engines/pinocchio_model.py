@@ -23,6 +23,7 @@ import pinocchio as pin
 from validate.arm.closed_form import DynamicsTerms
 from validate.arrays import FloatArray
 from validate.engines import pinocchio_composite
+from validate.engines.native import native_stderr_held
 from validate.errors import ValidateError
 
 # The Pinocchio model's type, for annotations outside the engines.
@@ -57,7 +58,9 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
     """
     build = pin.buildModelFromUrdf if fmt == "urdf" else pin.buildModelFromMJCF
     try:
-        model = build(str(path))
+        # urdfdom prints its parse errors to fd 2 as well: the refusal below says them.
+        with native_stderr_held(shown_on_error=False):
+            model = build(str(path))
     except (RuntimeError, ValueError) as exc:
         raise ValidateError(
             f"Pinocchio cannot read model file {path}: {error_message(exc)}"
