@@ -174,3 +174,15 @@ def test_a_urdf_pinocchio_cannot_read_is_one_refusal_and_no_native_noise(
     with pytest.raises(ValidateError, match="Pinocchio cannot read"):
         pinocchio_model.load(urdf, fmt="urdf")
     assert capfd.readouterr().err == ""
+
+
+def test_summary_prints_the_title_and_verdict_and_the_header_says_the_engine(
+    tmp_path: Path, capsys
+) -> None:
+    assert main(["track", "TwoDofs", "--out", str(tmp_path)]) == 0
+    full = capsys.readouterr().out
+    assert "by MuJoCo C" in full and "orientation as the joints give it" in full
+    assert main(["track", "TwoDofs", "--summary", "--out", str(tmp_path / "s")]) == 0
+    short = capsys.readouterr().out.splitlines()
+    assert short[0].startswith("track TwoDofs: frame Tip") and "PASS: all" in short[2]
+    assert not any("check " in line for line in short)  # no rows: none failed

@@ -160,4 +160,5 @@ def _track(args: argparse.Namespace) -> int:
         json_path=args.json,
         report=not args.no_report,
         command=args.command_line,
+        summary=args.summary,
     )

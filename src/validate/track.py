@@ -247,7 +247,12 @@ def run(
         switch_times=tuple(float(x) for x in line.switch_times),
         dt=dt,
         integrator=task.integrator,
-        controls=plan.HELD_CONTROLS.replace("analytic", "RNEA"),
+        controls=plan.HELD_CONTROLS.replace(
+            "analytic",
+            "RNEA + D q' (the URDF's joint damping)"
+            if np.any(pinocchio_robot.damping(robot))
+            else "RNEA",
+        ),
         equations=redundancy.equations,
         active=redundancy.active,
         locked=redundancy.locked,

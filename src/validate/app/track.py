@@ -9,6 +9,7 @@ from pathlib import Path
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.terminal import show
 from validate.task.track import Track
 
 
@@ -21,9 +22,11 @@ def track(
     report: bool,
     command: str,
     engine: str = "mujoco",
+    summary: bool = False,
 ) -> int:
     """Runs `task` (its robot an example-robot-data name, a URDF path, or "all") on the
-    `--engine` choice `engine` (MuJoCo C by default)."""
+    `--engine` choice `engine` (MuJoCo C by default); `summary` (`--summary`) prints one
+    robot's title, failing checks and verdict only."""
     from validate.crosscheck import erd
     from validate.engines import engine as engines
     from validate.errors import ValidateError
@@ -46,12 +49,19 @@ def track(
     started = datetime.now(UTC)
 
     from validate import track as pipeline
-    from validate.render import track_page, track_text
+    from validate.render import terminal, track_page, track_text
+    from validate.render.text import verdict_line
     from validate.results import to_json
 
     result = pipeline.run(task, urdf=urdf, package_dirs=package_dirs, engine=simulator)
+    full = track_text.track(result)
+    shown = (
+        terminal.summary(full.splitlines()[0], result.checks, verdict_line(result.checks))
+        if summary
+        else full
+    )
     return _publish(
-        json_path, page, to_json(result), track_text.track(result), result.passed,
+        json_path, page, to_json(result), shown, result.passed,
         draw=lambda at: track_page.page(result, at, json_path=json_path, command=command,
                                         date=started),
     )  # fmt: skip
@@ -87,6 +97,6 @@ def _publish(
     and what was written; the exit status of `passed`."""
     page_text = draw(page) if page is not None else None
     write(json_path, json_text, page, page_text)
-    print(shown)
+    show(shown)
     print_written(json_path, page)
     return EXIT_PASS if passed else EXIT_FAIL

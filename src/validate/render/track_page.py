@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from validate import provenance
-from validate.render import track_figures
+from validate.render import track_figures, track_text
 from validate.render.html import advice, environment, failed_rows, json_link
 
 if TYPE_CHECKING:
@@ -30,6 +30,8 @@ def page(
             s=r.settings,
             failed=failed,
             advice=advice(r.checks, command),
+            engine=track_text.engine(r.settings),
+            orientation=track_text.held(r.settings.equations),
             tolerance=r.tracking_tolerance_m,
             environment=r.environment,
             provenance=provenance.collect(command=command, date=date),

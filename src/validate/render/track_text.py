@@ -8,7 +8,7 @@ from validate.render.text import checks_table, verdict_line
 
 if TYPE_CHECKING:
     # Annotations only: the track module imports the engines.
-    from validate.track_results import TrackResults
+    from validate.track_results import TrackResults, TrackSettings
     from validate.track_sweep import TrackSweep
 
 
@@ -16,15 +16,27 @@ def _vector(x: tuple[float, ...]) -> str:
     return "(" + ", ".join(f"{v:.4g}" for v in x) + ")"
 
 
+def held(equations: str) -> str:
+    """What the inverse kinematics does with the orientation, by its equations."""
+    return "orientation held" if equations == "pose" else "orientation as the joints give it"
+
+
+def engine(s: TrackSettings) -> str:
+    """The engine that simulated, with its version, precision and device."""
+    name = {"mujoco": "MuJoCo C", "warp": "MuJoCo Warp"}.get(s.engine, s.engine)
+    version = f" {s.engine_version}" if s.engine_version else ""
+    return f"{name}{version} ({s.precision}, {s.device})"
+
+
 def track(r: TrackResults) -> str:
     """The header (robot, frame, line, redundancy, feasibility), checks and verdict."""
     s, f = r.settings, r.feasibility
     lines = [
         f"track {s.robot}: frame {s.frame} from {_vector(s.start)} m by {_vector(s.move)} m in "
-        f"{s.duration:g} s ({s.profile}), orientation held",
+        f"{s.duration:g} s ({s.profile}), {held(s.equations)}",
         f"  URDF {s.urdf} (sha256 {r.urdf_sha256[:12]})",
-        f"  simulated {s.model} (sha256 {r.environment.model_sha256[:12]}), {s.integrator}, "
-        f"dt = {s.dt:g} s; controls: {s.controls}",
+        f"  simulated {s.model} (sha256 {r.environment.model_sha256[:12]}) by {engine(s)}, "
+        f"{s.integrator}, dt = {s.dt:g} s; controls: {s.controls}",
         f"  q0 = {_vector(s.q0)}; inverse kinematics of the {s.equations} by "
         f"{', '.join(s.active)}" + (f"; locked: {', '.join(s.locked)}" if s.locked else ""),
         f"  feasible: sigma_min >= {f.sigma_min:.3g}, {f.limit_margin:.3g} from the nearest "
