@@ -127,7 +127,7 @@ def _command(args: list[str], cwd: Path):
 
 def _chain_variants(cwd: Path, n: int) -> dict[str, object]:
     """The 20-dof chain's variants: fresh processes and in this process."""
-    from validate.render import html
+    from validate.render import crosscheck_page
 
     path = cwd / f"chain{CHAIN_DOF}.xml"
     path.write_text(chain_mjcf(CHAIN_DOF))
@@ -153,7 +153,7 @@ def _chain_variants(cwd: Path, n: int) -> dict[str, object]:
 
     def in_process() -> None:
         page = cwd / "chain-in-process.html"
-        page.write_text(html.crosscheck_page(crosscheck.run(path, n=n), page, json_path=None))
+        page.write_text(crosscheck_page.page(crosscheck.run(path, n=n), page, json_path=None))
 
     return {
         "chain_plain_process": plain_process,

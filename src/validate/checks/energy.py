@@ -190,7 +190,7 @@ def checks_of(
     scale = float(np.abs(result.work).max())
     steps = len(result.t) - 1
     tol = (
-        tolerances_float32.float32_energy_tolerance(scale, steps)
+        tolerances_float32.float32_energy_tolerance(scale, steps, energy_scale)
         if float32
         else tolerances.energy_tolerance(scale, steps, energy_scale)
     )
@@ -320,7 +320,7 @@ def refined(
     """
     scale = float(np.abs(coarse.work).max())
     floor = (
-        tolerances_float32.float32_state_floor(scale, steps)
+        tolerances_float32.float32_state_floor(max(scale, energy_scale), steps)
         if float32
         else tolerances.roundoff_floor(max(scale, energy_scale), steps)
     )

@@ -146,7 +146,7 @@ def float32_verification_floor(scale: float, steps: int) -> float:
     return ROUNDOFF_STEPS_FACTOR * float32_state_floor(scale, steps)
 
 
-def float32_energy_tolerance(scale: float, steps: int) -> Tolerance:
+def float32_energy_tolerance(scale: float, steps: int, energy_scale: float = 0.0) -> Tolerance:
     """The energy-balance bound [J] of a MuJoCo Warp run of `steps` steps exchanging up to
     `scale` J: float64's :func:`validate.checks.tolerances.energy_tolerance` with float32's
     round-off floor in place of float64's.
@@ -156,17 +156,17 @@ def float32_energy_tolerance(scale: float, steps: int) -> Tolerance:
     random walk (as :func:`float32_state_floor`), and the floor keeps
     ROUNDOFF_STEPS_FACTOR of it, as float64's keeps 10 N eps max|W|
     (:func:`float32_verification_floor`). The scale is max |W|, the scale the energy's
-    solution verification floors with too, not the energy's own derivatives: on the
-    shipped tasks these are within a few times max |W| (the horizontal move's potential
-    energy reaches 5.8 times it), which the factor 10 holds, but a task whose angles or
-    gravity torques dwarf its work would need them. Dimensionless but for max|W|: the same
-    share of the work at every mass and length scale.
+    solution verification floors with too, or the energies' own size where it is the
+    larger (as float64's): E(t) - E(0) is a difference of terms that large, each rounded
+    to float32 (a short move of an arm exchanges little work against its potential). Dimensionless
+    but for the scale: the same share at every mass and length scale.
 
     Args:
         scale: The largest work exchanged, max |W| [J].
         steps: The run's steps N.
+        energy_scale: The energies' own magnitude along the path [J] (0: max |W| alone).
     """
-    floor = float32_verification_floor(scale, steps)
+    floor = float32_verification_floor(max(scale, energy_scale), steps)
     return energy_bound(
         scale,
         floor,
