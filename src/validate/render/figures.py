@@ -1,7 +1,10 @@
-"""Matplotlib figures as inline SVG: the figure helper, the shared styles, downsampling.
+"""Figures as inline SVG: the figure helpers, the shared styles, downsampling.
 
-Figures are built on `matplotlib.figure.Figure` (no pyplot, no display, no global
-state) and written by the SVG backend. matplotlib is imported here, lazily, only when
+The run page's figures (run_figures, study_figures) are drawn by
+:mod:`validate.render.svgplot`, straight to SVG, and wrapped by `drawn`: matplotlib cost
+about 0.8 s a page there. The other pages' figures are built on
+`matplotlib.figure.Figure` (no pyplot, no display, no global state) and written by the
+SVG backend. matplotlib is imported here, lazily, only when
 a report is written: the CLI's start-up does not pay for it.
 """
 
@@ -21,6 +24,8 @@ from validate.arrays import FloatArray
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+    from validate.render.svgplot import Plot
 
 # The three torque computations look the same in every figure.
 ANALYTIC: dict[str, Any] = {
@@ -152,6 +157,11 @@ def svg_figure(fig_id: str, fig: Figure, *, title: str, caption: str) -> SvgFigu
     label = f'role="img" aria-label="{_attr(title)}"'
     svg = svg.replace("<svg ", f"<svg {label} ", 1)
     return SvgFigure(id=fig_id, title=title, caption=caption, svg=svg)
+
+
+def drawn(fig_id: str, plot: Plot, *, title: str, caption: str) -> SvgFigure:
+    """A figure drawn by :mod:`validate.render.svgplot` (the run page's), under `fig_id`."""
+    return SvgFigure(id=fig_id, title=title, caption=caption, svg=plot.svg(fig_id, title))
 
 
 def _attr(text: str) -> str:
