@@ -15,7 +15,8 @@ Measures, side by side in one run, and prints each figure and ratio:
 3. cross-check: RNEA and mj_inverse over 10^5 states, each engine's best batching
    from Python vs its plain loop;
 4. end to end: `python -m validate example3a` vs the import floor (target ratio <= 2.5
-   and under 3 s);
+   and under 3 s), and side by side with a baseline tree (--baseline REV) the report's
+   drawing (target: a third of the baseline's);
 5. convergence: the convergence study's wall time (target <= 2 s);
 6. cross-check cost: `crosscheck --erd talos_reduced --states 20000` vs one plain
    `mj_inverse` + `pin.rnea` pass over the same states (target ratio <= 2), and the
@@ -68,7 +69,7 @@ ITEMS = (
 )  # fmt: skip
 
 
-def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
+def measure(name: str, size: dict[str, int], *, quick: bool, baseline: str | None = None) -> dict:
     """One item at the given sizes."""
     if name == "simulation":
         return bench_simulation.run(quick=quick, rounds=size["sim_rounds"])
@@ -77,7 +78,7 @@ def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
     if name == "cross_check":
         return bench_dynamics.cross_check(n=size["cross_states"], rounds=size["cross_rounds"])
     if name == "end_to_end":
-        return bench_process.end_to_end(runs=size["process_runs"])
+        return bench_process.end_to_end(runs=size["process_runs"], baseline=baseline)
     if name == "convergence":
         return bench_process.convergence(runs=size["process_runs"])
     if name == "warp":
@@ -87,12 +88,12 @@ def measure(name: str, size: dict[str, int], *, quick: bool) -> dict:
     )
 
 
-def run_all(*, quick: bool) -> dict:
+def run_all(*, quick: bool, baseline: str | None) -> dict:
     """Every item, in the order of the issue; the end-to-end items, then Warp's, last."""
     size = SIZES["quick" if quick else "full"]
     machine = bench_common.machine()
     started = time.perf_counter()
-    items = {name: measure(name, size, quick=quick) for name in ITEMS}
+    items = {name: measure(name, size, quick=quick, baseline=baseline) for name in ITEMS}
     load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
     machine["loadavg_at_end"] = [round(x, 2) for x in load]
     return {
@@ -104,13 +105,13 @@ def run_all(*, quick: bool) -> dict:
     }
 
 
-def run_only(names: list[str], results: dict) -> dict:
+def run_only(names: list[str], results: dict, baseline: str | None) -> dict:
     """The named items measured again at the results' sizes, each with its own stamp."""
     size = SIZES["quick" if results["quick"] else "full"]
     items = dict(results["items"])
     for name in names:
         machine = bench_common.machine()
-        item = measure(name, size, quick=results["quick"])
+        item = measure(name, size, quick=results["quick"], baseline=baseline)
         load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
         machine["loadavg_at_end"] = [round(x, 2) for x in load]
         items[name] = {**item, "measured": machine}
@@ -135,16 +136,25 @@ def main(argv: list[str] | None = None) -> int:
         choices=ITEMS,
         help="measure only this item (repeatable) and replace it in the results file",
     )
+    parser.add_argument(
+        "--baseline",
+        default=None,
+        help="git revision whose example3a (and its phases) the end-to-end item measures "
+        f"side by side; 'none' for none (default: {bench_process.BASELINE_REV}, none with "
+        "--quick)",
+    )
     args = parser.parse_args(argv)
+    baseline = args.baseline or (None if args.quick else bench_process.BASELINE_REV)
+    baseline = None if baseline == "none" else baseline
     out = args.out if args.out is not None else DEFAULT_OUT
     if args.table:
         sys.stdout.write(bench_table.page(json.loads(out.read_text(encoding="utf-8"))))
         return 0
     started = time.perf_counter()
     if args.only:
-        results = run_only(args.only, json.loads(out.read_text(encoding="utf-8")))
+        results = run_only(args.only, json.loads(out.read_text(encoding="utf-8")), baseline)
     else:
-        results = run_all(quick=args.quick)
+        results = run_all(quick=args.quick, baseline=baseline)
     print(f"machine: {json.dumps(results['machine'])}")
     for name, item in results["items"].items():
         if not args.only or name in args.only:
