@@ -159,7 +159,7 @@ def test_longest_numbers_stay_under_2_mb(example3a_results) -> None:
     series = Series(
         t=full(), p_cmd=full(2), p_sim=full(2), p_elbow=full(2), cross_track=full(),
         along_track=full(), error=full(), theta=full(2), omega=full(2), alpha=full(2),
-        tau_analytic=full(2), tau_rnea=full(2), tau_mujoco=full(2),
+        q_sim=full(2), tau_analytic=full(2), tau_rnea=full(2), tau_mujoco=full(2),
         parts={name: full(2) for name in example3a_results.series.parts},
     )  # fmt: skip
     energy = dataclasses.replace(
@@ -180,7 +180,7 @@ def test_torque_differences_keep_their_maxima() -> None:
     two = {name: rng.normal(size=(n, 2)) for name in ("p_cmd", "p_sim", "p_elbow")}
     one = {name: rng.normal(size=n) for name in ("cross_track", "along_track", "error")}
     tau = {name: rng.normal(size=(n, 2)) for name in ("tau_analytic", "tau_rnea", "tau_mujoco")}
-    motion = {name: rng.normal(size=(n, 2)) for name in ("theta", "omega", "alpha")}
+    motion = {name: rng.normal(size=(n, 2)) for name in ("theta", "omega", "alpha", "q_sim")}
     s = Series(t=np.arange(n) * 1e-3, **two, **one, **tau, **motion, parts={})
     d = s.decimated()
     assert len(d.t) <= MAX_ROWS
@@ -310,7 +310,7 @@ def test_default_json_keeps_every_row(example3a_results) -> None:
     }  # fmt: skip
     names = {
         "t", "p_cmd", "p_sim", "p_elbow", "cross_track", "along_track", "error", "theta",
-        "omega", "alpha", "tau_analytic", "tau_rnea", "tau_mujoco", "parts",
+        "omega", "alpha", "q_sim", "tau_analytic", "tau_rnea", "tau_mujoco", "parts",
     }  # fmt: skip
     assert set(series) == names | {"decimation"}
     assert all(len(series[k]) == 1001 for k in names - {"parts"})

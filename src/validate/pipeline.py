@@ -239,6 +239,7 @@ def _series(evidence: Evidence, tracking: TrackingError) -> Series:
         theta=s.theta[:n],
         omega=s.omega[:n],
         alpha=s.alpha[:n],
+        q_sim=evidence.rollout.qpos[:n],
         tau_analytic=evidence.tau_analytic[:n],
         tau_rnea=evidence.tau_rnea[:n],
         tau_mujoco=evidence.tau_mujoco[:n],

@@ -137,6 +137,8 @@ class Series:
         along_track: Signed error along the path [m], shape (n,).
         error: Norm of the error [m], shape (n,).
         theta, omega, alpha: Commanded joint motion, shape (n, 2).
+        q_sim: Simulated joint angles [rad], shape (n, 2): the engine's recorded qpos,
+            from which the page's animation of the arm is drawn.
         tau_analytic, tau_rnea, tau_mujoco: Torques [N*m] by (3.14)/(3.21), Pinocchio's
             RNEA and MuJoCo's mj_inverse, shape (n, 2).
         parts: The book's named parts of the analytic torque, each shape (n, 2).
@@ -152,6 +154,7 @@ class Series:
     theta: FloatArray
     omega: FloatArray
     alpha: FloatArray
+    q_sim: FloatArray
     tau_analytic: FloatArray
     tau_rnea: FloatArray
     tau_mujoco: FloatArray
@@ -161,7 +164,9 @@ class Series:
     def decimation(self) -> Decimation:
         """The rows the JSON and the figures keep: at most arrays.MAX_ROWS, with the
         extremes of every column and of each pair of torques' difference among them."""
-        columns = [a for name, a in self.arrays().items() if name != "t"]
+        # q_sim follows theta to within the tracking error: theta's extremes stand for it,
+        # so its rows are the ones the JSON and the figures kept before it was recorded.
+        columns = [a for name, a in self.arrays().items() if name not in ("t", "q_sim")]
         gaps = (
             self.tau_analytic - self.tau_rnea,
             self.tau_analytic - self.tau_mujoco,

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from validate.checks.check import CheckId, find
-from validate.render import study_figures
+from validate.render import animation, study_figures
 from validate.render.figures import (
     ANALYTIC,
     JOINTS,
@@ -263,6 +263,7 @@ def _for_each_joint(names: list[str]) -> str:
 
 FIGURES: tuple[Callable[[Results], SvgFigure], ...] = (
     path_figure,
+    animation.motion_figure,
     tracking_figure,
     joints_figure,
     torques_figure,

@@ -8,14 +8,14 @@ legends and axis labels.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from validate.arrays import FloatArray
 
-if TYPE_CHECKING:
-    from validate.render.svgplot import Axes
+# A panel is a validate.render.svgplot.Axes, typed Any here: svgplot imports this module.
+Axes = Any
 
 FONT = "'DejaVu Sans', Verdana, Arial, Helvetica, sans-serif"
 _EM = 0.6  # estimated width of a character, in font sizes
@@ -275,7 +275,8 @@ def panel(a: Axes, clip: str) -> str:
 
 def _legend(a: Axes, sx: Any, sy: Any) -> str:
     entries = [d for _, _, d in a.items if d["label"]]
-    size, x, y, w, h = 9.0, *a.box
+    size = 9.0
+    x, y, w, h = a.box
     heights = [1.25 * size * (d["label"].count("\n") + 1) + 3 for d in entries]
     box_w = 28 + max(width(d["label"], size) for d in entries)
     box_h = sum(heights)
