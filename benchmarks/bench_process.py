@@ -217,7 +217,12 @@ def end_to_end(*, runs: int, baseline: str | None = BASELINE_REV) -> Record:
             ),
         }
         targets.append(
-            target("phase_report_draw / baseline's", draw / draw_base, TARGET_DRAW, sense="<=")
+            target(
+                "phase_report_draw / phase_report_draw_baseline",
+                draw / draw_base,
+                TARGET_DRAW,
+                sense="<=",
+            )
         )
         today = set(map(tuple, said["today"]["figures"]))
         missing = [f for f in said["baseline"]["figures"] if tuple(f) not in today]
