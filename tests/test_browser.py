@@ -36,8 +36,8 @@ FLAGS = (
 )  # fmt: skip
 LAPTOP = (1366, 900)
 FIGURE_IDS = (
-    "fig-path", "fig-tracking", "fig-joints", "fig-torques", "fig-parts", "fig-convergence",
-    "fig-energy",
+    "fig-path", "fig-motion", "fig-tracking", "fig-joints", "fig-torques", "fig-parts",
+    "fig-convergence", "fig-energy",
 )  # fmt: skip
 # Generous: the machine is shared, and Chromium's first start builds its profile.
 TIMEOUT_S = 60.0
