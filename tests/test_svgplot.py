@@ -46,3 +46,21 @@ def test_a_line_is_drawn_through_its_data_and_log_axes_break_at_zero() -> None:
 
 def test_grey_levels_become_colours() -> None:
     assert svgdraw.grey("0.5") == "#808080" and svgdraw.grey("#0072B2") == "#0072B2"
+
+
+def test_simplified_lines_stay_within_a_ninth_of_a_point_and_keep_their_breaks() -> None:
+    x = np.linspace(0.0, 500.0, 600)
+    y = 100.0 + 80.0 * np.sin(x / 60.0)
+    y[300] = np.nan  # a break
+    points = np.column_stack([x, y])
+    kept = svgdraw.simplify(points)
+    assert len(kept) < len(points) / 3
+    assert np.isnan(kept[:, 1]).sum() == 1
+    for part in (slice(0, 300), slice(301, 600)):
+        inside = kept[(kept[:, 0] >= x[part][0]) & (kept[:, 0] <= x[part][-1])]
+        drawn = np.interp(x[part], inside[:, 0], inside[:, 1])
+        # Distance from the drawn segment: the vertical gap times the segment's cosine.
+        cosine = 1.0 / np.hypot(1.0, np.gradient(drawn, x[part]))
+        assert (np.abs(drawn - y[part]) * cosine).max() <= svgdraw.SIMPLIFY_PT * 1.01
+    # The stretch's ends are kept where they were.
+    assert kept[0].tolist() == points[0].tolist() and kept[-1].tolist() == points[-1].tolist()

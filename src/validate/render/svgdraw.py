@@ -19,6 +19,7 @@ Axes = Any
 
 FONT = "'DejaVu Sans', Verdana, Arial, Helvetica, sans-serif"
 _EM = 0.6  # estimated width of a character, in font sizes
+SIMPLIFY_PT = 1.0 / 9.0  # what a point may move by when a line is simplified [pt]
 _GRID, _TICK, _PAD = "#e4e4e4", 3.5, 3.5  # grid colour; tick length and label pad [pt]
 _SUP = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 _MARKERS = {  # unit shapes (radius 1) of the markers the figures use
@@ -157,10 +158,37 @@ def _ticks(a: Axes, name: str, lim: tuple[float, float]) -> tuple[list[float], l
     return [float(v) for v in values], tick_labels(values)
 
 
+def simplify(points: FloatArray, tol: float = SIMPLIFY_PT) -> FloatArray:
+    """The fewest points whose polyline stays within `tol` [pt] of every given point
+    (Douglas–Peucker, run by stretches between breaks): matplotlib's path.simplify did the
+    like at 1/9 px. A smaller page, the same picture; breaks (not finite) are kept."""
+    finite = np.isfinite(points).all(axis=1)
+    keep = np.logical_not(finite).copy()
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], finite.astype(int), [0]])))
+    for start, stop in zip(edges[::2], edges[1::2], strict=True):
+        stack = [(int(start), int(stop) - 1)]
+        keep[start] = keep[stop - 1] = True
+        while stack:
+            i, j = stack.pop()
+            if j - i < 2:
+                continue
+            chord, inner = points[j] - points[i], points[i + 1 : j] - points[i]
+            span = float(np.hypot(*chord))
+            if span > 0:  # distance from the chord, else from its one point
+                dist = np.abs(chord[0] * inner[:, 1] - chord[1] * inner[:, 0]) / span
+            else:
+                dist = np.hypot(inner[:, 0], inner[:, 1])
+            k = int(np.argmax(dist))
+            if dist[k] > tol:
+                keep[i + 1 + k] = True
+                stack += [(i, i + 1 + k), (i + 1 + k, j)]
+    return points[keep]
+
+
 def _path(points: FloatArray) -> str:
     """Polyline 'M x y L ...', broken where a point is not finite."""
     out, pen = [], "M"
-    for px, py in np.round(points, 2).tolist():
+    for px, py in np.round(simplify(points), 2).tolist():
         if math.isfinite(px) and math.isfinite(py):
             out.append(f"{pen}{num(px)} {num(py)}")
             pen = "L"
