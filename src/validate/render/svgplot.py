@@ -22,7 +22,7 @@ from validate.arrays import FloatArray
 from validate.render import svgdraw
 
 
-@dataclass
+@dataclass(eq=False)
 class Axes:
     """One panel at (x, y, w, h) [pt] from the figure's top left corner."""
 
@@ -44,7 +44,7 @@ class Axes:
     off: bool = False
     xticklabels: bool = True
     notes: list[tuple[str, tuple[float, float], dict[str, Any]]] = field(default_factory=list)
-    share: list[Axes] = field(default_factory=list)  # the panels sharing its x range
+    share: list[Axes] = field(default_factory=list, repr=False)  # panels sharing its x range
 
     def plot(
         self,
