@@ -205,31 +205,32 @@ such as `validate.report.html`); the module names below are today's.
   in cache (results identical). Two Python threads over the blocks, tried, gained nothing
   (the GIL between short ufunc calls). Against the one-`pin.rnea`-per-state loop the
   closed form is 9.4 times faster.
-- **End to end, measured again on its own (2026-12-21, load average 7.4 at its start and
-  5.7 at its end: other sessions shared the 2 cores), side by side with the tree before
+- **End to end, measured again on its own (2026-12-21, load average 3.8 at its start and
+  2.4 at its end: other sessions shared the 2 cores), side by side with the tree before
   issue 21's item 9 (`a9ff43f`) in the same rounds.** Drawing the run page
-  (`phase_report_draw`) took 0.25 s against the baseline's 1.86 s: 0.14 of it (target
-  ≤ 1/3, met). Where the baseline's time went, profiled in one process on a quieter
-  moment (0.93 s): the seven figures 0.78 s, fifteen matplotlib axes at about 50 ms each
-  (under cProfile: creating 255 tick objects 0.25 s, placing the titles clear of the top
-  axis 0.38 s, text layout 0.24 s); rendering the template 0.10 s, compiling it 0.035 s,
-  provenance (git) 0.016 s. No mathtext was used (the labels are plain Unicode, text
-  kept as text with `svg.fonttype: none`) and no figure was drawn that the page does not
-  show. matplotlib itself could not reach a third: one bare axes with two lines costs
-  39 ms to draw, so fifteen cost 0.5 s. The run page's figures are now written directly
-  as SVG (`render/svgplot.py`, `render/svgdraw.py`: the subset of matplotlib's Axes they
-  call), all eight with the new animation in about 0.06 s, and the page no longer
-  imports `matplotlib.figure` or its SVG backend (`phase_import_report_modules` 0.79 s in
-  the baseline, 0 now; the bench checks that drawing the page loads no
-  `matplotlib.figure`, and that every figure id and caption of the baseline's page is on
-  today's word for word). What is left of the draw, in one quiet process: the template's
-  compile 0.05 s, the figures 0.06 s, the rendering 0.04 s, provenance 0.015 s.
-  `example3a` took 2.55 s against the baseline's 3.01 s (0.85), 3.4 times the import
-  floor (0.75 s at this load) against the baseline's 4.0 times: the target of 2.5 is
-  missed by 36 %. What remains is importing the harness with numpy, MuJoCo and Pinocchio
-  (1.09 s at this load; the floor's own libraries), `pipeline.run` 0.64 s and the JSON
-  0.12 s. Whole processes spread widely at this load (`example3a` 1.42 to 3.27 s, the
-  baseline 2.35 to 9.1 s), so the end-to-end ratio is less sure than the phases'.
+  (`phase_report_draw`) took 0.17 s against the baseline's 0.91 s: 0.18 of it (target
+  ≤ 1/3, met; a run at load 7 gave 0.25 against 1.86 s, 0.14). Where the baseline's
+  time went, profiled in one process (0.93 s): the seven figures 0.78 s, fifteen
+  matplotlib axes at about 50 ms each (under cProfile: creating 255 tick objects 0.25 s,
+  placing the titles clear of the top axis 0.38 s, text layout 0.24 s); rendering the
+  template 0.10 s, compiling it 0.035 s, provenance (git) 0.016 s. No mathtext was used
+  (the labels are plain Unicode, text kept as text with `svg.fonttype: none`) and no
+  figure was drawn that the page does not show. matplotlib itself could not reach a
+  third: one bare axes with two lines costs 39 ms to draw, so fifteen cost 0.5 s. The
+  run page's figures are now written directly as SVG (`render/svgplot.py`,
+  `render/svgdraw.py`: the subset of matplotlib's Axes they call, lines simplified
+  within 1/9 pt as matplotlib's were), all eight with the new animation in about 0.06 s,
+  and the page no longer imports `matplotlib.figure` or its SVG backend
+  (`phase_import_report_modules` 0.42 s in the baseline, 0 now). The bench checks that
+  drawing the page loads no `matplotlib.figure`, and that every figure id and caption of
+  the baseline's page is on today's word for word. What is left of the draw, in one
+  process: compiling the template 0.05 s, the figures 0.06 s, rendering 0.04 s,
+  provenance 0.015 s. The page is 188 kB (the baseline's 344 kB).
+  `example3a` took 1.33 s against the baseline's 2.55 s (0.52): 2.70 times the import
+  floor (0.49 s), against the baseline's 5.18 times in the same rounds; the target of
+  2.5 is missed by 8 %. What remains is importing the harness with numpy, MuJoCo and
+  Pinocchio (0.59 s, the floor's own libraries and 0.1 s more), `pipeline.run` 0.39 s
+  (most of it the verification depth's quick convergence study) and the JSON 0.08 s.
 - **Cross-check** has no target: `rneaInParallel` on 2 threads is 7.0 times the Python
   loop (1.6 times its own 1-thread speed, results identical), `mujoco.batch` 3.0 times
   `mj_inverse`'s loop, and Python threads around `mj_inverse` 0.6 times, slower than one
