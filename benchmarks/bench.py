@@ -24,7 +24,9 @@ Measures, side by side in one run, and prints each figure and ratio:
 7. warp: MuJoCo Warp's cost per step on its device (one world; 16 and 64 worlds per
    world-step) vs MuJoCo C's `mujoco.rollout`, and float32's numbers: the max end-effector
    error at dt = 4, 2, 1 ms in both engines, `mjw.inverse` vs `mj_inverse`. Needs the
-   warp extra; without it the item is recorded as skipped, with a note.
+   warp extra; without it the item is recorded as skipped, with a note;
+8. track: `python -m validate track ur5_robot` vs the import floor (target ratio <= 3),
+   with its phases (the inverse kinematics' share of the pipeline, the page).
 
 Each item also checks that the paths it compares computed the same numbers. Figures
 go to benchmarks/results.json (or --out); quick runs are marked "quick": true. With
@@ -50,6 +52,7 @@ import bench_engines
 import bench_process
 import bench_simulation
 import bench_table
+import bench_track
 
 SCHEMA = "validate-bench/1"
 DEFAULT_OUT = Path(__file__).resolve().parent / "results.json"
@@ -66,6 +69,7 @@ SIZES = {
 }  # fmt: skip
 ITEMS = (
     "simulation", "torques", "cross_check", "end_to_end", "convergence", "crosscheck_cost", "warp",
+    "track",
 )  # fmt: skip
 
 
@@ -83,6 +87,8 @@ def measure(name: str, size: dict[str, int], *, quick: bool, baseline: str | Non
         return bench_process.convergence(runs=size["process_runs"])
     if name == "warp":
         return bench_engines.run(quick=quick, rounds=size["warp_rounds"], steps=size["warp_steps"])
+    if name == "track":
+        return bench_track.end_to_end(runs=size["process_runs"])
     return bench_crosscheck.cost(
         n=size["cost_states"], rounds=size["cost_rounds"], sweep_states=size["sweep_states"]
     )

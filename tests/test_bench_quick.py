@@ -57,6 +57,7 @@ FIGURES = {
         "crosscheck_command",
         "sweep_command",
     },
+    "track": {"import_floor", "track", "track_no_report", "phase_inverse_kinematics"},
     "warp": {
         "mujoco_c_per_step",
         "warp_1_world_per_step",
@@ -78,6 +79,7 @@ RATIOS = {
     "end_to_end": {"example3a_over_floor"},
     "convergence": {"convergence_over_floor", "study_share"},
     "crosscheck_cost": {"command_over_plain_pass", "in_process_over_plain_pass"},
+    "track": {"track_over_floor", "report_share", "inverse_kinematics_share"},
     "warp": {
         "warp_1_world_over_mujoco_c",
         "warp_16_worlds_over_mujoco_c",

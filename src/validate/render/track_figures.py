@@ -1,6 +1,7 @@
 """`track`'s figures: the frame's error against time with its tolerance, the joint
 angles, the torque computations' differences, and the error against dt with the
-integrator's reference slope. From the results alone."""
+integrator's reference slope. From the results alone, written straight to SVG
+(:mod:`validate.render.svgplot`, as the run page's)."""
 
 from __future__ import annotations
 
@@ -12,15 +13,13 @@ from validate.checks.check import CheckId
 from validate.render.figures import (
     TOLERANCE,
     SvgFigure,
+    drawn,
     line,
-    log_axis,
     mark_switches,
-    new_figure,
     plot_indices,
     sci,
-    style,
-    svg_figure,
 )
+from validate.render.svgplot import Plot
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -38,121 +37,127 @@ def figures(r: TrackResults) -> tuple[SvgFigure, ...]:
 def _error(r: TrackResults) -> SvgFigure:
     s = r.series
     fig_id = "fig-track-error"
-    with style(fig_id):
-        fig = new_figure(7.0, 3.0, left=1.0)  # room for 0.00020 and the axis' label
-        ax = fig.add_subplot()
-        k = plot_indices(s.error)
-        line(ax, s.t[k], s.error[k], color="#0072B2", label="distance from the line's point")
-        ax.axhline(r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
-        mark_switches(ax, r.settings.switch_times)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("error [m]")
-        ax.legend(loc="upper left")
-        tol = r.tracking_tolerance_m
-        verdict = (
-            "within" if r.max_error_m <= tol else f"{sci(r.max_error_m / tol)} times"
-        ) + f" the {sci(tol)} m tolerance (dashed)"
-        caption = (
-            f"The simulated frame's distance from the commanded point, {r.settings.integrator} "
-            f"at dt = {r.settings.dt:g} s: largest {sci(r.max_error_m)} m, {verdict}. Open "
-            "loop, an integrator's error grows over the move; the dotted lines are the "
-            "profile's switch times."
-        )
-        return svg_figure(fig_id, fig, title="Tracking error of the frame", caption=caption)
+    fig = Plot(7.0, 3.0)
+    (ax,) = fig.subplots()
+    k = plot_indices(s.error)
+    factor, unit = _length_unit(max(float(np.nanmax(s.error)), r.tracking_tolerance_m))
+    error = factor * s.error[k]
+    line(ax, s.t[k], error, color="#0072B2", label="distance from the line's point")
+    ax.axhline(factor * r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
+    mark_switches(ax, r.settings.switch_times)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(f"error [{unit}]")
+    ax.legend(loc="best")
+    tol = r.tracking_tolerance_m
+    verdict = (
+        "within" if r.max_error_m <= tol else f"{sci(r.max_error_m / tol)} times"
+    ) + f" the {sci(tol)} m tolerance (dashed)"
+    caption = (
+        f"The simulated frame's distance from the commanded point, {r.settings.integrator} "
+        f"at dt = {r.settings.dt:g} s: largest {sci(r.max_error_m)} m, {verdict}. Open "
+        "loop, an integrator's error grows over the move; the dotted lines are the "
+        "profile's switch times."
+    )
+    return drawn(fig_id, fig, title="Tracking error of the frame", caption=caption)
+
+
+def _length_unit(largest: float) -> tuple[float, str]:
+    """The factor and unit an axis of lengths up to `largest` [m] reads best in."""
+    if largest < 1e-3:
+        return 1e6, "µm"
+    return (1e3, "mm") if largest < 1.0 else (1.0, "m")
 
 
 def _order(r: TrackResults) -> SvgFigure:
     ref = r.refinement
     fig_id = "fig-track-order"
-    with style(fig_id):
-        fig = new_figure(7.0, 3.0)  # the page's width, as the others: its text at their size
-        ax = fig.add_subplot()
-        dts, errs = np.array(ref.dts), np.array(ref.errors)
-        ax.loglog(dts, errs, "o-", color="#0072B2", label="largest error")
-        slope = errs[0] * (dts / dts[0]) ** ref.expected_order
-        ax.loglog(dts, slope, ls="--", color="#777777", label=f"slope {ref.expected_order}")
-        ax.axhline(r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
-        log_axis(ax)
-        ax.set_xlabel("dt [s]")
-        ax.set_ylabel("error [m]")
-        ax.legend(loc="lower right")
-        shown = ", ".join(f"{sci(e)} m at {dt:g} s" for e, dt in zip(errs, dts, strict=True))
-        order = (
-            f"too close to round-off for an order ({sci(ref.floor)} {ref.unit})"
-            if not np.isfinite(ref.observed_order)
-            else f"falling at order {ref.observed_order:.3g}, where {r.settings.integrator} "
-            f"gives {ref.expected_order}"
-        )
-        caption = (
-            f"The largest error: {shown}, {order}. An integrator's error falls along the "
-            "reference slope; an error of the model's physics stays level."
-        )
-        return svg_figure(fig_id, fig, title="Error against dt", caption=caption)
+    fig = Plot(7.0, 3.0)  # the page's width, as the others: its text at their size
+    (ax,) = fig.subplots()
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    dts, errs = np.array(ref.dts), np.array(ref.errors)
+    ax.plot(dts, errs, color="#0072B2", label="largest error")
+    ax.plot(dts, errs, "o", color="#0072B2")
+    slope = errs[0] * (dts / dts[0]) ** ref.expected_order
+    ax.plot(dts, slope, ls="--", color="#777777", label=f"slope {ref.expected_order}")
+    ax.axhline(r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
+    ax.set_xticks(dts, [f"{dt:g}" for dt in dts])  # the three runs' steps, within a decade
+    ax.set_xlabel("dt [s]")
+    ax.set_ylabel("error [m]")
+    ax.legend(loc="best")
+    shown = ", ".join(f"{sci(e)} m at {dt:g} s" for e, dt in zip(errs, dts, strict=True))
+    order = (
+        f"too close to round-off for an order ({sci(ref.floor)} {ref.unit})"
+        if not np.isfinite(ref.observed_order)
+        else f"falling at order {ref.observed_order:.3g}, where {r.settings.integrator} "
+        f"gives {ref.expected_order}"
+    )
+    caption = (
+        f"The largest error: {shown}, {order}. An integrator's error falls along the "
+        "reference slope; an error of the model's physics stays level."
+    )
+    return drawn(fig_id, fig, title="Error against dt", caption=caption)
 
 
 def _joints(r: TrackResults) -> SvgFigure:
     s = r.series
     fig_id = "fig-track-joints"
-    with style(fig_id):
-        fig = new_figure(7.0, 3.2, right=2.2)
-        ax = fig.add_subplot()
-        k = plot_indices(*s.theta.T)
-        for j, name in enumerate(r.settings.names):
-            line(ax, s.t[k], s.theta[k, j], color=_COLOURS[j % 6], ls=_STYLES[j % 6], label=name)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("joint [rad or m]")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        caption = (
-            "The joint trajectory of exact inverse kinematics along the line "
-            f"({r.settings.equations} by {len(r.settings.active)} joints"
-            + (f"; {', '.join(r.settings.locked)} locked" if r.settings.locked else "")
-            + ")."
-        )
-        return svg_figure(fig_id, fig, title="Joint angles", caption=caption)
+    fig = Plot(7.0, 3.2, right=2.2)
+    (ax,) = fig.subplots()
+    k = plot_indices(*s.theta.T)
+    for j, name in enumerate(r.settings.names):
+        line(ax, s.t[k], s.theta[k, j], color=_COLOURS[j % 6], ls=_STYLES[j % 6], label=name)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("joint [rad or m]")
+    ax.legend(loc="center left")
+    caption = (
+        "The joint trajectory of exact inverse kinematics along the line "
+        f"({r.settings.equations} by {len(r.settings.active)} joints"
+        + (f"; {', '.join(r.settings.locked)} locked" if r.settings.locked else "")
+        + ")."
+    )
+    return drawn(fig_id, fig, title="Joint angles", caption=caption)
 
 
 def _torques(r: TrackResults) -> SvgFigure:
     s = r.series
     fig_id = "fig-track-torques"
-    with style(fig_id):
-        fig = new_figure(7.0, 3.0)
-        ax = fig.add_subplot()
-        floor = 1e-300  # a zero difference drawn at the axis' bottom, not dropped
-        k = plot_indices(s.tau_crba_gap, s.tau_mj_gap)
-        line(
-            ax,
-            s.t[k],
-            np.maximum(s.tau_crba_gap[k], floor),
-            color="#D55E00",
-            ls="--",
-            label="|CRBA q'' + NLE - RNEA|",
-        )
-        line(
-            ax,
-            s.t[k],
-            np.maximum(s.tau_mj_gap[k], floor),
-            color="#009E73",
-            ls="-",
-            label="|mj_inverse - RNEA|",
-        )
-        ax.set_yscale("log")
-        ax.set_ylim(
-            bottom=max(
-                1e-17, 0.1 * float(np.min(s.tau_crba_gap[s.tau_crba_gap > 0], initial=1e-16))
-            )
-        )
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("largest difference [N·m]")
-        ax.legend(loc="upper left")
-        found = {c.name: c for c in r.checks}
-        parts = []
-        for name, gap in ((CheckId.TRACK_TORQUE_CRBA, s.tau_crba_gap),
-                          (CheckId.TRACK_TORQUE_MJ_INVERSE, s.tau_mj_gap)):  # fmt: skip
-            c = found.get(name)
-            bound = f" (tolerance {sci(c.tolerance)} N·m)" if c is not None else ""
-            parts.append(f"{name.split(' vs ')[1]} at most {sci(float(np.max(gap)))} N·m{bound}")
-        caption = (
-            "How far the other two torque computations are from RNEA's at each state (the "
-            f"largest over the joints): {'; '.join(parts)}. Round-off when the models agree."
-        )
-        return svg_figure(fig_id, fig, title="Torques three ways", caption=caption)
+    fig = Plot(7.0, 3.0)
+    (ax,) = fig.subplots()
+    floor = 1e-300  # a zero difference drawn at the axis' bottom, not dropped
+    k = plot_indices(s.tau_crba_gap, s.tau_mj_gap)
+    line(
+        ax,
+        s.t[k],
+        np.maximum(s.tau_crba_gap[k], floor),
+        color="#D55E00",
+        ls="--",
+        label="|CRBA q'' + NLE - RNEA|",
+    )
+    line(
+        ax,
+        s.t[k],
+        np.maximum(s.tau_mj_gap[k], floor),
+        color="#009E73",
+        ls="-",
+        label="|mj_inverse - RNEA|",
+    )
+    ax.set_yscale("log")
+    bottom = max(1e-17, 0.1 * float(np.min(s.tau_crba_gap[s.tau_crba_gap > 0], initial=1e-16)))
+    top = 10.0 * max(float(np.max(s.tau_crba_gap)), float(np.max(s.tau_mj_gap)), bottom)
+    ax.set_ylim(bottom, top)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("largest difference [N·m]")
+    ax.legend(loc="best")
+    found = {c.name: c for c in r.checks}
+    parts = []
+    for name, gap in ((CheckId.TRACK_TORQUE_CRBA, s.tau_crba_gap),
+                      (CheckId.TRACK_TORQUE_MJ_INVERSE, s.tau_mj_gap)):  # fmt: skip
+        c = found.get(name)
+        bound = f" (tolerance {sci(c.tolerance)} N·m)" if c is not None else ""
+        parts.append(f"{name.split(' vs ')[1]} at most {sci(float(np.max(gap)))} N·m{bound}")
+    caption = (
+        "How far the other two torque computations are from RNEA's at each state (the "
+        f"largest over the joints): {'; '.join(parts)}. Round-off when the models agree."
+    )
+    return drawn(fig_id, fig, title="Torques three ways", caption=caption)
