@@ -126,22 +126,11 @@ def _torques(r: TrackResults) -> SvgFigure:
     (ax,) = fig.subplots()
     floor = 1e-300  # a zero difference drawn at the axis' bottom, not dropped
     k = plot_indices(s.tau_crba_gap, s.tau_mj_gap)
-    line(
-        ax,
-        s.t[k],
-        np.maximum(s.tau_crba_gap[k], floor),
-        color="#D55E00",
-        ls="--",
-        label="|CRBA q'' + NLE - RNEA|",
-    )
-    line(
-        ax,
-        s.t[k],
-        np.maximum(s.tau_mj_gap[k], floor),
-        color="#009E73",
-        ls="-",
-        label="|mj_inverse - RNEA|",
-    )
+    for gap, colour, ls, label in (
+        (s.tau_crba_gap, "#D55E00", "--", "|CRBA q'' + NLE - RNEA|"),
+        (s.tau_mj_gap, "#009E73", "-", "|mj_inverse - RNEA|"),
+    ):
+        line(ax, s.t[k], np.maximum(gap[k], floor), color=colour, ls=ls, label=label)
     ax.set_yscale("log")
     bottom = max(1e-17, 0.1 * float(np.min(s.tau_crba_gap[s.tau_crba_gap > 0], initial=1e-16)))
     top = 10.0 * max(float(np.max(s.tau_crba_gap)), float(np.max(s.tau_mj_gap)), bottom)
