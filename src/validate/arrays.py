@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 # Any floating dtype: numpy's linear algebra is typed as returning floating[Any].
 IntArray = NDArray[np.intp]  # indices
+BoolArray = NDArray[np.bool_]  # masks
 FloatArray = NDArray[np.floating[Any]]
 
 

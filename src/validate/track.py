@@ -92,8 +92,11 @@ def run(
             np.ones(sum(len(m) for m in mids)),
         ]
     )
-    motion = ik.solve(robot, line, redundancy, theta0, times, side=sides, reach=reach)
     n_states = len(grids[0]) + len(line.switch_times)
+    motion = ik.solve(
+        robot, line, redundancy, theta0, times, side=sides, reach=reach,
+        singular_values=np.arange(len(times)) < n_states,  # feasibility reads the states'
+    )  # fmt: skip
     cuts = np.cumsum([n_states, *(len(m) for m in mids)])[:-1]
     states, *held = (_rows(motion, part) for part in np.split(np.arange(len(times)), cuts))
     ctrls = [

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from validate.arrays import FloatArray, IntArray
+from validate.arrays import BoolArray, FloatArray, IntArray
 from validate.engines import pinocchio_robot
 from validate.engines.pinocchio_robot import Robot
 from validate.errors import ValidateError
@@ -192,7 +192,7 @@ def solve(
     *,
     side: FloatArray | float = 1.0,
     reach: float,
-    singular_values: bool = True,
+    singular_values: bool | BoolArray = True,
 ) -> Motion:
     """The motion of `line` at times `t` (any order), from start angles `theta0`.
 
@@ -204,7 +204,8 @@ def solve(
         t: Sample times [s], shape (n,).
         side: At a switch time, which side's acceleration (see :mod:`validate.task.path`).
         reach: The robot's length scale [m], for sigma_min and Newton's stopping rule.
-        singular_values: Whether to compute sigma_min (NaN where not).
+        singular_values: Whether to compute sigma_min, at every sample or where the mask
+            (shape (n,)) is True (NaN where not: an SVD a sample is a tenth of its cost).
 
     Raises:
         ValidateError: Newton does not converge at a sample (the line runs into a
@@ -220,6 +221,7 @@ def solve(
     sigma, residual = np.full(n, np.nan), np.empty(n)
     stop = NEWTON_ULPS * _EPS * max(reach, line.position_scale)
     current = np.array(theta0, dtype=float)
+    wanted = np.broadcast_to(np.asarray(singular_values, dtype=bool), (n,))
     previous: tuple[float, FloatArray, FloatArray] | None = None
     for k in np.argsort(t, kind="stable"):
         if previous is not None:
@@ -237,13 +239,15 @@ def solve(
                 "another --q0 or a shorter --move"
             )
         jac = _rows(redundancy, full)[:, cols]
-        rates = _solve(jac, _rows(redundancy, _twist(samples.v[k])), robot, t[k])
+        # One inverse serves both solves (q' and q''): J_a is square and, feasibility
+        # holds, well away from singular (sigma_min >= 0.01 scaled).
+        inverse = _inverse(jac, robot, t[k])
         theta[k] = current
-        omega[k, cols] = rates
+        omega[k, cols] = inverse @ _rows(redundancy, _twist(samples.v[k]))
         bias = _rows(redundancy, pinocchio_robot.drift(robot, data, current, omega[k]))
-        alpha[k, cols] = _solve(jac, _rows(redundancy, _twist(samples.a[k])) - bias, robot, t[k])
+        alpha[k, cols] = inverse @ (_rows(redundancy, _twist(samples.a[k])) - bias)
         previous = (float(t[k]), omega[k], alpha[k])
-        if singular_values:
+        if wanted[k]:
             sigma[k] = np.linalg.svd(_scaled(redundancy, jac, reach), compute_uv=False)[-1]
     return Motion(t, theta, omega, alpha, sigma, residual)
 
@@ -279,9 +283,9 @@ def _newton(
     return theta, size, full
 
 
-def _solve(jac: FloatArray, b: FloatArray, robot: Robot, t: float) -> FloatArray:
+def _inverse(jac: FloatArray, robot: Robot, t: float) -> FloatArray:
     try:
-        return np.linalg.solve(jac, b)
+        return np.linalg.inv(jac)
     except np.linalg.LinAlgError:
         raise ValidateError(
             f"the Jacobian of frame {robot.frame!r} is singular at t = {t:.4g} s: the line "
