@@ -6,7 +6,6 @@ verification and the energy balance are the book's arm's own functions
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,7 +13,7 @@ import numpy as np
 from validate.arrays import FloatArray, IntArray
 from validate.checks import conditioning, energy, precision, tolerances, verification
 from validate.checks.check import Check, CheckId, Tolerance, make_check
-from validate.checks.tracking import NOT_VANISHING, float32_floor_advice, float32_floor_note
+from validate.checks.tracking import float32_floor_note, judged
 from validate.checks.verification import Refinement
 from validate.engines import mujoco_model, mujoco_robot, pinocchio_robot
 from validate.engines.engine import DEFAULT, Engine
@@ -188,14 +187,22 @@ def tracking(
         )
         said[1] = f"{said[0]}, {own / reach:.2g} rad over the reach"
     turn_vanishes = verification.vanishes_check(CheckId.TRACKING_VANISHES, turn).passed
-    position, turned = (
-        _judged(e, ref, tl, vanishing=v, floor=f, engine=engine, said=w, t=t, task=task,
-                line=line, scale=scale, growth=growth, lever=lever)
-        for e, ref, tl, v, f, w, lever in (
-            (norm, r, tol, vanishes.passed, floors[0], said[0], 1.0),
-            (angle, turn, angle_tol, turn_vanishes, floors[1], said[1], reach),
-        )
-    )  # fmt: skip
+
+    def row(error: FloatArray, ref: Refinement, tl: Tolerance, k: int, v: bool) -> dict:
+        """The row by the book's arm's rule; a turn's advised dt floors in rad (lever)."""
+        lever = (1.0, reach)[k]
+        worst = int(np.nanargmax(error)) if np.isfinite(error).any() else 0
+        return judged(
+            float(np.max(error)), float(t[worst]), ref, tl, vanishing=v, floor=floors[k],
+            integrator=task.integrator, dt=task.dt, engine=engine.label, said=said[k],
+            advise=lambda needed: conditioning.dt_advice_for(
+                line, task.integrator, needed, tl.value, scale=scale / lever, growth=growth,
+                unit=tl.unit,
+            ),
+        )  # fmt: skip
+
+    position = row(norm, r, tol, 0, vanishes.passed)
+    turned = row(angle, turn, angle_tol, 1, turn_vanishes)
     return [
         make_check(
             CheckId.TRACKING,
@@ -216,65 +223,6 @@ def tracking(
         order,
         vanishes,
     ]
-
-
-def _judged(
-    error: FloatArray,
-    r: Refinement,
-    tol: Tolerance,
-    *,
-    vanishing: bool,
-    floor: float | None,
-    engine: Engine,
-    said: str,
-    t: FloatArray,
-    task: Track,
-    line: CartesianLine,
-    scale: float,
-    growth: float,
-    lever: float,
-) -> dict[str, str]:
-    """A tracking row's detail, cause and rerun: where its error peaks, and if it fails,
-    the dt that meets it (by `r`), or that the error does not vanish as dt -> 0.
-
-    Args:
-        vanishing: Whether the error vanishes as dt -> 0 (its vanishes_check passed).
-        floor: Where a float32 engine's reruns stopped shrinking (None: they did not).
-        said: What the detail says of the engine's precision ("" on float64).
-        lever: [m] per unit of the error (1 for a position, the reach for a turn), so the
-            round-off floor of the advised dt is in the error's unit.
-    """
-    k = int(np.nanargmax(error)) if np.isfinite(error).any() else 0
-    detail = f"{task.integrator} at dt = {task.dt:g} s; largest at t = {t[k]:.3f} s{said}"
-    cause = rerun = ""
-    if not error.max() <= tol.value:
-        if floor is not None and floor > tol.value:
-            detail += float32_floor_advice(r, floor, tol)
-            cause = (
-                f"{engine.label}'s float32 round-off: its error stops at about {floor:.2g} "
-                f"{tol.unit}"
-            )
-        elif not vanishing:
-            detail += NOT_VANISHING
-        elif math.isfinite(r.errors[0]):
-            # The book's arm's advice: only a dt the harness accepts and at which the grown
-            # round-off is within the tolerance.
-            advice, rerun = conditioning.dt_advice_for(
-                line,
-                task.integrator,
-                r.dt_for(tol.value),
-                tol.value,
-                scale=scale / lever,
-                growth=growth,
-                unit=tol.unit,
-            )
-            detail += advice
-            cause = (
-                f"the integrator: {task.integrator}'s error at dt = {task.dt:g} s, which "
-                "shrinks with dt"
-                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
-            )
-    return {"detail": detail, "cause": cause, "rerun": rerun}
 
 
 def energy_balance(

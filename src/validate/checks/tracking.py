@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,6 +114,54 @@ def float32_floor_note(r: Refinement, floor: float) -> str:
     )
 
 
+def judged(
+    error: float,
+    t_worst: float,
+    r: Refinement,
+    tol: Tolerance,
+    *,
+    vanishing: bool,
+    floor: float | None,
+    integrator: str,
+    dt: float,
+    advise: Callable[[float], tuple[str, str]],
+    engine: str = "MuJoCo Warp",
+    said: str = "",
+) -> dict[str, str]:
+    """A tracking row's detail, cause and rerun, the book's arm's and a robot's alike:
+    where the error peaks, and if it fails, why and what to rerun: float32's floor (no dt
+    meets the tolerance on that engine), an error that does not vanish as dt -> 0 (no dt
+    cures it), or the integrator's error and the dt that meets it.
+
+    Args:
+        error: The row's value, in `tol`'s unit. t_worst: When it is largest [s].
+        r: Its solution verification. vanishing: Whether it vanishes as dt -> 0.
+        floor: Where a float32 engine's reruns stopped shrinking (None: they did not).
+        integrator, dt: The run's. engine: The float32 engine, for the cause.
+        advise: The advice and rerun options for a dt that meets `tol`, given the dt
+            the observed order asks (:func:`validate.checks.conditioning.dt_advice_for`).
+        said: What the detail adds of the engine's precision ("" on float64).
+    """
+    detail = f"{integrator} at dt = {dt:g} s; largest at t = {t_worst:.3f} s{said}"
+    cause = rerun = ""
+    if not error <= tol.value:
+        if floor is not None and floor > tol.value:
+            detail += float32_floor_advice(r, floor, tol)
+            cause = f"{engine}'s float32 round-off: its error stops at about {floor:.2g} {tol.unit}"
+        elif not vanishing:
+            detail += NOT_VANISHING
+        elif math.isfinite(r.errors[0]):
+            # Only a dt the harness accepts, and at which the task's grown round-off is
+            # within the tolerance, is advised; else the detail says none meets it.
+            advice, rerun = advise(r.dt_for(tol.value))
+            detail += advice
+            cause = (
+                f"the integrator: {integrator}'s error at dt = {dt:g} s, which shrinks with dt"
+                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
+            )
+    return {"detail": detail, "cause": cause, "rerun": rerun}
+
+
 def tracking(
     result: TrackingError,
     scenario: Scenario,
@@ -131,38 +180,25 @@ def tracking(
         float32: Whether the engine is float32 (MuJoCo Warp): an error that stops
             shrinking with dt is then its precision's floor, and the detail says so.
     """
-    error = result.summary.max_error_m
-    detail = (
-        f"{scenario.integrator} at dt = {scenario.dt:g} s; largest at t = {result.t_worst:.3f} s"
-    )
     r = result.summary.refinement
-    floor = float32_floor(r, scenario) if float32 else None
-    cause = rerun = ""
-    if not error <= tol.value:
-        if floor is not None and floor > tol.value:
-            detail += float32_floor_advice(r, floor, tol)
-        elif not vanishes:
-            detail += NOT_VANISHING
-        else:
-            # Only a dt the harness accepts, and at which the task's grown round-off is
-            # within the tolerance, is advised; else the detail says none meets it.
-            needed = result.summary.refinement.dt_for(tol.value)
-            advice, rerun = conditioning.dt_advice(scenario, needed, tol.value)
-            detail += advice
-            cause = (
-                f"the integrator: {scenario.integrator}'s error at dt = {scenario.dt:g} s, "
-                "which shrinks with dt"
-                + ("" if rerun.startswith("--dt") else ", but no accepted dt meets the tolerance")
-            )
+    row = judged(
+        result.summary.max_error_m,
+        result.t_worst,
+        r,
+        tol,
+        vanishing=vanishes,
+        floor=float32_floor(r, scenario) if float32 else None,
+        integrator=scenario.integrator,
+        dt=scenario.dt,
+        advise=lambda needed: conditioning.dt_advice(scenario, needed, tol.value),
+    )
     return make_check(
         CheckId.TRACKING,
-        error,
+        result.summary.max_error_m,
         tol,
         meaning="MuJoCo, driven open loop by the analytic torques, keeps the end effector on "
         "the commanded point of the straight path",
-        detail=detail,
-        cause=cause,
-        rerun=rerun,
+        **row,
     )
 
 
