@@ -234,6 +234,7 @@ def run(
         tau=tau_states[:grid_n],
         tau_crba_gap=np.abs(crba - tau_states).max(axis=1)[:grid_n],
         tau_mj_gap=np.abs(inv - tau_states[:, perm]).max(axis=1)[:grid_n],
+        deviation=errors[0] @ line.frame.T,
     )
     settings = TrackSettings(
         robot=task.robot,

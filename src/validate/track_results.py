@@ -52,7 +52,9 @@ class TrackSeries:
         t: Step times [s]. error: Frame position error [m]. angle: Orientation error
             [rad]. theta: Joint angles, shape (n, nv). tau: RNEA's torques at the
             states [N*m] (n, nv); tau_crba_gap and tau_mj_gap their largest differences
-            from CRBA's and mj_inverse's per state [N*m].
+            from CRBA's and mj_inverse's per state [N*m]. deviation: The position error
+            in the line's axes (along it, across u, across w; CartesianLine.frame) [m],
+            shape (n, 3).
     """
 
     t: FloatArray
@@ -62,6 +64,7 @@ class TrackSeries:
     tau: FloatArray
     tau_crba_gap: FloatArray
     tau_mj_gap: FloatArray
+    deviation: FloatArray
 
     def decimation(self) -> Decimation:
         return decimation(len(self.t), [self.error, self.angle, self.tau_mj_gap])

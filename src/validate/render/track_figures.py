@@ -20,6 +20,7 @@ from validate.render.figures import (
     sci,
 )
 from validate.render.svgplot import Plot
+from validate.task.line import line_frame
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -31,7 +32,7 @@ _COLOURS = ("#332288", "#AA4499", "#117733", "#DDCC77", "#88CCEE", "#CC6677")
 
 def figures(r: TrackResults) -> tuple[SvgFigure, ...]:
     """The page's figures, in its order."""
-    return (_error(r), _order(r), _joints(r), _torques(r))
+    return (_error(r), _deviation(r), _order(r), _joints(r), _torques(r))
 
 
 def _error(r: TrackResults) -> SvgFigure:
@@ -59,6 +60,46 @@ def _error(r: TrackResults) -> SvgFigure:
         "profile's switch times."
     )
     return drawn(fig_id, fig, title="Tracking error of the frame", caption=caption)
+
+
+def _deviation(r: TrackResults) -> SvgFigure:
+    s = r.series
+    fig_id = "fig-track-deviation"
+    _, u, w = line_frame(np.array(r.settings.move) / np.linalg.norm(r.settings.move))
+    dev = s.deviation
+    factor, unit = _length_unit(max(float(np.nanmax(np.abs(dev))), 1e-300))
+    fig = Plot(10.0, 3.6, right=0.3, top=0.3, wspace=0.35)
+    left, right = fig.subplots(1, 2, width_ratios=(2.0, 1.0))
+    k = plot_indices(*dev.T)
+    for j, (name, colour, ls) in enumerate(
+        (("along the line", "#0072B2", "-"), ("across, u", "#D55E00", "--"),
+         ("across, w", "#009E73", "-."))
+    ):  # fmt: skip
+        line(left, s.t[k], factor * dev[k, j], color=colour, ls=ls, label=name)
+    mark_switches(left, r.settings.switch_times)
+    left.set_xlabel("t [s]")
+    left.set_ylabel(f"deviation [{unit}]")
+    left.legend(loc="best")
+    right.plot(factor * dev[k, 1], factor * dev[k, 2], color="#555555", lw=1.2)
+    right.plot([factor * dev[-1, 1]], [factor * dev[-1, 2]], "o", color="#555555", ms=5)
+    right.plot([0.0], [0.0], "x", color="#000000", ms=6)
+    right.set_aspect("equal")
+    right.set_xlabel(f"u [{unit}]")
+    right.set_ylabel(f"w [{unit}]")
+    right.set_title("seen down the line")
+    end = factor * dev[-1]
+    caption = (
+        f"The simulated frame's deviation from the commanded point in the line's own axes: "
+        f"along it, and across it along u = {_vec(u)} and w = {_vec(w)} (left, against "
+        f"time); on the right the same two across components seen down the line, from the "
+        f"cross (the line) to the dot (the end, {end[1]:.3g}, {end[2]:.3g} {unit}). At the "
+        f"end it is {end[0]:.3g} {unit} along the line."
+    )
+    return drawn(fig_id, fig, title="Deviation from the line", caption=caption)
+
+
+def _vec(x: np.ndarray) -> str:
+    return "(" + ", ".join(f"{v:.3g}".replace("-", "−") for v in x + 0.0) + ")"
 
 
 def _length_unit(largest: float) -> tuple[float, str]:

@@ -31,6 +31,15 @@ class LineSamples:
     a: FloatArray
 
 
+def line_frame(direction: ArrayLike) -> FloatArray:
+    """Axes of a line of unit `direction` as rows, shape (3, 3): the direction d, then two
+    across it, u (horizontal: d x z normalised, or x when d is vertical) and w = d x u."""
+    d = np.asarray(direction, dtype=float)
+    u = np.cross(d, (0.0, 0.0, 1.0))
+    u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-12 else np.array([1.0, 0.0, 0.0])
+    return np.array([d, u, np.cross(d, u)])
+
+
 @dataclass(frozen=True)
 class CartesianLine:
     """p(t) = p0 + s(t) d / |d| over [0, duration].
@@ -56,6 +65,11 @@ class CartesianLine:
     def direction(self) -> FloatArray:
         """d / L, shape (3,)."""
         return np.asarray(self.move, dtype=float) / self.length
+
+    @property
+    def frame(self) -> FloatArray:
+        """The line's axes as rows (:func:`line_frame`), shape (3, 3)."""
+        return line_frame(self.direction)
 
     @property
     def switch_times(self) -> tuple[float, ...]:
