@@ -168,3 +168,13 @@ def test_the_sweeps_json_carries_its_provenance() -> None:
     doc = jsonable(track_sweep.TrackSweep((row,), ("go1",), env))
     assert doc["environment"]["model_sha256"] == env.model_sha256
     assert doc["rows"][0]["verdict"] == "PASS" and doc["passed"] is True
+
+
+def test_the_deviation_is_the_error_in_the_lines_axes(ur5: track.TrackResults) -> None:
+    from validate.task.line import line_frame
+
+    s = ur5.series
+    axes = line_frame(np.array(ur5.settings.move) / np.linalg.norm(ur5.settings.move))
+    assert np.allclose(axes @ axes.T, np.eye(3), atol=1e-15)  # orthonormal
+    assert np.allclose(np.linalg.norm(s.deviation, axis=1), s.error, rtol=1e-12, atol=1e-20)
+    assert np.allclose(axes[0], (0.0, 0.0, 1.0))  # UR5's move is +z: along is z
