@@ -239,3 +239,28 @@ def mark_switches(ax: Any, switch_times: tuple[float, ...]) -> None:
     """Dotted vertical lines at the profile's switch times [s]."""
     for ts in switch_times:
         ax.axvline(ts, **SWITCH, zorder=0)
+
+
+def crossing(t: FloatArray, error: FloatArray, bound: float) -> float | None:
+    """When `error` first rises above `bound` [s], linearly between the two rows around
+    it (the first row if it starts above); None if it never does."""
+    above = np.flatnonzero(np.asarray(error) > bound)
+    if not len(above):
+        return None
+    k = int(above[0])
+    if k == 0:
+        return float(t[0])
+    e0, e1 = float(error[k - 1]), float(error[k])
+    return float(t[k - 1] + (t[k] - t[k - 1]) * (bound - e0) / (e1 - e0))
+
+
+def mark_crossing(ax: Any, t: FloatArray, error: FloatArray, bound: float) -> str:
+    """Marks where `error` first crosses `bound` on `ax` (a red triangle on the bound and
+    its time); the caption's sentence for it, or "" when it stays within."""
+    when = crossing(t, error, bound)
+    if when is None:
+        return ""
+    ax.plot([when], [bound], "v", color=TOLERANCE["color"], ms=7)
+    ax.annotate(f"crosses at t = {when:.3g} s", (when, bound), xytext=(6, 6), fontsize=8,
+                color=TOLERANCE["color"])  # fmt: skip
+    return f" It crosses the tolerance at t = {when:.3g} s (red triangle)."

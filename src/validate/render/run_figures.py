@@ -24,6 +24,7 @@ from validate.render.figures import (
     SvgFigure,
     drawn,
     line,
+    mark_crossing,
     mark_switches,
     plot_indices,
     sci,
@@ -125,6 +126,7 @@ def tracking_figure(results: Results) -> SvgFigure:
     # Four decades below the largest error: the start from exactly zero is off-scale.
     top = 3.0 * max(float(s.error[worst]), tol)
     ax.set_ylim(1e-4 * float(s.error[worst]), top)
+    crossed = mark_crossing(ax, s.t, s.error, tol)
     mark_switches(ax, switch_times(results))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("end-effector error [m]")
@@ -136,6 +138,7 @@ def tracking_figure(results: Results) -> SvgFigure:
         f"{sci(t.final_error_m)} m; split into its components along the path (timing) "
         "and across it (shape). The norm must stay under the check's tolerance (red "
         "dashed)."
+        + crossed
         + _if_switch(
             results,
             " The dotted line marks the switch of the acceleration; an "

@@ -15,6 +15,7 @@ from validate.render.figures import (
     SvgFigure,
     drawn,
     line,
+    mark_crossing,
     mark_switches,
     plot_indices,
     sci,
@@ -45,6 +46,7 @@ def _error(r: TrackResults) -> SvgFigure:
     error = factor * s.error[k]
     line(ax, s.t[k], error, color="#0072B2", label="distance from the line's point")
     ax.axhline(factor * r.tracking_tolerance_m, label="tolerance", **TOLERANCE)
+    crossed = mark_crossing(ax, s.t[k], error, factor * r.tracking_tolerance_m)
     mark_switches(ax, r.settings.switch_times)
     ax.set_xlabel("t [s]")
     ax.set_ylabel(f"error [{unit}]")
@@ -57,7 +59,7 @@ def _error(r: TrackResults) -> SvgFigure:
         f"The simulated frame's distance from the commanded point, {r.settings.integrator} "
         f"at dt = {r.settings.dt:g} s: largest {sci(r.max_error_m)} m, {verdict}. Open "
         "loop, an integrator's error grows over the move; the dotted lines are the "
-        "profile's switch times."
+        "profile's switch times." + crossed
     )
     return drawn(fig_id, fig, title="Tracking error of the frame", caption=caption)
 
