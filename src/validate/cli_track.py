@@ -52,12 +52,14 @@ def add(
         help="a track task file (see docs/track.md); flags override it",
     )
     cmd.add_argument(
-        "--model", help="the simulated MJCF or URDF (default: MuJoCo's load of the robot's URDF)"
+        "--model",
+        help="the simulated MJCF or URDF, as written (default: MuJoCo's load of the robot's "
+        "URDF for a free-space move: its contacts and dry friction off)",
     )
     cmd.add_argument(
         "--frame",
-        help="the frame moved (default: the robot's documented one, "
-        "else the tip of its longest chain)",
+        help="the frame moved (default: the robot's documented one, else its hand's tool: "
+        "the link nearest the last joint before the tree branches or ends)",
     )
     cmd.add_argument(
         "--q0",
@@ -71,7 +73,8 @@ def add(
         type=float,
         nargs=3,
         metavar=("DX", "DY", "DZ"),
-        help="displacement of the frame [m] (default: 15 %% of the reach along +z)",
+        help="displacement of the frame [m] (default: 15 %% of the reach along +z; a "
+        "2-joint arm's in its plane)",
     )
     cmd.add_argument(
         "--duration",
