@@ -135,7 +135,10 @@ def test_quick_benchmark_writes_every_figure(tmp_path) -> None:
             assert f["unit"], (name, key)
         assert RATIOS[name] <= set(item["ratios"]), name
         for key, r in item["ratios"].items():
-            assert math.isfinite(r["value"]) and r["value"] > 0 and r["of"], (name, key, r)
+            assert math.isfinite(r["value"]) and r["of"], (name, key, r)
+            # A share of a difference of two timed commands, (a - b) / a, falls either
+            # side of 0 by noise in one quick round; a ratio of two timings cannot.
+            assert r["value"] > 0 or " - " in r["of"], (name, key, r)
         for t in item["targets"]:
             assert isinstance(t["met"], bool) and t["sense"] in ("<=", ">="), (name, t)
             assert (t["missed_by"] is None) is t["met"], (name, t)

@@ -31,13 +31,14 @@ def track(
     from validate.engines import engine as engines
     from validate.errors import ValidateError
 
-    # An engine that cannot run (Warp without its extra) is refused first, in one line.
+    # What the task cannot be, whatever is installed, is refused first; then an engine
+    # that cannot run here (Warp without its extra), in one line.
+    if task.robot == "all" and engines.ENGINES.get(engine) is not engines.DEFAULT:
+        raise ValidateError(
+            f"track all runs on {engines.DEFAULT.label}: --engine {engine} takes one robot"
+        )
     simulator = engines.get(engine)
     if task.robot == "all":
-        if simulator != engines.DEFAULT:
-            raise ValidateError(
-                f"track all runs on {engines.DEFAULT.label}: --engine {engine} takes one robot"
-            )
         return _sweep(out=out, json_path=json_path, report=report, command=command)
     urdf = Path(task.robot) if task.robot.endswith(".urdf") else erd.find(task.robot)
     if not urdf.is_file():
