@@ -261,6 +261,6 @@ def mark_crossing(ax: Any, t: FloatArray, error: FloatArray, bound: float) -> st
     if when is None:
         return ""
     ax.plot([when], [bound], "v", color=TOLERANCE["color"], ms=7)
-    ax.annotate(f"crosses at t = {when:.3g} s", (when, bound), xytext=(6, 6), fontsize=8,
+    ax.annotate(f"crosses at t = {when:.3g} s", (when, bound), xytext=(6, 6), fontsize=9,
                 color=TOLERANCE["color"])  # fmt: skip
     return f" It crosses the tolerance at t = {when:.3g} s (red triangle)."
