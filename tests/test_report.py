@@ -27,6 +27,7 @@ from validate.errors import ValidateError
 from validate.render import crosscheck_page, figures, html, mathml
 from validate.render import run_figures as plots
 from validate.render.table import TABLE_COLUMNS
+from validate.render.typeset import typeset
 from validate.task import scenario
 
 FIGURE_IDS = (
@@ -99,6 +100,11 @@ def parse(text: str) -> Node:
     return builder.root
 
 
+def shown(plain: str) -> str:
+    """How the page shows a check's plain text (typeset.typeset), as its visible text."""
+    return parse(str(typeset(plain))).text()
+
+
 def shown_number(text: str) -> float:
     """'4.59 × 10−7', '−41.410' or '0' as a float."""
     text = " ".join(text.split()).replace("\u2212", "-").replace("\u202f", "")
@@ -146,10 +152,8 @@ def test_every_check_has_a_row_that_agrees_with_the_json(written) -> None:
         assert row.attrs["data-name"] == name
         assert ("pass" if check["passed"] else "fail") in row.classes()
         cells = {c.attrs["class"].split()[-1]: c for c in row.find_all("td")}
-        assert name in cells["name"].text()
-        assert check["meaning"] in cells["name"].text()
-        assert check["detail"] in cells["name"].text()
-        assert check["reason"] in cells["name"].text()
+        for key in ("name", "meaning", "detail", "reason"):
+            assert shown(check[key]) in cells["name"].text(), (name, key)
         assert cells["verdict"].text().strip() == ("PASS" if check["passed"] else "FAIL")
         assert cells["unit"].text().strip() == html.unit(check["unit"])
         for key in ("value", "tolerance"):
@@ -265,7 +269,7 @@ def test_a_failing_run_writes_its_page_marked_fail_with_file_strings_escaped(
     links = {a.text(): a.attrs["href"] for a in tree.by_id("verdict").find_all("a")}
     for name in failing:
         assert "fail" in rows[name].classes()
-        assert links[name] == f"#{rows[name].attrs['id']}"  # the banner links to the row
+        assert links[shown(name)] == f"#{rows[name].attrs['id']}"  # the banner links to the row
     # The model's file name reaches the page as text, never as markup.
     assert "<script" not in text
     assert "m2&lt;script&gt;alert(&#34;x&#34;).xml" in text

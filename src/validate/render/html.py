@@ -9,7 +9,6 @@ and reads only the results; no physics is computed here."""
 
 from __future__ import annotations
 
-import math
 import os
 import shlex
 from collections.abc import Sequence
@@ -29,61 +28,12 @@ from validate.outputs import PAGE_MARKER
 from validate.render import engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
+from validate.render.typeset import MINUS as _MINUS
+from validate.render.typeset import number, over, pair, typeset, unit
 from validate.results import Results, StudyResults
 
 if TYPE_CHECKING:
     from validate.sidebyside import SideBySide
-
-_DEG = 180.0 / math.pi
-_MINUS = "\N{MINUS SIGN}"
-
-
-def _plain(x: float) -> bool:
-    """Whether `x` reads best without a power of ten."""
-    return not math.isfinite(x) or (x.is_integer() and abs(x) < 1e6) or 1e-3 <= abs(x) < 1e4
-
-
-def number(x: float, digits: int = 3, *, scientific: bool = False) -> Markup:
-    """A measured value for people: 3 significant digits, powers of ten as superscripts
-    (always, with `scientific`, for a nonzero finite `x`)."""
-    x = float(x)
-    if not math.isfinite(x):
-        return Markup("not finite") if math.isnan(x) else Markup("infinite")
-    if x == 0 or (not scientific and x.is_integer() and abs(x) < 1e6):
-        return Markup(f"{x:.0f}")
-    if not scientific and 1e-3 <= abs(x) < 1e4:
-        # 6432.1 -> 6430, not the 6.43e+03 that "g" gives past `digits` integer digits.
-        places = digits - 1 - math.floor(math.log10(abs(x)))
-        text = f"{round(x, places):.{max(places, 0)}f}" if places <= 0 else f"{x:.{digits}g}"
-        return Markup(text.replace("-", _MINUS))
-    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
-    mantissa = mantissa.rstrip("0").rstrip(".").replace("-", _MINUS)
-    power = str(int(exponent)).replace("-", _MINUS)
-    return Markup(f"{mantissa}&#8239;×&#8239;10<sup>{power}</sup>")
-
-
-def pair(value: float, tolerance: float) -> tuple[Markup, Markup]:
-    """A check's value and tolerance in one notation: both plain, or both with powers of
-    ten when either needs one, so 1.12 × 10⁻³ stands beside 1 × 10⁻⁶, not 0.00112."""
-    scientific = not (_plain(float(value)) and _plain(float(tolerance)))
-    return number(value, scientific=scientific), number(tolerance, scientific=scientific)
-
-
-def over(value: float, tolerance: float) -> str:
-    """How many times its tolerance a failing value is ("×1120 the tolerance"), or ""
-    where no ratio says it (a value within, not finite, or a zero tolerance)."""
-    value, tolerance = float(value), float(tolerance)
-    if not (math.isfinite(value) and tolerance > 0 and value > tolerance):
-        return ""
-    ratio = value / tolerance
-    # Three significant digits, written out: ×1120, ×1.5, ×3.47 × 10^7 beyond a million.
-    if ratio >= 1e6:
-        return f"×{number(ratio)} the tolerance"
-    decimals = 2 - math.floor(math.log10(ratio))
-    text = f"{round(ratio, decimals):.{max(decimals, 0)}f}"
-    if "." in text:
-        text = text.rstrip("0").rstrip(".")
-    return f"×{text} the tolerance"
 
 
 def rerun_command(command: str, options: str) -> str:
@@ -129,11 +79,6 @@ def fixed(x: float, decimals: int) -> str:
     return text.replace("-", _MINUS)
 
 
-def unit(text: str) -> str:
-    """Unit as typeset: N*m -> N·m, m/s^2 -> m/s²."""
-    return text.replace("*", "·").replace("^2", "²")
-
-
 @cache
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
@@ -144,7 +89,9 @@ def _environment() -> jinja2.Environment:
         trim_blocks=True,
         lstrip_blocks=True,
     )
-    env.filters.update(number=number, fixed=fixed, unit=unit, equation=equation, over=over)
+    env.filters.update(
+        number=number, fixed=fixed, unit=unit, equation=equation, over=over, typeset=typeset
+    )
     env.globals.update(pair=pair)
     # Read as text, not as a template: the stylesheet's braces are CSS, not jinja.
     css, _, _ = env.loader.get_source(env, "style.css")  # type: ignore[union-attr]
