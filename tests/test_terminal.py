@@ -12,7 +12,9 @@ import pytest
 
 from validate.__main__ import main
 from validate.app import terminal as app_terminal
-from validate.render import terminal
+from validate.checks.check import Check
+from validate.render import terminal, typeset
+from validate.render.text import checks_table
 
 LONG = "  check row  " + "word " * 40 + "FAIL"
 
@@ -98,10 +100,35 @@ def test_summary_prints_the_verdict_and_the_failing_rows_only(tmp_path, capsys) 
     args = ["example3a", "--integrator", "euler", "--no-report", "--out", str(tmp_path)]
     assert main([*args, "--summary"]) == 1
     out = capsys.readouterr().out
-    rows = [line for line in out.split("\n") if line.rstrip().endswith(("PASS", "FAIL"))]
-    assert len(rows) == 3 and all(r.endswith("FAIL") for r in rows), out
+    verdicts = [
+        re.search(r"  (PASS|FAIL)(  x[\d.]+ the tolerance)?$", line) for line in out.split("\n")
+    ]
+    rows = [m.group(1) for m in verdicts if m]
+    assert rows == ["FAIL"] * 3, out
     assert "FAIL: 3 of 29 checks failed: tracking: max end-effector error" in out
     assert "Book-style table" not in out and "model audit" not in out
     assert main(args) == 1  # without it: every row, the table
     full = capsys.readouterr().out
     assert "model audit: arm parameters" in full and "Book-style table" in full
+
+
+def _check(value: float, tolerance: float, unit: str = "m") -> Check:
+    return Check(
+        name="tracking: max end-effector error", value=value, tolerance=tolerance, unit=unit,
+        passed=value <= tolerance, meaning="m", detail="d", reason="r",
+    )  # fmt: skip
+
+
+def test_check_rows_use_the_pages_number_notation() -> None:
+    """A failing value beside its tolerance in one notation with its ratio, as the page
+    writes it (render/typeset), not 0.00112 beside 1e-06."""
+    row = checks_table([_check(0.00112, 1e-6)])[1].split()
+    assert row[-7:] == ["1.12e-03", "1e-06", "m", "FAIL", "x1120", "the", "tolerance"]
+    value, tolerance = (shown.replace("&#8239;×&#8239;10<sup>", "e").rstrip("</sup>")
+                        for shown in typeset.pair(0.00112, 1e-6))  # fmt: skip
+    assert value.replace("\u2212", "-") == "1.12e-3" and tolerance.replace("\u2212", "-") == "1e-6"
+    # A passing row: the page's digits and range (6430, not 6.43e+03; 1.63e-04, not 0.000163).
+    assert checks_table([_check(6432.1, 1e4)])[1].split()[-4:] == ["6430", "10000", "m", "PASS"]
+    assert checks_table([_check(1.63e-4, 0.15, "order")])[1].split()[-4:] == [
+        "1.63e-04", "0.15", "order", "PASS"
+    ]  # fmt: skip

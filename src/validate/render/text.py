@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from validate.checks.check import Check
 from validate.checks.tolerances_float32 import FLOAT32_FIT_MARGIN
 from validate.render.table import TABLE_COLUMNS
+from validate.render.typeset import plain, plain_over, plain_pair
 from validate.results import IdentifiedArm, Results, StudyResults, TableRow
 
 if TYPE_CHECKING:
@@ -20,10 +21,19 @@ if TYPE_CHECKING:
     from validate.sidebyside import SideBySide
 
 
-def _value(c: Check) -> str:
+def _cells(c: Check) -> tuple[str, str, str]:
+    """A check's value, tolerance and verdict as the page writes them (render/typeset):
+    the same significant digits and range without a power of ten; a failing value beside
+    its tolerance in one notation, with how many times over it is."""
     if c.unit in ("violations", "warnings"):
-        return f"{c.value:.0f}"
-    return f"{c.value:.3g}"
+        value, tolerance = f"{c.value:.0f}", plain(c.tolerance)
+    elif c.passed:
+        value, tolerance = plain(c.value), plain(c.tolerance)
+    else:
+        value, tolerance = plain_pair(c.value, c.tolerance)
+    ratio = plain_over(c.value, c.tolerance)
+    verdict = "PASS" if c.passed else f"FAIL{'  ' + ratio if ratio else ''}"
+    return value, tolerance, verdict
 
 
 def checks_table(checks: Sequence[Check]) -> list[str]:
@@ -31,10 +41,8 @@ def checks_table(checks: Sequence[Check]) -> list[str]:
     width = max(len(c.name) for c in checks)
     lines = [f"  {'check':<{width}}  {'value':>10}  {'tolerance':>10}  {'unit':<10}  verdict"]
     for c in checks:
-        verdict = "PASS" if c.passed else "FAIL"
-        lines.append(
-            f"  {c.name:<{width}}  {_value(c):>10}  {c.tolerance:>10.3g}  {c.unit:<10}  {verdict}"
-        )
+        value, tolerance, verdict = _cells(c)
+        lines.append(f"  {c.name:<{width}}  {value:>10}  {tolerance:>10}  {c.unit:<10}  {verdict}")
         lines.append(f"  {'':<{width}}    {c.detail}")
     return lines
 

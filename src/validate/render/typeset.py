@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 
 from markupsafe import Markup, escape
 
@@ -86,21 +87,31 @@ def plain_pair(value: float, tolerance: float) -> tuple[str, str]:
     return plain(value, scientific=scientific), plain(tolerance, scientific=scientific)
 
 
-def over(value: float, tolerance: float) -> str:
-    """How many times its tolerance a failing value is ("×1120 the tolerance"), or ""
-    where no ratio says it (a value within, not finite, or a zero tolerance)."""
+def _ratio(value: float, tolerance: float, big: Callable[[float], str]) -> str:
+    """How many times its tolerance a failing value is, three significant digits written
+    out (1120, 1.5; `big` writes a ratio beyond a million), or "" where no ratio says it
+    (a value within, not finite, or a zero tolerance)."""
     value, tolerance = float(value), float(tolerance)
     if not (math.isfinite(value) and tolerance > 0 and value > tolerance):
         return ""
     ratio = value / tolerance
-    # Three significant digits, written out: ×1120, ×1.5, ×3.47 × 10^7 beyond a million.
     if ratio >= 1e6:
-        return f"×{number(ratio)} the tolerance"
+        return big(ratio)
     decimals = 2 - math.floor(math.log10(ratio))
     text = f"{round(ratio, decimals):.{max(decimals, 0)}f}"
-    if "." in text:
-        text = text.rstrip("0").rstrip(".")
-    return f"×{text} the tolerance"
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def over(value: float, tolerance: float) -> str:
+    """A page's "×1120 the tolerance" for a failing value, or ""."""
+    ratio = _ratio(value, tolerance, number)
+    return f"×{ratio} the tolerance" if ratio else ""
+
+
+def plain_over(value: float, tolerance: float) -> str:
+    """The terminal's "x1120 the tolerance" for a failing value, or ""."""
+    ratio = _ratio(value, tolerance, plain)
+    return f"x{ratio} the tolerance" if ratio else ""
 
 
 def unit(text: str) -> str:
