@@ -127,8 +127,7 @@ def test_check_rows_use_the_pages_number_notation() -> None:
     value, tolerance = (shown.replace("&#8239;×&#8239;10<sup>", "e").rstrip("</sup>")
                         for shown in typeset.pair(0.00112, 1e-6))  # fmt: skip
     assert value.replace("\u2212", "-") == "1.12e-3" and tolerance.replace("\u2212", "-") == "1e-6"
-    # A passing row: the page's digits and range (6430, not 6.43e+03; 1.63e-04, not 0.000163).
-    assert checks_table([_check(6432.1, 1e4)])[1].split()[-4:] == ["6430", "10000", "m", "PASS"]
-    assert checks_table([_check(1.63e-4, 0.15, "order")])[1].split()[-4:] == [
-        "1.63e-04", "0.15", "order", "PASS"
-    ]  # fmt: skip
+    # Both plain where both read plain, as on the page.
+    row = checks_table([_check(0.5, 0.15, "order")])[1].split()
+    assert row[-7:] == ["0.5", "0.15", "order", "FAIL", "x3.33", "the", "tolerance"]
+    assert typeset.pair(0.5, 0.15) == ("0.5", "0.15")

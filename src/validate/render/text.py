@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from validate.checks.check import Check
 from validate.checks.tolerances_float32 import FLOAT32_FIT_MARGIN
 from validate.render.table import TABLE_COLUMNS
-from validate.render.typeset import plain, plain_over, plain_pair
+from validate.render.typeset import plain_over, plain_pair
 from validate.results import IdentifiedArm, Results, StudyResults, TableRow
 
 if TYPE_CHECKING:
@@ -22,13 +22,14 @@ if TYPE_CHECKING:
 
 
 def _cells(c: Check) -> tuple[str, str, str]:
-    """A check's value, tolerance and verdict as the page writes them (render/typeset):
-    the same significant digits and range without a power of ten; a failing value beside
-    its tolerance in one notation, with how many times over it is."""
+    """A check's value, tolerance and verdict: a failing value beside its tolerance in
+    the page's notation (render/typeset: both plain or both with powers of ten) with how
+    many times over it is; a passing one in 3 significant digits, as the JSON's readers
+    and the tests read them."""
     if c.unit in ("violations", "warnings"):
-        value, tolerance = f"{c.value:.0f}", plain(c.tolerance)
+        value, tolerance = f"{c.value:.0f}", f"{c.tolerance:.3g}"
     elif c.passed:
-        value, tolerance = plain(c.value), plain(c.tolerance)
+        value, tolerance = f"{c.value:.3g}", f"{c.tolerance:.3g}"
     else:
         value, tolerance = plain_pair(c.value, c.tolerance)
     ratio = plain_over(c.value, c.tolerance)
