@@ -64,21 +64,23 @@ class Axes:
         zorder: float = 2.0,
         solid_capstyle: str = "butt",
     ) -> None:
-        """As matplotlib's: a line through (x, y), or markers with `fmt` one of _MARKERS;
-        NaN or, on a log axis, a value <= 0 breaks the line."""
+        """As matplotlib's: a line through (x, y), or markers with `fmt` one of _MARKERS,
+        or both with `fmt` a marker and '-' ("o-"); NaN or, on a log axis, a value <= 0
+        breaks the line."""
         color = svgdraw.grey(color)
+        joined = fmt is not None and len(fmt) > 1 and fmt.endswith("-")
         style = {
             "color": color,
             "lw": lw,
             "ls": ls,
             "alpha": alpha,
-            "marker": fmt,
+            "marker": fmt[:-1] if joined and fmt else fmt,
             "ms": ms,
             "mfc": mfc or color,
             "mec": mec or color,
             "mew": mew,
             "label": label,
-            "line": fmt is None,
+            "line": fmt is None or joined,
             "cap": solid_capstyle,
         }
         xy = np.column_stack([np.asarray(x, float).ravel(), np.asarray(y, float).ravel()])
