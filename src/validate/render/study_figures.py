@@ -25,14 +25,17 @@ from validate.results import Results
 if TYPE_CHECKING:  # the type only: the report computes nothing
     from validate.checks.study import ConvergenceStudy
 
-# One colour and marker per variant, in convergence.VARIANTS order (colour-blind safe).
-_VARIANT_STYLE = {
-    "euler": ("#E69F00", "o"),
-    "implicitfast": ("#56B4E9", "s"),
-    "rk4_start": ("#D55E00", "v"),
-    "rk4_midpoint": ("#CC79A7", "D"),
-    "rk4_mjcb_control": ("#009E73", "^"),
-    "reference_rk4": ("#0072B2", "x"),
+# One colour, marker, marker size and line style per variant, in convergence.VARIANTS
+# order (colour-blind safe). Variants that coincide (Euler and implicitfast without
+# damping; the two stage-torque RK4s) are told apart by size: the larger marker is drawn
+# first, the smaller inside it, and the second line dashed over the first.
+_VARIANT_STYLE: dict[str, tuple[str, str, float, Any]] = {
+    "euler": ("#E69F00", "o", 11.0, "-"),
+    "implicitfast": ("#56B4E9", "s", 5.0, (0, (4, 2))),
+    "rk4_start": ("#D55E00", "v", 6.0, "-"),
+    "rk4_midpoint": ("#CC79A7", "D", 6.0, "-"),
+    "rk4_mjcb_control": ("#009E73", "^", 9.0, "-"),
+    "reference_rk4": ("#0072B2", "x", 5.0, (0, (4, 2))),
 }
 _REFERENCE: dict[str, Any] = {"color": "#999999", "lw": 1.0, "ls": (0, (5, 3)), "zorder": 1}
 _FLOOR: dict[str, Any] = {"color": "#999999", "lw": 0.9, "ls": ":", "zorder": 0}
@@ -59,16 +62,17 @@ def study_figure(
         return drawn(fig_id, fig, title="Convergence study", caption="Not run.")
     dts = np.array(study.dts) * _MS
     anchors: dict[int, tuple[float, float]] = {}
-    for run in study.results:
+    for k, run in enumerate(study.results):
         v = run.variant
-        color, marker = _VARIANT_STYLE.get(v.key, ("#555555", "o"))
+        color, marker, ms, ls = _VARIANT_STYLE.get(v.key, ("#555555", "o", 6.0, "-"))
+        z = 3 + 0.1 * k  # each variant's markers over the ones before it
         errors = np.array(run.errors, dtype=float)
         fitted = np.array(run.fitted, dtype=bool)
         order = run.observed_order
         label = f"{v.label}: {f'{order:.2f}' if np.isfinite(order) else 'not fitted'}"
-        ax.plot(dts, errors, color=color, lw=1.2, zorder=2)
-        ax.plot(dts[fitted], errors[fitted], marker, color=color, ms=6, zorder=3, label=label)
-        ax.plot(dts[~fitted], errors[~fitted], marker, color=color, ms=6, mfc="white", zorder=3)
+        ax.plot(dts, errors, color=color, lw=1.2, ls=ls, zorder=2 + 0.1 * k)
+        ax.plot(dts[fitted], errors[fitted], marker, color=color, ms=ms, zorder=z, label=label)
+        ax.plot(dts[~fitted], errors[~fitted], marker, color=color, ms=ms, mfc="white", zorder=z)
         if fitted.any():
             anchors.setdefault(v.expected_order, (dts[0], errors[0]))
     # Reference slopes beside (a factor _OFFSET under) the largest step of the first
