@@ -10,8 +10,10 @@ import dataclasses
 import json
 import math
 import subprocess
+import sys
 from datetime import UTC, datetime
 from html.parser import HTMLParser
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
@@ -206,7 +208,10 @@ def test_provenance_names_command_model_versions_and_links_the_json(written) -> 
                   env["model_sha256"], env["numpy"], env["mujoco"], env["pinocchio"],
                   env["python"], env["validate"]):  # fmt: skip
         assert value in text, value
-    assert f"matplotlib {figures_version()}" in text
+    # What the page used: its figures are validate's own SVG, so no matplotlib.
+    used = tree.by_id("libraries").text()
+    assert f"latex2mathml {version('latex2mathml')}" in used and "pinocchio" in used
+    assert "matplotlib" not in text and "render/svgplot" in text
     link = tree.by_id("json-link")
     target = (page.parent / link.attrs["href"]).resolve()
     assert target == (page.parent / "example3a.json").resolve() and target.is_file()
@@ -232,10 +237,20 @@ def test_identified_arm_table_agrees_with_the_json(written) -> None:
     assert f"m1 = {arm['m1']:g} kg, m2 = {arm['m2']:g} kg, g = {arm['g']:g} m/s²" in text
 
 
-def figures_version() -> str:
-    from importlib.metadata import version
-
-    return version("matplotlib")
+def test_the_run_page_is_drawn_without_matplotlib() -> None:
+    """Its provenance lists no matplotlib because drawing it imports none."""
+    code = (
+        "import sys; from datetime import UTC, datetime; from pathlib import Path; "
+        "from validate import pipeline; from validate.render import html; "
+        "from validate.task import scenario; "
+        "r = pipeline.run(scenario.load_named('example3a'), "
+        "model_path=Path('models/twolink.xml')); "
+        "html.run_page(r, Path('p.html'), command='c', date=datetime.now(UTC), json_path=None); "
+        "print('matplotlib' in sys.modules)"
+    )
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True)
+    assert out.stdout.strip() == "False", out.stderr
 
 
 def test_page_is_self_contained(written) -> None:

@@ -103,6 +103,25 @@ def _environment() -> jinja2.Environment:
     return env
 
 
+def libraries(
+    env: provenance.Environment,
+    *,
+    pinocchio: bool = True,
+    mathml: bool = False,
+    engine: tuple[str, str] | None = None,
+) -> str:
+    """The libraries a page's numbers and drawing came from, with their versions: numpy,
+    MuJoCo (and `engine`, another engine's name and version), Pinocchio where the command
+    ran it, jinja2, and latex2mathml where the page typesets equations. Its figures are
+    drawn by render/svgplot, so no plotting library is among them."""
+    used = [("numpy", env.numpy), ("mujoco", env.mujoco)]
+    used += [engine] if engine else []
+    used += [("pinocchio", env.pinocchio)] if pinocchio else []
+    used.append(("jinja2", metadata.version("jinja2")))
+    used += [("latex2mathml", metadata.version("latex2mathml"))] if mathml else []
+    return ", ".join(f"{name} {version}" for name, version in used)
+
+
 def stylesheet() -> str:
     """The one stylesheet every page inlines."""
     return str(_environment().globals["stylesheet"])
@@ -137,6 +156,7 @@ def run_page(
         model_name=Path(results.environment.model_path).name,
         provenance=provenance.collect(command=command, date=date),
         figures=run_figures.figures(results),
+        libraries=libraries(results.environment, mathml=bool(results.equations)),
         columns=TABLE_COLUMNS,
         table=results.table,
         json_href=json_href,
@@ -169,9 +189,19 @@ def convergence_page(
             environment=results.environment,
             provenance=provenance.collect(command=command, date=date),
             study_figure=study_figures.study_figure(results.study, results.checks, None),
+            libraries=libraries(results.environment, pinocchio=False, engine=_warp(results)),
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
+
+
+def _warp(results: StudyResults) -> tuple[str, str] | None:
+    """The engine the study ran on besides MuJoCo C (MuJoCo Warp), and its version."""
+    engine = results.engine
+    if not engine:
+        return None
+    name = engine.get("engine", "?")
+    return ("MuJoCo Warp" if name == "warp" else name), engine.get("engine_version", "?")
 
 
 def failed_rows(checks: Sequence[Check]) -> list[tuple[int, str]]:
@@ -209,6 +239,9 @@ def engines_page(
             model_name=Path(r.environment.model_path).name,
             provenance=provenance.collect(command=command, date=date),
             figures=engines_figures.figures(r),
+            libraries=libraries(
+                r.environment, pinocchio=False, engine=("MuJoCo Warp", r.engines[1].version)
+            ),
             json_href=json_link(page, json_path) if json_path is not None else None,
         )
     )
