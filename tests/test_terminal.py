@@ -131,3 +131,30 @@ def test_check_rows_use_the_pages_number_notation() -> None:
     row = checks_table([_check(0.5, 0.15, "order")])[1].split()
     assert row[-7:] == ["0.5", "0.15", "order", "FAIL", "x3.33", "the", "tolerance"]
     assert typeset.pair(0.5, 0.15) == ("0.5", "0.15")
+
+
+def test_compare_summary_prints_only_the_rows_that_differ(tmp_path, capsys) -> None:
+    """`compare --summary`, as the other commands': what was compared, the rows that
+    differ, the verdict; without it, every check."""
+    import json
+
+    a = tmp_path / "a.json"
+    assert main(["example3a", "--no-report", "--json", str(a), "--out", str(tmp_path)]) == 0
+    doc = json.loads(a.read_text("utf-8"))
+    moved = next(c for c in doc["checks"] if c["name"] == "tracking: max end-effector error")
+    moved["value"] *= 3  # far beyond its round-off bound, still within its tolerance
+    b = tmp_path / "b.json"
+    b.write_text(json.dumps(doc), "utf-8")
+    capsys.readouterr()
+    assert main(["compare", str(a), str(b), "--summary"]) == 1
+    out = capsys.readouterr().out
+    rows = [line for line in out.split("\n") if line.rstrip().endswith(("same", "MOVED"))]
+    assert len(rows) == 1 and rows[0].lstrip().startswith("tracking: max end-effector error")
+    assert out.rstrip().endswith("DIFFERENT: 1 moved beyond their bound: tracking: max "
+                                 "end-effector error")  # fmt: skip
+    assert "model audit" not in out and "versions" not in out
+    assert main(["compare", str(a), str(b)]) == 1  # without it: every check, the versions
+    full = capsys.readouterr().out
+    assert "model audit: arm parameters" in full and "versions" in full
+    assert main(["compare", str(a), str(a), "--summary"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("within their round-off bounds")

@@ -350,7 +350,11 @@ def _add_compare(commands: argparse._SubParsersAction) -> None:
         "--json", type=Path, metavar="PATH",
         help="also write the comparison as JSON to PATH; '-' prints it instead of the text",
     )  # fmt: skip
-    cmd.set_defaults(handler=lambda a: app.compare(a.a, a.b, json_path=a.json))
+    cmd.add_argument(
+        "--summary", action="store_true",
+        help="print only the rows that differ and the verdict",
+    )  # fmt: skip
+    cmd.set_defaults(handler=lambda a: app.compare(a.a, a.b, json_path=a.json, summary=a.summary))
 
 
 def _scenario_options(args: argparse.Namespace) -> dict[str, Any]:

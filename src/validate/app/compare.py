@@ -7,15 +7,17 @@ from typing import Any
 
 from validate import outputs
 from validate.app.files import EXIT_FAIL, EXIT_PASS
+from validate.app.terminal import show
 from validate.compare.files import COMPARISON
 
 # `--json -`: the comparison's JSON on stdout, in place of the text.
 STDOUT = Path("-")
 
 
-def compare(a: Path, b: Path, *, json_path: Path | None) -> int:
-    """Compares results file `a` with `b`; prints the comparison, or its JSON with
-    `json_path` "-", and writes the JSON to `json_path` otherwise.
+def compare(a: Path, b: Path, *, json_path: Path | None, summary: bool = False) -> int:
+    """Compares results file `a` with `b`; prints the comparison (with `summary`, only
+    the rows that differ and the verdict), or its JSON with `json_path` "-", and writes
+    the JSON to `json_path` otherwise; the text fitted to the terminal.
 
     Returns EXIT_PASS when the evidence is the same, EXIT_FAIL when a verdict changed or
     a number moved beyond its round-off bound.
@@ -36,7 +38,7 @@ def compare(a: Path, b: Path, *, json_path: Path | None) -> int:
     if json_path == STDOUT:
         print(found.to_json(), end="")
     else:
-        print(compare_text.comparison(found))
+        show(compare_text.summary(found) if summary else compare_text.comparison(found))
         if json_path is not None:
             outputs.ensure_writable_dir(json_path.parent)
             outputs.write_atomic(json_path, found.to_json())

@@ -89,6 +89,15 @@ def comparison(c: Comparison) -> str:
     return "\n".join(lines)
 
 
+def summary(c: Comparison) -> str:
+    """`--summary`: what was compared, only the rows that differ (a verdict changed, a
+    number moved beyond its bound, an item missing on one side), and the verdict."""
+    lines = [f"compare `{c.command}` of {c.subject}:", f"  A = {c.a}", f"  B = {c.b}"]
+    if differ := c.differences():
+        lines += ["", *_table(differ)]
+    return "\n".join([*lines, "", verdict(c)])
+
+
 def verdict(c: Comparison) -> str:
     """SAME, or DIFFERENT naming the verdicts that changed and the numbers that moved."""
     if c.same:
