@@ -682,3 +682,41 @@ def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
     assert "float32's round-off" in caption and "fourth-order" not in caption
     caption = study_figures.energy_figure(example3a_results).caption
     assert "for RK4, its fourth-order error" in caption and "float32" not in caption
+
+
+def test_the_engines_figures_label_their_units_tolerances_and_slope(example3a_results) -> None:
+    """Radians and metres on axes of their own, each with its check's tolerance, and the
+    sweep with its integrator's reference slope; drawn without matplotlib."""
+    from validate import sidebyside
+    from validate.checks.check import CheckId, Tolerance, make_check
+    from validate.engines.engine import EngineInfo
+    from validate.render import engines_figures
+
+    t = np.linspace(0.0, 1.0, 201)
+    small = 1e-7 * (1 + t)
+    series = sidebyside.SideSeries(t, np.c_[small, small], 2 * small, 3 * small, 4 * small)
+    dts = (0.025, 0.01, 0.005, 0.0025)
+    c = tuple(1e-3 * (h / 0.025) ** 2 for h in dts)
+    sweep = sidebyside.Sweep(dts, c, tuple(max(e, 3e-5) for e in c), c, 2, 2.0, 2.0, 3e-5,
+                             0.005, "Warp's float32 state")  # fmt: skip
+    checks = tuple(
+        make_check(name, 2e-7, Tolerance(tol, unit, "r"), meaning="m", detail="d")
+        for name, tol, unit in [
+            (CheckId.ENGINES_THETA, 1e-5, "rad"),
+            (CheckId.ENGINES_EE, 3e-5, "m"),
+        ]
+    )
+    r = sidebyside.SideBySide(
+        "example3a", "T", 0.001, "rk4", "pos",
+        (EngineInfo("mujoco", "4.2.0", "float64", "cpu"),
+         EngineInfo("warp", "4.2.0", "float32", "cpu")),
+        1e-5, 120.0, series, sweep, checks, example3a_results.environment,
+    )  # fmt: skip
+    difference, _, swept = engines_figures.figures(r)
+    for text in ("joint angle [rad]", "end effector [m]", "tolerance 1 × 10⁻⁵ rad",
+                 "tolerance 3 × 10⁻⁵ m"):  # fmt: skip
+        assert text in difference.svg, text
+    assert "1 × 10⁻⁵ rad" in difference.caption and "3 × 10⁻⁵ m" in difference.caption
+    assert "slope 2 (dt²)" in swept.svg and "float32 floor 3 × 10⁻⁵ m" in swept.svg
+    assert "dt [ms]" in swept.svg and "max |EE − path| [m]" in swept.svg
+    assert "matplotlib" not in difference.svg + swept.svg
