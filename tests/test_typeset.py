@@ -14,6 +14,7 @@ from validate.render.typeset import number, over, pair, plain, plain_pair
 
 M = "\u2212"  # the true minus sign
 X = "&#8239;×&#8239;10"  # the × 10 of a power of ten, as number() writes it
+NBSP = "\N{NO-BREAK SPACE}"
 
 
 @pytest.mark.parametrize(
@@ -60,7 +61,15 @@ X = "&#8239;×&#8239;10"  # the × 10 of a power of ten, as number() writes it
     ],
 )
 def test_plain_text_is_typeset(plain_text: str, typeset_html: str) -> None:
-    assert str(typeset.typeset(plain_text)) == typeset_html
+    assert str(typeset.typeset(plain_text)).replace(NBSP, " ") == typeset_html
+
+
+def test_a_number_keeps_its_unit_and_a_symbol_its_relation_on_one_line() -> None:
+    shown = str(typeset.typeset("dt <= 8.92e-07 s meets 1e-06 m; 125.5 N*m as dt -> 0; l1, m"))
+    assert shown == (
+        f"dt{NBSP}≤ 8.92{X}<sup>{M}7</sup>{NBSP}s meets 1{X}<sup>{M}6</sup>{NBSP}m; "
+        f"125.5{NBSP}N·m as dt{NBSP}→ 0; l1, m"
+    )
 
 
 class _Text(HTMLParser):
@@ -95,7 +104,7 @@ def test_the_run_page_has_no_terminal_notation(example3a_results) -> None:
         example3a_results, Path("p.html"), command="python -m validate example3a",
         date=datetime(2025, 1, 31, tzinfo=UTC), json_path=None,
     )  # fmt: skip
-    text = visible(page)
+    text = visible(page).replace(NBSP, " ")
     assert "τ₁" in text and "dt → 0" in text and "N·m" in text  # the typeset forms are there
     for terminal in ("N*m", "kg*m^2", "->", "^2", " eps ", "tau1", "e-09", "e-1"):
         assert terminal not in text, terminal

@@ -198,6 +198,11 @@ def _token(kind: str, s: str) -> str:
     return s.replace("-", MINUS)  # minus
 
 
+# Kept on one line: a number and its unit, a symbol and the relation after it (dt → 0).
+_UNIT = r"(?:ms|m|s|J|N·m|N|rad|kg·m²|kg|deg|µm|m/s²|rad/s²|rad/s)(?![\w·/])"
+_NO_BREAK = re.compile(rf"(?:(?<=\d)|(?<=</sup>)) (?={_UNIT})| (?=[→≤≥≈=] )")
+
+
 def typeset(text: str) -> Markup:
     """A check's plain text (a detail, a reason, a meaning) as HTML text for a page:
     escaped, with the harness's notation typeset (see the module's docstring)."""
@@ -207,4 +212,4 @@ def typeset(text: str) -> Markup:
         out += [str(escape(text[end : m.start()])), _token(str(m.lastgroup), m.group())]
         end = m.end()
     out.append(str(escape(text[end:])))
-    return Markup("".join(out))
+    return Markup(_NO_BREAK.sub("\N{NO-BREAK SPACE}", "".join(out)))
