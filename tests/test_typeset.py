@@ -131,3 +131,9 @@ def test_page_and_terminal_share_one_number_notation() -> None:
     assert plain_pair(0.00112, 1e-6) == ("1.12e-03", "1e-06")
     assert plain_pair(0.5, 0.15) == ("0.5", "0.15")
     assert over(0.00112, 1e-6) == "×1120 the tolerance" and over(1e-7, 1e-6) == ""
+
+
+def test_a_title_is_typeset_without_markup() -> None:
+    """A page's <title> takes no tags: the same characters, powers as superscripts."""
+    shown = typeset.typeset_plain("from (1.7, -0.6) m, theta2 <= 0, 1e-06 m & <b>")
+    assert shown == f"from (1.7, {M}0.6) m, θ₂ ≤ 0, 1 × 10⁻⁶ m & <b>"  # jinja escapes it

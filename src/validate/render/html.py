@@ -29,7 +29,7 @@ from validate.render import engines_figures, run_figures, study_figures
 from validate.render.mathml import equation
 from validate.render.table import TABLE_COLUMNS
 from validate.render.typeset import MINUS as _MINUS
-from validate.render.typeset import number, over, pair, typeset, unit
+from validate.render.typeset import number, over, pair, typeset, typeset_plain, unit
 from validate.results import Results, StudyResults
 
 if TYPE_CHECKING:
@@ -90,7 +90,13 @@ def _environment() -> jinja2.Environment:
         lstrip_blocks=True,
     )
     env.filters.update(
-        number=number, fixed=fixed, unit=unit, equation=equation, over=over, typeset=typeset
+        number=number,
+        fixed=fixed,
+        unit=unit,
+        equation=equation,
+        over=over,
+        typeset=typeset,
+        typeset_plain=typeset_plain,
     )
     env.globals.update(pair=pair)
     # Read as text, not as a template: the stylesheet's braces are CSS, not jinja.

@@ -213,3 +213,15 @@ def typeset(text: str) -> Markup:
         end = m.end()
     out.append(str(escape(text[end:])))
     return Markup(_NO_BREAK.sub("\N{NO-BREAK SPACE}", "".join(out)))
+
+
+def typeset_plain(text: str) -> str:
+    """`typeset` for where no markup goes (a page's <title>): the same characters, powers
+    of ten as superscript digits and no tags (the caller escapes)."""
+    html = re.sub(
+        r"<sup>([−\d]+)</sup>", lambda m: m.group(1).translate(_SUPERSCRIPT_MINUS), typeset(text)
+    )
+    return Markup(html).striptags()
+
+
+_SUPERSCRIPT_MINUS = str.maketrans("0123456789−", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
