@@ -136,4 +136,4 @@ def test_page_and_terminal_share_one_number_notation() -> None:
 def test_a_title_is_typeset_without_markup() -> None:
     """A page's <title> takes no tags: the same characters, powers as superscripts."""
     shown = typeset.typeset_plain("from (1.7, -0.6) m, theta2 <= 0, 1e-06 m & <b>")
-    assert shown == f"from (1.7, {M}0.6) m, θ₂ ≤ 0, 1 × 10⁻⁶ m & <b>"  # jinja escapes it
+    assert shown == f"from (1.7, {M}0.6) m, θ₂ ≤ 0, 1\u202f×\u202f10⁻⁶ m & <b>"  # jinja escapes it
