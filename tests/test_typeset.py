@@ -137,3 +137,21 @@ def test_a_title_is_typeset_without_markup() -> None:
     """A page's <title> takes no tags: the same characters, powers as superscripts."""
     shown = typeset.typeset_plain("from (1.7, -0.6) m, theta2 <= 0, 1e-06 m & <b>")
     assert shown == f"from (1.7, {M}0.6) m, θ₂ ≤ 0, 1\u202f×\u202f10⁻⁶ m & <b>"  # jinja escapes it
+
+
+def test_a_fail_banner_typesets_its_causes(example3a_results) -> None:
+    import dataclasses
+    from datetime import UTC, datetime
+    from pathlib import Path
+
+    r = example3a_results
+    failing = dataclasses.replace(
+        r.checks[0], passed=False, cause="the residual vanishes as dt -> 0", rerun="--dt 5e-07"
+    )
+    page = html.run_page(
+        dataclasses.replace(r, checks=(failing, *r.checks[1:])), Path("p.html"),
+        command="python -m validate example3a", date=datetime(2025, 1, 31, tzinfo=UTC),
+        json_path=None,
+    )  # fmt: skip
+    banner = visible(page.split('id="verdict"', 1)[1].split("</section>", 1)[0])
+    assert "the residual vanishes as dt\N{NO-BREAK SPACE}→ 0" in banner and "->" not in banner
