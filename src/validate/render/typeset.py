@@ -130,8 +130,10 @@ _SYMBOLS = {"->": "→", "<-": "←", "<=": "≤", ">=": "≥", "!=": "≠", "~"
 _VALUE = r"(?: (?:[\w./+-]*\d[\w./+-]*|euler|implicitfast|mujoco|warp|pos|neg)\b)?"
 
 # Tried at each place from left to right; the first alternative that matches there wins.
+# The lookahead skips, at one test, the places no alternative starts at (inside a word).
 _TOKEN = re.compile(
-    "|".join(
+    r"(?=[\[(\d^_~<>!*x-]| [x*-] |\b[A-Za-z])(?:"
+    + "|".join(
         [
             rf"(?P<vector>[\[(]{_NUM}(?:, {_NUM})+[\])])",
             r"(?P<sci>(?<![\w.])-?\d+(?:\.\d+)?e[+-]?\d+\b)",
@@ -149,6 +151,7 @@ _TOKEN = re.compile(
             r"(?P<minus>(?<![\w)\]-])-(?=[\d.(]|[A-Za-z](?![\w-])|pi\b)| - )",
         ]
     )
+    + ")"
 )
 
 
