@@ -10,8 +10,10 @@ import dataclasses
 import json
 import math
 import subprocess
+import sys
 from datetime import UTC, datetime
 from html.parser import HTMLParser
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +29,7 @@ from validate.errors import ValidateError
 from validate.render import crosscheck_page, figures, html, mathml
 from validate.render import run_figures as plots
 from validate.render.table import TABLE_COLUMNS
+from validate.render.typeset import typeset
 from validate.task import scenario
 
 FIGURE_IDS = (
@@ -99,6 +102,11 @@ def parse(text: str) -> Node:
     return builder.root
 
 
+def shown(plain: str) -> str:
+    """How the page shows a check's plain text (typeset.typeset), as its visible text."""
+    return parse(str(typeset(plain))).text()
+
+
 def shown_number(text: str) -> float:
     """'4.59 × 10−7', '−41.410' or '0' as a float."""
     text = " ".join(text.split()).replace("\u2212", "-").replace("\u202f", "")
@@ -146,10 +154,8 @@ def test_every_check_has_a_row_that_agrees_with_the_json(written) -> None:
         assert row.attrs["data-name"] == name
         assert ("pass" if check["passed"] else "fail") in row.classes()
         cells = {c.attrs["class"].split()[-1]: c for c in row.find_all("td")}
-        assert name in cells["name"].text()
-        assert check["meaning"] in cells["name"].text()
-        assert check["detail"] in cells["name"].text()
-        assert check["reason"] in cells["name"].text()
+        for key in ("name", "meaning", "detail", "reason"):
+            assert shown(check[key]) in cells["name"].text(), (name, key)
         assert cells["verdict"].text().strip() == ("PASS" if check["passed"] else "FAIL")
         assert cells["unit"].text().strip() == html.unit(check["unit"])
         for key in ("value", "tolerance"):
@@ -202,7 +208,10 @@ def test_provenance_names_command_model_versions_and_links_the_json(written) -> 
                   env["model_sha256"], env["numpy"], env["mujoco"], env["pinocchio"],
                   env["python"], env["validate"]):  # fmt: skip
         assert value in text, value
-    assert f"matplotlib {figures_version()}" in text
+    # What the page used: its figures are validate's own SVG, so no matplotlib.
+    used = tree.by_id("libraries").text()
+    assert f"latex2mathml {version('latex2mathml')}" in used and "pinocchio" in used
+    assert "matplotlib" not in text and "render/svgplot" in text
     link = tree.by_id("json-link")
     target = (page.parent / link.attrs["href"]).resolve()
     assert target == (page.parent / "example3a.json").resolve() and target.is_file()
@@ -228,10 +237,20 @@ def test_identified_arm_table_agrees_with_the_json(written) -> None:
     assert f"m1 = {arm['m1']:g} kg, m2 = {arm['m2']:g} kg, g = {arm['g']:g} m/s²" in text
 
 
-def figures_version() -> str:
-    from importlib.metadata import version
-
-    return version("matplotlib")
+def test_the_run_page_is_drawn_without_matplotlib() -> None:
+    """Its provenance lists no matplotlib because drawing it imports none."""
+    code = (
+        "import sys; from datetime import UTC, datetime; from pathlib import Path; "
+        "from validate import pipeline; from validate.render import html; "
+        "from validate.task import scenario; "
+        "r = pipeline.run(scenario.load_named('example3a'), "
+        "model_path=Path('models/twolink.xml')); "
+        "html.run_page(r, Path('p.html'), command='c', date=datetime.now(UTC), json_path=None); "
+        "print('matplotlib' in sys.modules)"
+    )
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True)
+    assert out.stdout.strip() == "False", out.stderr
 
 
 def test_page_is_self_contained(written) -> None:
@@ -265,7 +284,7 @@ def test_a_failing_run_writes_its_page_marked_fail_with_file_strings_escaped(
     links = {a.text(): a.attrs["href"] for a in tree.by_id("verdict").find_all("a")}
     for name in failing:
         assert "fail" in rows[name].classes()
-        assert links[name] == f"#{rows[name].attrs['id']}"  # the banner links to the row
+        assert links[shown(name)] == f"#{rows[name].attrs['id']}"  # the banner links to the row
     # The model's file name reaches the page as text, never as markup.
     assert "<script" not in text
     assert "m2&lt;script&gt;alert(&#34;x&#34;).xml" in text
@@ -663,3 +682,41 @@ def test_a_warp_run_page_draws_its_study_without_the_continuous_time_runs(
     assert "float32's round-off" in caption and "fourth-order" not in caption
     caption = study_figures.energy_figure(example3a_results).caption
     assert "for RK4, its fourth-order error" in caption and "float32" not in caption
+
+
+def test_the_engines_figures_label_their_units_tolerances_and_slope(example3a_results) -> None:
+    """Radians and metres on axes of their own, each with its check's tolerance, and the
+    sweep with its integrator's reference slope; drawn without matplotlib."""
+    from validate import sidebyside
+    from validate.checks.check import CheckId, Tolerance, make_check
+    from validate.engines.engine import EngineInfo
+    from validate.render import engines_figures
+
+    t = np.linspace(0.0, 1.0, 201)
+    small = 1e-7 * (1 + t)
+    series = sidebyside.SideSeries(t, np.c_[small, small], 2 * small, 3 * small, 4 * small)
+    dts = (0.025, 0.01, 0.005, 0.0025)
+    c = tuple(1e-3 * (h / 0.025) ** 2 for h in dts)
+    sweep = sidebyside.Sweep(dts, c, tuple(max(e, 3e-5) for e in c), c, 2, 2.0, 2.0, 3e-5,
+                             0.005, "Warp's float32 state")  # fmt: skip
+    checks = tuple(
+        make_check(name, 2e-7, Tolerance(tol, unit, "r"), meaning="m", detail="d")
+        for name, tol, unit in [
+            (CheckId.ENGINES_THETA, 1e-5, "rad"),
+            (CheckId.ENGINES_EE, 3e-5, "m"),
+        ]
+    )
+    r = sidebyside.SideBySide(
+        "example3a", "T", 0.001, "rk4", "pos",
+        (EngineInfo("mujoco", "4.2.0", "float64", "cpu"),
+         EngineInfo("warp", "4.2.0", "float32", "cpu")),
+        1e-5, 120.0, series, sweep, checks, example3a_results.environment,
+    )  # fmt: skip
+    difference, _, swept = engines_figures.figures(r)
+    for text in ("joint angle [rad]", "end effector [m]", "tolerance 1 × 10⁻⁵ rad",
+                 "tolerance 3 × 10⁻⁵ m"):  # fmt: skip
+        assert text in difference.svg, text
+    assert "1 × 10⁻⁵ rad" in difference.caption and "3 × 10⁻⁵ m" in difference.caption
+    assert "slope 2 (dt²)" in swept.svg and "float32 floor 3 × 10⁻⁵ m" in swept.svg
+    assert "dt [ms]" in swept.svg and "max |EE − path| [m]" in swept.svg
+    assert "matplotlib" not in difference.svg + swept.svg

@@ -12,7 +12,9 @@ import pytest
 
 from validate.__main__ import main
 from validate.app import terminal as app_terminal
-from validate.render import terminal
+from validate.checks.check import Check
+from validate.render import terminal, typeset
+from validate.render.text import checks_table
 
 LONG = "  check row  " + "word " * 40 + "FAIL"
 
@@ -98,10 +100,61 @@ def test_summary_prints_the_verdict_and_the_failing_rows_only(tmp_path, capsys) 
     args = ["example3a", "--integrator", "euler", "--no-report", "--out", str(tmp_path)]
     assert main([*args, "--summary"]) == 1
     out = capsys.readouterr().out
-    rows = [line for line in out.split("\n") if line.rstrip().endswith(("PASS", "FAIL"))]
-    assert len(rows) == 3 and all(r.endswith("FAIL") for r in rows), out
+    verdicts = [
+        re.search(r"  (PASS|FAIL)(  x[\d.]+ the tolerance)?$", line) for line in out.split("\n")
+    ]
+    rows = [m.group(1) for m in verdicts if m]
+    assert rows == ["FAIL"] * 3, out
     assert "FAIL: 3 of 29 checks failed: tracking: max end-effector error" in out
     assert "Book-style table" not in out and "model audit" not in out
     assert main(args) == 1  # without it: every row, the table
     full = capsys.readouterr().out
     assert "model audit: arm parameters" in full and "Book-style table" in full
+
+
+def _check(value: float, tolerance: float, unit: str = "m") -> Check:
+    return Check(
+        name="tracking: max end-effector error", value=value, tolerance=tolerance, unit=unit,
+        passed=value <= tolerance, meaning="m", detail="d", reason="r",
+    )  # fmt: skip
+
+
+def test_check_rows_use_the_pages_number_notation() -> None:
+    """A failing value beside its tolerance in one notation with its ratio, as the page
+    writes it (render/typeset), not 0.00112 beside 1e-06."""
+    row = checks_table([_check(0.00112, 1e-6)])[1].split()
+    assert row[-7:] == ["1.12e-03", "1e-06", "m", "FAIL", "x1120", "the", "tolerance"]
+    value, tolerance = (shown.replace("&#8239;×&#8239;10<sup>", "e").rstrip("</sup>")
+                        for shown in typeset.pair(0.00112, 1e-6))  # fmt: skip
+    assert value.replace("\u2212", "-") == "1.12e-3" and tolerance.replace("\u2212", "-") == "1e-6"
+    # Both plain where both read plain, as on the page.
+    row = checks_table([_check(0.5, 0.15, "order")])[1].split()
+    assert row[-7:] == ["0.5", "0.15", "order", "FAIL", "x3.33", "the", "tolerance"]
+    assert typeset.pair(0.5, 0.15) == ("0.5", "0.15")
+
+
+def test_compare_summary_prints_only_the_rows_that_differ(tmp_path, capsys) -> None:
+    """`compare --summary`, as the other commands': what was compared, the rows that
+    differ, the verdict; without it, every check."""
+    import json
+
+    a = tmp_path / "a.json"
+    assert main(["example3a", "--no-report", "--json", str(a), "--out", str(tmp_path)]) == 0
+    doc = json.loads(a.read_text("utf-8"))
+    moved = next(c for c in doc["checks"] if c["name"] == "tracking: max end-effector error")
+    moved["value"] *= 3  # far beyond its round-off bound, still within its tolerance
+    b = tmp_path / "b.json"
+    b.write_text(json.dumps(doc), "utf-8")
+    capsys.readouterr()
+    assert main(["compare", str(a), str(b), "--summary"]) == 1
+    out = capsys.readouterr().out
+    rows = [line for line in out.split("\n") if line.rstrip().endswith(("same", "MOVED"))]
+    assert len(rows) == 1 and rows[0].lstrip().startswith("tracking: max end-effector error")
+    assert out.rstrip().endswith("DIFFERENT: 1 moved beyond their bound: tracking: max "
+                                 "end-effector error")  # fmt: skip
+    assert "model audit" not in out and "versions" not in out
+    assert main(["compare", str(a), str(b)]) == 1  # without it: every check, the versions
+    full = capsys.readouterr().out
+    assert "model audit: arm parameters" in full and "versions" in full
+    assert main(["compare", str(a), str(a), "--summary"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("within their round-off bounds")
