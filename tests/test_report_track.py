@@ -16,6 +16,7 @@ from validate.crosscheck import erd
 from validate.render import track_page
 from validate.render.figures import sci
 from validate.render.html import rerun_command
+from validate.render.typeset import typeset_plain
 from validate.task.track import Track
 
 NOW = datetime(2025, 1, 31, 14, 5, 9, tzinfo=UTC)
@@ -44,7 +45,8 @@ def test_a_failing_track_says_the_cause_and_the_command_to_rerun(euler) -> None:
     assert tree.by_id("rerun").text() == rerun_command(EULER, first.rerun)
     assert tree.by_id("rerun").text().startswith(EULER)
     causes = [p.text() for p in tree.by_id("verdict").find_all("p", **{"class": "cause"})]
-    assert {c.cause for c in failing if c.cause} == {
+    # The page typesets the causes as it does every check text (render/typeset).
+    assert {" ".join(typeset_plain(c.cause).split()) for c in failing if c.cause} == {
         " ".join(text.split()).removeprefix("Likely cause: ").rsplit(" (", 1)[0] for text in causes
     }
 

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from validate import provenance
 from validate.render import track_figures, track_text
-from validate.render.html import advice, environment, failed_rows, json_link
+from validate.render.html import advice, environment, failed_rows, json_link, libraries
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -34,6 +34,7 @@ def page(
             orientation=track_text.held(r.settings.equations),
             tolerance=r.tracking_tolerance_m,
             environment=r.environment,
+            libraries=libraries(r.environment, engine=_engine(r)),
             provenance=provenance.collect(command=command, date=date),
             figures=track_figures.figures(r),
             json_href=json_link(path, json_path) if json_path is not None else None,
@@ -60,3 +61,8 @@ def sweep_page(
             json_href=json_link(path, json_path) if json_path is not None else None,
         )
     )
+
+
+def _engine(r: TrackResults) -> tuple[str, str] | None:
+    """MuJoCo Warp and its version, when it simulated (MuJoCo C is among the libraries)."""
+    return ("MuJoCo Warp", r.settings.engine_version) if r.settings.engine == "warp" else None
