@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import subprocess
+import sys
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -222,3 +224,24 @@ def test_one_file_names_what_the_libraries_read_differently() -> None:
         banner
     )
     assert f"likely {d.cause}" in banner
+
+
+def test_the_gap_figure_is_one_bar_a_step_and_the_page_imports_no_matplotlib(arm3) -> None:
+    r = crosscheck.run(arm3["heavy"], n=50)
+    svg = _page(r).by_id("fig-gap").find_all("svg")[0]
+    bars = [p for p in svg.find_all("path") if p.attrs.get("fill") == "#3a6ea5"]
+    assert len(bars) == 1 and bars[0].attrs["d"].count("Z") == len(r.steps) + 1
+    labels = [
+        t.text() for t in svg.find_all("text") if "rotate(-20" in t.attrs.get("transform", "")
+    ]
+    assert labels == ["as loaded", *(s.done for s in r.steps)]
+    assert f"bound {sci(r.bound)} N·m" in svg.text()
+    # In a fresh process: matplotlib's import alone cost the page about 1 s.
+    code = (
+        "import sys; from pathlib import Path; from validate import crosscheck; "
+        "from validate.render import crosscheck_page; "
+        f"crosscheck_page.page(crosscheck.run(Path({str(arm3['heavy'])!r}), n=20), "
+        "Path('p.html'), json_path=None); print('matplotlib' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"

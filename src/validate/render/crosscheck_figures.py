@@ -1,14 +1,17 @@
 """The cross-check's figure: the largest gap as loaded and after each attribution step.
 
-Like :mod:`validate.render.run_figures`, it draws from the result alone and returns an
-SvgFigure with a stable id; :func:`validate.render.crosscheck_page.page` places it.
+Like :mod:`validate.render.run_figures`, it draws from the result alone, straight to SVG
+(:mod:`validate.render.svgplot`: matplotlib's import and text layout cost about 1.5 s of a
+page drawn in a fresh process), and returns an SvgFigure with a stable id;
+:func:`validate.render.crosscheck_page.page` places it.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from validate.render.figures import SvgFigure, new_figure, sci, style, svg_figure
+from validate.render.figures import SvgFigure, drawn, sci
+from validate.render.svgplot import Plot
 
 if TYPE_CHECKING:  # the type only: drawing imports no engine
     from validate.crosscheck import Crosscheck
@@ -47,17 +50,17 @@ def gap_figure(r: Crosscheck) -> SvgFigure:
     labels = ["as loaded", *(s.done for s in r.steps)]
     values = [r.plain.max, *(s.after.max for s in r.steps)]
     floor = min(v for v in [*values, r.bound] if v > 0) / 10 if any(values) else 1e-17
-    with style("fig-gap"):
-        # The run page's figure width, so both pages set figures at one scale.
-        fig = new_figure(10.0, 3.9, left=0.9, bottom=0.8, top=0.6)
-        ax = fig.add_subplot()
-        ax.bar(range(len(values)), [max(v, floor) for v in values], color="#3a6ea5")
-        ax.axhline(r.bound, color="#a11", linestyle="--", label=f"bound {sci(r.bound)} N·m")
-        ax.set_yscale("log")
-        ax.set_xticks(range(len(values)), labels, rotation=20)
-        ax.set_ylabel("max |τ_MuJoCo − τ_RNEA| [N·m]")
-        # Above the axes, where no bar can be.
-        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), frameon=False)
-        return svg_figure(
-            "fig-gap", fig, title="The gap as each effect is removed in turn", caption=caption(r)
-        )
+    # The run page's figure width, so both pages set figures at one scale; the bottom
+    # margin holds the turned step names (the longest, 24 characters, 50 pt deep at 20°).
+    fig = Plot(10.0, 4.2, left=0.9, bottom=1.1, top=0.6)
+    (ax,) = fig.subplots()
+    ax.bar(range(len(values)), [max(v, floor) for v in values], color="#3a6ea5")
+    ax.axhline(r.bound, color="#a11", ls="--", label=f"bound {sci(r.bound)} N·m")
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(values)), labels, rotation=20)
+    ax.set_ylabel("max |τ_MuJoCo − τ_RNEA| [N·m]")
+    # Above the axes, where no bar can be.
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0))
+    return drawn(
+        "fig-gap", fig, title="The gap as each effect is removed in turn", caption=caption(r)
+    )

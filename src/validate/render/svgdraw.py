@@ -54,8 +54,10 @@ def text(
     bold: bool = False,
     rotate: bool = False,
     va: str = "baseline",
+    angle: float = 0.0,
 ) -> str:
-    """One `<text>` (lines split at newlines); va 'top', 'center' or 'baseline' at y."""
+    """One `<text>` (lines split at newlines); va 'top', 'center' or 'baseline' at y;
+    turned by 90° (`rotate`) or by `angle` [deg], counter-clockwise about (x, y)."""
     lines = s.split("\n")
     shift = {"top": 0.8, "center": 0.35 - 0.6 * (len(lines) - 1), "baseline": 0.0}[va]
     y0 = y + shift * size
@@ -64,6 +66,8 @@ def text(
         for k, line in enumerate(lines)
     )
     turn = f' transform="rotate(-90 {num(x)} {num(y)})"' if rotate else ""
+    if angle:
+        turn = f' transform="rotate({num(-angle)} {num(x)} {num(y)})"'
     weight = ' font-weight="bold"' if bold else ""
     return (
         f'<text font-size="{num(size)}" text-anchor="{anchor}" fill="{color}"{weight}{turn}>'
@@ -222,6 +226,10 @@ def _stroke(d: dict[str, Any]) -> str:
 def handle(x: float, y: float, d: dict[str, Any]) -> str:
     """A legend's sample of the line style `d`, 20 pt long, centred at y."""
     out = ""
+    if "bars" in d:  # a swatch
+        return (
+            f'<rect x="{num(x + 4)}" y="{num(y - 4)}" width="12" height="8" fill="{d["color"]}"/>'
+        )
     if d["line"]:
         out = f'<path d="M{num(x)} {num(y)}h20" {_stroke(d)}/>'
     if d["marker"]:
@@ -251,6 +259,9 @@ def panel(a: Axes, clip: str) -> str:
     lines = []
     for _, _, d in sorted(a.items, key=lambda item: item[0]):
         xy = d["xy"]
+        if "bars" in d:
+            lines.append(_bars(d, sx, sy, y + h if a.log["y"] else float(sy(0.0))))
+            continue
         if d.get("span") == "x":
             pts = np.array([[x, float(sy(xy[0, 1]))], [x + w, float(sy(xy[0, 1]))]])
         elif d.get("span") == "y":
@@ -268,7 +279,12 @@ def panel(a: Axes, clip: str) -> str:
         'stroke-width="0.8" fill="none"/>'
     )
     shown = [(px, s) for px, s in zip(xs, xl, strict=True) if x - 0.1 <= px <= x + w + 0.1]
-    if a.xticklabels:
+    if a.xticklabels and a.xrotation:
+        out += [
+            text(px, y + h + _TICK + _PAD, s, anchor="end", va="top", angle=a.xrotation)
+            for px, s in shown
+        ]
+    elif a.xticklabels:
         out += [text(px, y + h + _TICK + _PAD, s, anchor="middle", va="top") for px, s in shown]
     rows = [(py, s) for py, s in zip(ys, yl, strict=True) if y - 0.1 <= py <= y + h + 0.1]
     out += [text(x - _TICK - _PAD, py, s, anchor="end", va="center") for py, s in rows]
@@ -301,6 +317,18 @@ def panel(a: Axes, clip: str) -> str:
     return "\n".join(out)
 
 
+def _bars(d: dict[str, Any], sx: Any, sy: Any, base: float) -> str:
+    """The bars of `d` as one path, each from the page's y `base` up to its top."""
+    centres, tops, wide = d["bars"]
+    left, right, top = sx(centres - wide / 2), sx(centres + wide / 2), sy(tops)
+    rects = "".join(
+        f"M{num(x0)} {num(base)}V{num(y1)}H{num(x1)}V{num(base)}Z"
+        for x0, x1, y1 in zip(left.tolist(), right.tolist(), top.tolist(), strict=True)
+        if math.isfinite(y1)
+    )
+    return f'<path d="{rects}" fill="{d["color"]}" stroke="none"/>'
+
+
 def _legend(a: Axes, sx: Any, sy: Any) -> str:
     entries = [d for _, _, d in a.items if d["label"]]
     size = 9.0
@@ -310,6 +338,8 @@ def _legend(a: Axes, sx: Any, sy: Any) -> str:
     box_h = sum(heights)
     if a.legend_at == "right":
         lx, ly = x + w + 0.02 * w, y + h / 2 - box_h / 2
+    elif a.legend_at == "above":
+        lx, ly = x + w - box_w, y - box_h - 2
     else:  # "best": the corner over the fewest data points
         pts = np.concatenate(
             [

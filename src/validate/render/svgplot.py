@@ -43,6 +43,7 @@ class Axes:
     equal: bool = False
     off: bool = False
     xticklabels: bool = True
+    xrotation: float = 0.0  # the x tick labels' turn [deg]
     notes: list[tuple[str, tuple[float, float], dict[str, Any]]] = field(default_factory=list)
     share: list[Axes] = field(default_factory=list, repr=False)  # panels sharing its x range
 
@@ -83,6 +84,26 @@ class Axes:
         }
         xy = np.column_stack([np.asarray(x, float).ravel(), np.asarray(y, float).ravel()])
         self.items.append((zorder, "line", {**style, "xy": xy}))
+
+    def bar(
+        self,
+        x: Any,
+        height: Any,
+        *,
+        color: str,
+        width: float = 0.8,
+        label: str | None = None,
+        zorder: float = 1.0,
+    ) -> None:
+        """As matplotlib's: bars `width` wide centred at x, from the axis' bottom on a log
+        axis (from 0 on a linear one) up to `height`; a height <= 0 on a log axis is none."""
+        centres = np.asarray(x, float).ravel()
+        tops = np.asarray(height, float).ravel()
+        # The bars' edges and tops, so the axis' range holds them whole.
+        edges = np.concatenate([centres - width / 2, centres + width / 2])
+        style = {"color": svgdraw.grey(color), "label": label, "line": False, "marker": None}
+        xy = np.column_stack([edges, np.concatenate([tops, tops])])
+        self.items.append((zorder, "bar", {**style, "xy": xy, "bars": (centres, tops, width)}))
 
     def axhline(self, y: float, **style: Any) -> None:
         self.plot([np.nan, np.nan], [y, y], **style)
@@ -131,8 +152,11 @@ class Axes:
     def set_yscale(self, scale: str) -> None:
         self.log["y"] = scale == "log"
 
-    def set_xticks(self, values: Any, labels: list[str]) -> None:
+    def set_xticks(self, values: Any, labels: list[str], *, rotation: float = 0.0) -> None:
+        """Ticks at `values`; with `rotation` [deg] each label turned counter-clockwise
+        by it, ending at its tick (matplotlib's ha='right')."""
         self.ticks["x"] = ([float(v) for v in values], list(labels))
+        self.xrotation = rotation
 
     def margins(self, m: float) -> None:
         self.margin = m
@@ -146,9 +170,11 @@ class Axes:
     def legend(
         self, *, loc: str = "best", bbox_to_anchor: Any = None, fontsize: float = 9.0
     ) -> None:
-        """'center left' beside the panel (its right), or 'best': the emptiest corner."""
-        del bbox_to_anchor, fontsize
-        self.legend_at = "right" if loc == "center left" else "best"
+        """'center left' beside the panel (its right); 'lower right' at bbox_to_anchor
+        (1, 1): above the panel, at its right; or 'best': the emptiest corner."""
+        del fontsize
+        above = loc == "lower right" and tuple(bbox_to_anchor or ()) == (1.0, 1.0)
+        self.legend_at = "right" if loc == "center left" else "above" if above else "best"
 
     # The data's range on one axis, spans and breaks excluded.
     def _data(self, k: int) -> FloatArray:
