@@ -50,7 +50,7 @@ def crosscheck(
     """
     from validate import crosscheck as xc
     from validate.crosscheck import erd
-    from validate.render import crosscheck_page, crosscheck_sweep, text
+    from validate.render import text
 
     xc.check_options(states, qd_max, qdd_max, atol, rtol)  # before any output
     if model is None and erd_name == "list":
@@ -58,6 +58,7 @@ def crosscheck(
         return EXIT_PASS
     if model is None and (erd_name == "all" or paths):
         from validate.crosscheck import sweep
+        from validate.render import crosscheck_sweep
 
         if against is not None:
             raise ValidateError("--against compares two files; give one MODEL with it")
@@ -101,6 +102,8 @@ def crosscheck(
     )  # fmt: skip
     page_text = None
     if page is not None:
+        from validate.render import crosscheck_page  # jinja2 and the templates: with a page only
+
         page_text = crosscheck_page.page(
             result, page, json_path=json_path, command=command, date=started
         )

@@ -112,29 +112,51 @@ def _shared(
     # Per pass (the as-loaded one last): states with contacts, with other constraint rows.
     contact_states, constraint_states = [0] * (len(offs) + 1), [0] * (len(offs) + 1)
     skip_pos = int(mujoco.mjtStage.mjSTAGE_POS)
+    # The passes in their order, each with whether it rebuilds the position stage: the
+    # same at every state, the as-loaded pass's (no effect off) being the first built.
+    plan: list[tuple[mujoco.MjModel, FloatArray, int, bool, bool, bool]] = []
+    built: tuple[str, ...] = ()
+    for i in order:
+        plan.append((copies[i], taus[i], i, stages[i] != built, clears[i], diag_exact[i]))
+        built = stages[i]
+    # The loop runs 1 + len(offs) passes a state: MuJoCo's functions bound once.
+    inverse_, skip, make_m, factor_m = (
+        mujoco.mj_inverse,
+        mujoco.mj_inverseSkip,
+        mujoco.mj_makeM,
+        mujoco.mj_factorM,
+    )
+    collide, constrain, project = (
+        mujoco.mj_collision,
+        mujoco.mj_makeConstraint,
+        mujoco.mj_projectConstraint,
+    )
+    loaded = taus[-1]
     with warning_texts() as texts:
         for k in range(n):
             qpos[:] = q[k]
             qvel[:] = qd[k]
             qacc[:] = qdd[k]
-            mujoco.mj_inverse(model, data)
-            _record(data, qfrc, k, -1, taus, contact_states, constraint_states)
-            built: tuple[str, ...] = ()
-            for i in order:
-                copy = copies[i]
-                if stages[i] != built:
-                    mujoco.mj_makeM(copy, data)
-                    mujoco.mj_factorM(copy, data)
-                    if clears[i]:
-                        mujoco.mj_collision(copy, data)
-                    mujoco.mj_makeConstraint(copy, data)
-                    if diag_exact[i]:
-                        mujoco.mj_projectConstraint(copy, data)
-                    built = stages[i]
+            inverse_(model, data)
+            loaded[k] = qfrc
+            contact_states[-1] += data.ncon > 0
+            # Equality, friction-loss and limit rows: every row but the contacts'.
+            constraint_states[-1] += data.ne + data.nf + data.nl > 0
+            for copy, tau, i, rebuild, clear, diag in plan:
+                if rebuild:
+                    make_m(copy, data)
+                    factor_m(copy, data)
+                    if clear:
+                        collide(copy, data)
+                    constrain(copy, data)
+                    if diag:
+                        project(copy, data)
                 # Sensors read the state and never write the forces mj_inverse sums;
                 # the as-loaded pass computes them (and reports their warnings).
-                mujoco.mj_inverseSkip(copy, data, skip_pos, 1)
-                _record(data, qfrc, k, i, taus, contact_states, constraint_states)
+                skip(copy, data, skip_pos, 1)
+                tau[k] = qfrc
+                contact_states[i] += data.ncon > 0
+                constraint_states[i] += data.ne + data.nf + data.nl > 0
     said = warnings(data, texts)
     if said:
         return None
@@ -142,19 +164,3 @@ def _shared(
         off: Inverse(taus[i], contact_states[i], constraint_states[i], said)
         for i, off in zip([-1, *range(len(offs))], [(), *offs], strict=True)
     }
-
-
-def _record(
-    data: mujoco.MjData,
-    qfrc: FloatArray,
-    k: int,
-    i: int,
-    taus: list[FloatArray],
-    contact_states: list[int],
-    constraint_states: list[int],
-) -> None:
-    """Stores pass i's torques of state k and counts its contact and constraint rows."""
-    taus[i][k] = qfrc
-    contact_states[i] += data.ncon > 0
-    # Equality, friction-loss and limit rows: every row but the contacts'.
-    constraint_states[i] += data.ne + data.nf + data.nl > 0
