@@ -93,3 +93,20 @@ def test_a_package_beside_the_urdf_is_found(tmp_path) -> None:
     (tmp_path / "meshes" / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
                                                "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")  # fmt: skip
     assert crosscheck.run(_write(tmp_path, body), n=5).passed
+
+
+def test_a_mesh_whose_file_is_missing_is_dropped_not_the_robot(tmp_path) -> None:
+    """pybullet_data's kuka_iiwa/model_for_sdf.urdf names meshes/coarse/ it does not ship:
+    MuJoCo could not open the file and refused the robot, which Pinocchio loads."""
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                               "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")  # fmt: skip
+    a = _link("a").replace("</link>", (
+        '<visual><geometry><mesh filename="meshes/m.obj"/></geometry></visual>'
+        '<collision><geometry><mesh filename="meshes/coarse/m.obj"/></geometry></collision>'
+        "</link>"))  # fmt: skip
+    r = crosscheck.run(_write(tmp_path, "\n".join([_BASE, a, _joint("ja", "a")])), n=5)
+    assert r.passed
+    (note,) = [n for n in r.notes if "dropped" in n]
+    # The missing file alone, though the visual mesh shares its stem (MuJoCo's mesh name).
+    assert "a: m.obj (its file is missing)" in note and "1 visual or collision mesh" in note

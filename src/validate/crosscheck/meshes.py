@@ -5,7 +5,9 @@ compile. Meshes matter for contacts and for inertias inferred from geometry, not
 the rigid-body dynamics of links with an `<inertial>`: the `<visual>` and `<collision>`
 elements with such meshes are dropped (and listed), relative file paths made absolute
 so the text compiles from anywhere. :func:`load` compiles it so, dropping one by one
-the meshes MuJoCo's compiler refuses too (an ASCII STL, a mesh too thin for its volume).
+the meshes MuJoCo's compiler refuses too (an ASCII STL, a mesh too thin for its volume)
+and those whose file is missing (pybullet_data's kuka_iiwa/model_for_sdf.urdf names a
+meshes/coarse/ folder it does not ship; Pinocchio, which opens no mesh, loads it).
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ def without_unreadable_meshes(
     Args:
         path: The URDF.
         refused: Meshes MuJoCo's compiler refused, by file stem (MuJoCo's name for a
-            URDF's mesh), with the reason; dropped too, the reason named.
+            URDF's mesh) or, for a file it could not open, by the filename as written,
+            with the reason; dropped too, the reason named.
     """
     refused = refused or {}
     try:
@@ -47,7 +50,7 @@ def without_unreadable_meshes(
                 name = "" if mesh is None else mesh.get("filename", "")
                 if not name:
                     continue
-                why = refused.get(Path(name).stem)
+                why = refused.get(name, refused.get(Path(name).stem))
                 if why is not None or not name.lower().endswith(READABLE):
                     link.remove(element)
                     dropped.append(f"{link.get('name')}: {Path(name).name}"
@@ -97,6 +100,10 @@ def load(path: Path, *, package_dirs: Iterable[Path]) -> Loaded:
             )
             return Loaded(model, warnings, () if stripped is None else stripped[1])
         except ValidateError as exc:
+            missing = _missing_mesh(path, str(exc))
+            if missing is not None and missing not in refused:
+                refused[missing] = "its file is missing"
+                continue
             stem = _refused_mesh(path, str(exc))
             if stem is None or stem in refused:
                 why = refusals.refusal(path, str(exc))
@@ -117,6 +124,19 @@ def _refused_mesh(path: Path, error: str) -> str | None:
         return None
     stems = {Path(m.get("filename", "")).stem for m in refusals.xml_root(path).iter("mesh")}
     return named[1] if named[1] in stems else None
+
+
+def _missing_mesh(path: Path, error: str) -> str | None:
+    """The URDF mesh filename, as written, whose file MuJoCo's compile `error` could not
+    open (named as written, or made absolute by :func:`without_unreadable_meshes`)."""
+    opened = re.search(r"Error opening file '([^']*)'", error)
+    if opened is None:
+        return None
+    for mesh in refusals.xml_root(path).iter("mesh"):
+        name = mesh.get("filename", "")
+        if name and "://" not in name and opened[1] in (name, str((path.parent / name).resolve())):
+            return name
+    return None
 
 
 def _why_refused(error: str) -> str:
