@@ -110,3 +110,25 @@ def test_a_mesh_whose_file_is_missing_is_dropped_not_the_robot(tmp_path) -> None
     (note,) = [n for n in r.notes if "dropped" in n]
     # The missing file alone, though the visual mesh shares its stem (MuJoCo's mesh name).
     assert "a: m.obj (its file is missing)" in note and "1 visual or collision mesh" in note
+
+
+@pytest.mark.parametrize(
+    ("joint", "said"),
+    [  # pybullet_data's humanoid_fixed.xml, swimmer.xml
+        ('<joint name="j" type="fixed"/>', "invalid keyword: 'fixed' (<joint>, line 3)"),
+        ('<joint name="j" collision="x"/>',
+         "Schema violation: unrecognized attribute: 'collision' (<joint>, line 3)"),
+    ],
+)  # fmt: skip
+def test_an_mjcf_refusal_names_the_element_its_line_and_the_fix(tmp_path, joint, said) -> None:
+    path = tmp_path / "m.xml"
+    path.write_text(
+        '<mujoco model="m">\n<worldbody><body name="b">\n'
+        f'{joint}\n<geom type="sphere" size="0.1"/></body></worldbody>\n</mujoco>\n'
+    )
+    with pytest.raises(ValidateError) as refused:
+        crosscheck.run(path, n=5)
+    assert str(refused.value) == (
+        f"model file {path} does not compile in MuJoCo: {said}; correct <joint> at line 3 "
+        "in the file"
+    )

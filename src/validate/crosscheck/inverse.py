@@ -217,7 +217,10 @@ def run(
         loaded = meshes.load(path, package_dirs=dirs)
         mj_model, load_warnings, dropped = loaded.model, loaded.warnings, loaded.dropped
     else:
-        mj_model, load_warnings = mujoco_model.load(path, package_dirs=dirs)
+        try:
+            mj_model, load_warnings = mujoco_model.load(path, package_dirs=dirs)
+        except ValidateError as exc:  # MuJoCo's error, the element it names, and the fix
+            raise ValidateError(refusals.mjcf_refusal(path, str(exc)) or str(exc)) from None
         dropped = ()
 
     joints = mujoco_model.joints(mj_model)

@@ -193,8 +193,7 @@ def refusal(path: Path, error: str) -> str | None:
         head = f"model file {path} does not compile in MuJoCo"
     else:
         message, element, line = said
-        where = f"{element}, {line}" if line else element
-        head = f"model file {path} does not compile in MuJoCo: {message} ({where})"
+        head = _compile_error(path, said)
     named = element.removeprefix("element ")
     judged = {d.split(":")[0] for d in defects}  # a link with mass but inertia 0: once
     found = [*defects, *(m for m in massless if m.split(" (on joint")[0] not in judged)]
@@ -216,8 +215,27 @@ def refusal(path: Path, error: str) -> str | None:
             "what that adds)"
         )
     else:
-        fix = f"correct {element}{f' at {line}' if line else ''} in the file"
+        fix = _correct(element, line)
     return f"{head}; {fix}"
+
+
+def mjcf_refusal(path: Path, error: str) -> str | None:
+    """One line on why MuJoCo refuses to compile the MJCF at `path` and what to do: its
+    own error, the element (and line) it names, then the fix; None when it names none."""
+    said = mujoco_error(error)
+    if said is None:
+        return None
+    return f"{_compile_error(path, said)}; {_correct(said[1], said[2])}"
+
+
+def _compile_error(path: Path, said: tuple[str, str, str]) -> str:
+    message, element, line = said
+    where = f"{element}, {line}" if line else element
+    return f"model file {path} does not compile in MuJoCo: {message} ({where})"
+
+
+def _correct(element: str, line: str) -> str:
+    return f"correct {element}{f' at {line}' if line else ''} in the file"
 
 
 def _more(found: tuple[str, ...] | list[str]) -> str:
