@@ -132,3 +132,11 @@ def test_an_mjcf_refusal_names_the_element_its_line_and_the_fix(tmp_path, joint,
         f"model file {path} does not compile in MuJoCo: {said}; correct <joint> at line 3 "
         "in the file"
     )
+
+
+def test_a_file_that_is_not_xml_names_the_line_to_correct(tmp_path) -> None:
+    """pybullet_data's humanoid/humanoid.urdf: an invalid token at line 288."""
+    path = _write(tmp_path, "\n".join([_BASE, _link("a"), "<<", _joint("ja", "a")]))
+    with pytest.raises(ValidateError, match=r"is not readable XML: not well-formed \(invalid "
+                       r"token\): line 5, column 1; correct the XML at line 5$"):  # fmt: skip
+        crosscheck.run(path, n=5)

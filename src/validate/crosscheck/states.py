@@ -39,7 +39,12 @@ def model_format(path: Path) -> str:
         )
     try:
         root = refusals.xml_root(path).tag  # whitespace before <?xml allowed, as both do
-    except (ET.ParseError, OSError) as exc:
+    except ET.ParseError as exc:
+        line = exc.position[0]
+        raise ValidateError(
+            f"model file {path} is not readable XML: {exc}; correct the XML at line {line}"
+        ) from None
+    except OSError as exc:
         raise ValidateError(f"model file {path} is not readable XML: {exc}") from None
     formats = {"robot": "urdf", "mujoco": "mjcf"}
     if root not in formats:
