@@ -239,3 +239,43 @@ def test_the_gaps_percentiles_are_numpys_bit_for_bit(n) -> None:
     with_nan = rng.random(n)
     with_nan[0] = np.nan
     assert np.isnan(percentiles(with_nan)).all()
+
+
+# One body on a hinge, and what each variant adds of contacts or constraint rows.
+_ONE = """<mujoco><worldbody>{world}<body name="b" pos="0 0 0.05">
+  <joint name="j" type="hinge" axis="0 1 0" {joint}/>
+  <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>{geom}
+  <body name="c" pos="0.2 0 0"><joint name="k" type="hinge" axis="0 1 0"/>
+  <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.01 0.01"/></body>
+</body></worldbody>{extra}</mujoco>"""
+_ROWS = {  # variant: (its parts, may_touch, may_constrain)
+    "bare": ({}, False, False),
+    "one geom": ({"geom": '<geom type="sphere" size="0.1"/>'}, False, False),
+    "floor and geom": ({"world": '<geom type="plane" size="1 1 0.1"/>',
+                        "geom": '<geom type="sphere" size="0.1"/>'}, True, False),
+    "limit": ({"joint": 'range="-0.1 0.1"'}, False, True),
+    "friction loss": ({"joint": 'frictionloss="0.5"'}, False, True),
+    "equality": ({"extra": '<equality><joint joint1="j" joint2="k"/></equality>'}, False, True),
+    "tendon limit": ({"extra": '<tendon><fixed name="t" range="-0.1 0.1"><joint joint="j" '
+                      'coef="1"/></fixed></tendon>'}, False, True),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("variant", _ROWS)
+def test_rows_a_model_cannot_make_are_known_absent_before_the_passes(variant) -> None:
+    """The attribution plans no pass for contacts (constraints) where may_touch
+    (may_constrain) says none can be: it must say so only where no state has them."""
+    import mujoco
+
+    from validate.crosscheck.attribution import may_constrain, may_touch
+    from validate.crosscheck.states import sample_states
+    from validate.engines.mujoco_model import inverse
+
+    parts, touch, constrain = _ROWS[variant]
+    text = _ONE.format(**{"world": "", "joint": "", "geom": "", "extra": "", **parts})
+    model = mujoco.MjModel.from_xml_string(text)
+    assert (may_touch(model), may_constrain(model)) == (touch, constrain)
+    q, qd, qdd = sample_states([(-np.pi, np.pi)] * 2, n=200, seed=0, qd_max=5, qdd_max=20)
+    found = inverse(model, q, qd, qdd, off=())
+    # Where one can be, the states show it: the variants are not vacuous.
+    assert (found.contact_states > 0, found.constraint_states > 0) == (touch, constrain)

@@ -127,6 +127,18 @@ class Step:
     explains: bool
 
 
+def may_touch(model: Any) -> bool:
+    """Whether any state can have a contact: two geoms, or a flex, to make one."""
+    return bool(model.ngeom >= 2 or model.nflex > 0)
+
+
+def may_constrain(model: Any) -> bool:
+    """Whether any state can have a limit, friction-loss or equality row (not a contact)."""
+    rows = (model.jnt_limited, model.tendon_limited, model.dof_frictionloss,
+            model.tendon_frictionloss)  # fmt: skip
+    return bool(model.neq > 0 or model.nflex > 0 or any(np.any(r) for r in rows))
+
+
 class Pair:
     """Both libraries on the same states, with effects removed by name.
 
@@ -159,8 +171,13 @@ class Pair:
         # Every combination attribute() removes, and those in `wanted`, in one loop over
         # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
         # effects are absent by their coefficients is known before it; contacts and
-        # constraints are known absent only after it.
-        coefficients = inertial.absent_effects(mj_model, contact_states=1, constraint_states=1)
+        # constraints before it only where the model can make no such row (no two geoms;
+        # no limit, friction loss or equality), else after it.
+        coefficients = inertial.absent_effects(
+            mj_model,
+            contact_states=int(may_touch(mj_model)),
+            constraint_states=int(may_constrain(mj_model)),
+        )
         planned = [self._key(off, coefficients) for off in (*PLANNED, *wanted)]
         passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned)
         self.full = passes[()]

@@ -13,7 +13,7 @@ from typing import Any
 
 from validate.arrays import FloatArray
 from validate.checks import tolerances
-from validate.crosscheck.attribution import Step
+from validate.crosscheck.attribution import Step, may_touch
 from validate.engines import contacts
 
 
@@ -40,7 +40,9 @@ class Cautions:
 def cautions(mj_model: Any, q: FloatArray, steps: tuple[Step, ...], *, urdf: bool) -> Cautions:
     """The cautions on the model MuJoCo compiled, over the states q (shape (n, nq))."""
     n = q.shape[0]
-    touching = contacts.self_contacts(mj_model, q, urdf=urdf)
+    # Without two geoms (or a flex) no state has a contact: no pass over the states.
+    none = contacts.SelfContacts(states=0, pair="")
+    touching = contacts.self_contacts(mj_model, q, urdf=urdf) if may_touch(mj_model) else none
     force = max((s.torque for s in steps if s.effect in ("contacts", "constraints")), default=0.0)
     weight = contacts.weight_torque(mj_model)
     lines = []

@@ -63,7 +63,9 @@ def self_contacts(model: mujoco.MjModel, q: FloatArray, *, urdf: bool) -> SelfCo
         if not same.any():
             continue
         states += 1
-        for a, b in {(int(min(p)), int(max(p))) for p in bodies[same]}:
+        # Each touching pair once a state, (smaller id, larger id): sorted in numpy, not
+        # per contact in Python (talos_reduced has some 45 contacts a state).
+        for a, b in set(map(tuple, np.sort(bodies[same], axis=1).tolist())):
             counts[(a, b)] = counts.get((a, b), 0) + 1
     pair = ""
     if counts:
