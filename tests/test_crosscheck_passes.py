@@ -230,3 +230,6 @@ def test_the_crosscheck_is_the_same_with_the_plain_passes(monkeypatch) -> None:
     # Compared as JSON: the closed form's nan (not a two-link arm) is unequal to itself.
     assert dataclasses.replace(fast, environment=plain.environment).to_json() == plain.to_json()
     assert fast.plain.max > fast.bound, "a gap to attribute"
+    # The self-contact count, fed by the shared as-loaded pass or by a collision pass of
+    # its own, is in the JSON compared: the robot touches itself in every state.
+    assert fast.cautions.self_contact_states == 200 and fast.cautions.self_contact_pair

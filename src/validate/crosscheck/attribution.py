@@ -12,6 +12,7 @@ of exactly them passes, of fewer fails naming the missing ones.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,7 +150,8 @@ class Pair:
     left out of the combination: removing it cannot change the result. The MuJoCo
     passes of PLANNED and of `wanted` are made together, in one loop over the states
     (:func:`validate.engines.mujoco_passes.inverses`); any other combination asked for
-    gets a pass of its own.
+    gets a pass of its own. `visit` is given each state's as-loaded contacts in that
+    loop (the cautions' self-contact count, without a collision pass of its own).
     """
 
     def __init__(
@@ -161,6 +163,7 @@ class Pair:
         *,
         wanted: tuple[tuple[str, ...], ...] = (),
         columns: tuple[int, ...] | None = None,
+        visit: Callable[[Any], None] | None = None,
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
@@ -179,7 +182,7 @@ class Pair:
             constraint_states=int(may_constrain(mj_model)),
         )
         planned = [self._key(off, coefficients) for off in (*PLANNED, *wanted)]
-        passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned)
+        passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned, visit=visit)
         self.full = passes[()]
         self._absent = inertial.absent_effects(
             mj_model,

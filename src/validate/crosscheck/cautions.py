@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from validate.arrays import FloatArray
 from validate.checks import tolerances
 from validate.crosscheck.attribution import Step, may_touch
 from validate.engines import contacts
@@ -37,12 +36,19 @@ class Cautions:
     lines: tuple[str, ...]
 
 
-def cautions(mj_model: Any, q: FloatArray, steps: tuple[Step, ...], *, urdf: bool) -> Cautions:
-    """The cautions on the model MuJoCo compiled, over the states q (shape (n, nq))."""
-    n = q.shape[0]
-    # Without two geoms (or a flex) no state has a contact: no pass over the states.
-    none = contacts.SelfContacts(states=0, pair="")
-    touching = contacts.self_contacts(mj_model, q, urdf=urdf) if may_touch(mj_model) else none
+def self_contact_count(mj_model: Any, *, urdf: bool) -> contacts.SelfContactCount | None:
+    """The counter the attribution's as-loaded pass feeds each state's contacts to
+    (:class:`validate.crosscheck.attribution.Pair`'s `visit`); None where no state can
+    have a contact (no two geoms, no flex)."""
+    return contacts.SelfContactCount(mj_model, urdf=urdf) if may_touch(mj_model) else None
+
+
+def cautions(
+    mj_model: Any, n: int, count: contacts.SelfContactCount | None, steps: tuple[Step, ...]
+) -> Cautions:
+    """The cautions on the model MuJoCo compiled, over its n states, `count` having seen
+    their contacts (None: no contact can be)."""
+    touching = count.result() if count is not None else contacts.SelfContacts(0, "")
     force = max((s.torque for s in steps if s.effect in ("contacts", "constraints")), default=0.0)
     weight = contacts.weight_torque(mj_model)
     lines = []

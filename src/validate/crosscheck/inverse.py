@@ -29,7 +29,7 @@ from validate.checks.check import Check, CheckId, Tolerance, crosscheck_allowed_
 from validate.crosscheck import bodies, closed, erd, kinematics, meshes, reading, refusals, toplevel
 from validate.crosscheck.attribution import EFFECTS, Gap, Pair, Step, attribute, model_has, removed
 from validate.crosscheck.bodies import Difference
-from validate.crosscheck.cautions import Cautions, cautions
+from validate.crosscheck.cautions import Cautions, cautions, self_contact_count
 from validate.crosscheck.closed import ClosedForm
 from validate.crosscheck.states import (
     QD_MAX,
@@ -242,7 +242,8 @@ def run(
     ranges = [sample_range(j) for j in joints]
     states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
     wanted = () if allow is None else (allow,)
-    pair = Pair(mj_model, pin_model, names, states, wanted=wanted, columns=columns)
+    count = self_contact_count(mj_model, urdf=fmt == "urdf")  # fed by the as-loaded pass
+    pair = Pair(mj_model, pin_model, names, states, wanted=wanted, columns=columns, visit=count)
     scale = float(np.abs(pair.rnea(())).max())
     tol = tolerances.crosscheck_tolerance(atol, rtol, scale, two_files=against is not None)
     shared = tuple(j for j in joints if j.name in names)
@@ -309,7 +310,7 @@ def run(
         differences=differences, kinematics=robots, allow=None if allow is None else tuple(allow),
         allowed_gap=allowed_gap, closed_form=closed_form, checks=tuple(check_list),
         notes=tuple(notes), environment=environment(path),
-        cautions=cautions(mj_model, states[0], found.steps, urdf=fmt == "urdf"), dropped=lost,
+        cautions=cautions(mj_model, n, count, found.steps), dropped=lost,
     )  # fmt: skip
 
 

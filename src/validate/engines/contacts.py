@@ -46,32 +46,38 @@ def robot_bodies(model: mujoco.MjModel, *, urdf: bool) -> FloatArray:
     return roots
 
 
-def self_contacts(model: mujoco.MjModel, q: FloatArray, *, urdf: bool) -> SelfContacts:
-    """The states (rows of q, shape (n, nq)) in which bodies of one robot tree touch."""
-    tree = robot_bodies(model, urdf=urdf)
-    data = mujoco.MjData(model)
-    counts: dict[tuple[int, int], int] = {}
-    states = 0
-    for k in range(q.shape[0]):
-        data.qpos[:] = q[k]
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_collision(model, data)
-        if data.ncon == 0:
-            continue
-        bodies = model.geom_bodyid[data.contact.geom[: data.ncon]]
+class SelfContactCount:
+    """Counts, state by state, the contacts between bodies of one robot tree: called on an
+    MjData whose contacts are a state's (after its mj_inverse, or mj_kinematics and
+    mj_collision); :meth:`result` gives what the states showed."""
+
+    def __init__(self, model: mujoco.MjModel, *, urdf: bool) -> None:
+        self.model, self.urdf = model, urdf
+        self.tree = robot_bodies(model, urdf=urdf)
+        self.counts: dict[tuple[int, int], int] = {}
+        self.states = 0
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        ncon = data.ncon
+        if ncon == 0:
+            return
+        tree = self.tree
+        bodies = self.model.geom_bodyid[data.contact.geom[:ncon]]
         same = (tree[bodies[:, 0]] == tree[bodies[:, 1]]) & (tree[bodies[:, 0]] >= 0)
         if not same.any():
-            continue
-        states += 1
+            return
+        self.states += 1
         # Each touching pair once a state, (smaller id, larger id): sorted in numpy, not
         # per contact in Python (talos_reduced has some 45 contacts a state).
         for a, b in set(map(tuple, np.sort(bodies[same], axis=1).tolist())):
-            counts[(a, b)] = counts.get((a, b), 0) + 1
-    pair = ""
-    if counts:
-        a, b = max(counts, key=lambda p: (counts[p], -p[0], -p[1]))
-        pair = f"{_name(model, a, urdf)} / {_name(model, b, urdf)}"
-    return SelfContacts(states=states, pair=pair)
+            self.counts[(a, b)] = self.counts.get((a, b), 0) + 1
+
+    def result(self) -> SelfContacts:
+        pair, counts = "", self.counts
+        if counts:
+            a, b = max(counts, key=lambda p: (counts[p], -p[0], -p[1]))
+            pair = f"{_name(self.model, a, self.urdf)} / {_name(self.model, b, self.urdf)}"
+        return SelfContacts(states=self.states, pair=pair)
 
 
 def weight_torque(model: mujoco.MjModel) -> float:

@@ -31,7 +31,7 @@ shared MjData would mix the passes' warnings; the plain passes keep each pass's 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -67,6 +67,8 @@ def inverses(
     qd: FloatArray,
     qdd: FloatArray,
     offs: Sequence[tuple[str, ...]],
+    *,
+    visit: Callable[[mujoco.MjData], None] | None = None,
 ) -> dict[tuple[str, ...], Inverse]:
     """`mj_inverse` as loaded and with each set of effects in `offs` switched off.
 
@@ -74,6 +76,10 @@ def inverses(
         model: The compiled model; not changed.
         q, qd, qdd: Joint positions, velocities, accelerations, shape (n, nv).
         offs: Sets of names from EFFECTS; () (as loaded) is always evaluated.
+        visit: Called on an MjData holding each state's as-loaded contacts, state by state
+            (after its as-loaded mj_inverse; where the passes are not shared, after
+            mj_kinematics and mj_collision): the cross-check's self-contact count
+            without a collision pass of its own.
 
     Returns:
         Set -> its `Inverse` (tau in [N*m] or [N], shape (n, nv)), for () and every set
@@ -82,8 +88,10 @@ def inverses(
     """
     keys = [(), *dict.fromkeys(tuple(off) for off in offs if off)]
     if not shares_position_stage(model):
+        if visit is not None:
+            _visit(model, q, visit)
         return {key: inverse(model, q, qd, qdd, off=key) for key in keys}
-    found = _shared(model, q, qd, qdd, keys[1:])
+    found = _shared(model, q, qd, qdd, keys[1:], visit)
     if found is None:  # MuJoCo warned: each pass on its own, so each has its warnings
         return {key: inverse(model, q, qd, qdd, off=key) for key in keys}
     return found
@@ -95,8 +103,10 @@ def _shared(
     qd: FloatArray,
     qdd: FloatArray,
     offs: list[tuple[str, ...]],
+    visit: Callable[[mujoco.MjData], None] | None,
 ) -> dict[tuple[str, ...], Inverse] | None:
-    """The shared-MjData loop; None when MuJoCo warned on any pass."""
+    """The shared-MjData loop; None when MuJoCo warned on any pass (`visit` has then
+    seen every state all the same: contacts do not depend on warnings)."""
     n, nv = q.shape
     copies = [switched_off(model, off) for off in offs]
     clears = [bool(c.opt.disableflags & _CONTACTS_OFF) for c in copies]
@@ -138,6 +148,8 @@ def _shared(
             qvel[:] = qd[k]
             qacc[:] = qdd[k]
             inverse_(model, data)
+            if visit is not None:  # before any copy clears the contacts
+                visit(data)
             loaded[k] = qfrc
             contact_states[-1] += data.ncon > 0
             # Equality, friction-loss and limit rows: every row but the contacts'.
@@ -164,3 +176,13 @@ def _shared(
         off: Inverse(taus[i], contact_states[i], constraint_states[i], said)
         for i, off in zip([-1, *range(len(offs))], [(), *offs], strict=True)
     }
+
+
+def _visit(model: mujoco.MjModel, q: FloatArray, visit: Callable[[mujoco.MjData], None]) -> None:
+    """`visit` on each state's contacts, from mj_kinematics and mj_collision."""
+    data = mujoco.MjData(model)
+    for k in range(q.shape[0]):
+        data.qpos[:] = q[k]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
+        visit(data)
