@@ -93,3 +93,50 @@ def test_a_package_beside_the_urdf_is_found(tmp_path) -> None:
     (tmp_path / "meshes" / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
                                                "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")  # fmt: skip
     assert crosscheck.run(_write(tmp_path, body), n=5).passed
+
+
+def test_a_mesh_whose_file_is_missing_is_dropped_not_the_robot(tmp_path) -> None:
+    """pybullet_data's kuka_iiwa/model_for_sdf.urdf names meshes/coarse/ it does not ship:
+    MuJoCo could not open the file and refused the robot, which Pinocchio loads."""
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                               "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")  # fmt: skip
+    a = _link("a").replace("</link>", (
+        '<visual><geometry><mesh filename="meshes/m.obj"/></geometry></visual>'
+        '<collision><geometry><mesh filename="meshes/coarse/m.obj"/></geometry></collision>'
+        "</link>"))  # fmt: skip
+    r = crosscheck.run(_write(tmp_path, "\n".join([_BASE, a, _joint("ja", "a")])), n=5)
+    assert r.passed
+    (note,) = [n for n in r.notes if "dropped" in n]
+    # The missing file alone, though the visual mesh shares its stem (MuJoCo's mesh name).
+    assert "a: m.obj (its file is missing)" in note and "1 visual or collision mesh" in note
+
+
+@pytest.mark.parametrize(
+    ("joint", "said"),
+    [  # pybullet_data's humanoid_fixed.xml, swimmer.xml
+        ('<joint name="j" type="fixed"/>', "invalid keyword: 'fixed' (<joint>, line 3)"),
+        ('<joint name="j" collision="x"/>',
+         "Schema violation: unrecognized attribute: 'collision' (<joint>, line 3)"),
+    ],
+)  # fmt: skip
+def test_an_mjcf_refusal_names_the_element_its_line_and_the_fix(tmp_path, joint, said) -> None:
+    path = tmp_path / "m.xml"
+    path.write_text(
+        '<mujoco model="m">\n<worldbody><body name="b">\n'
+        f'{joint}\n<geom type="sphere" size="0.1"/></body></worldbody>\n</mujoco>\n'
+    )
+    with pytest.raises(ValidateError) as refused:
+        crosscheck.run(path, n=5)
+    assert str(refused.value) == (
+        f"model file {path} does not compile in MuJoCo: {said}; correct <joint> at line 3 "
+        "in the file"
+    )
+
+
+def test_a_file_that_is_not_xml_names_the_line_to_correct(tmp_path) -> None:
+    """pybullet_data's humanoid/humanoid.urdf: an invalid token at line 288."""
+    path = _write(tmp_path, "\n".join([_BASE, _link("a"), "<<", _joint("ja", "a")]))
+    with pytest.raises(ValidateError, match=r"is not readable XML: not well-formed \(invalid "
+                       r"token\): line 5, column 1; correct the XML at line 5$"):  # fmt: skip
+        crosscheck.run(path, n=5)

@@ -12,6 +12,7 @@ of exactly them passes, of fewer fails naming the missing ones.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -127,6 +128,18 @@ class Step:
     explains: bool
 
 
+def may_touch(model: Any) -> bool:
+    """Whether any state can have a contact: two geoms, or a flex, to make one."""
+    return bool(model.ngeom >= 2 or model.nflex > 0)
+
+
+def may_constrain(model: Any) -> bool:
+    """Whether any state can have a limit, friction-loss or equality row (not a contact)."""
+    rows = (model.jnt_limited, model.tendon_limited, model.dof_frictionloss,
+            model.tendon_frictionloss)  # fmt: skip
+    return bool(model.neq > 0 or model.nflex > 0 or any(np.any(r) for r in rows))
+
+
 class Pair:
     """Both libraries on the same states, with effects removed by name.
 
@@ -137,7 +150,8 @@ class Pair:
     left out of the combination: removing it cannot change the result. The MuJoCo
     passes of PLANNED and of `wanted` are made together, in one loop over the states
     (:func:`validate.engines.mujoco_passes.inverses`); any other combination asked for
-    gets a pass of its own.
+    gets a pass of its own. `visit` is given each state's as-loaded contacts in that
+    loop (the cautions' self-contact count, without a collision pass of its own).
     """
 
     def __init__(
@@ -149,6 +163,7 @@ class Pair:
         *,
         wanted: tuple[tuple[str, ...], ...] = (),
         columns: tuple[int, ...] | None = None,
+        visit: Callable[[Any], None] | None = None,
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
@@ -159,10 +174,15 @@ class Pair:
         # Every combination attribute() removes, and those in `wanted`, in one loop over
         # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
         # effects are absent by their coefficients is known before it; contacts and
-        # constraints are known absent only after it.
-        coefficients = inertial.absent_effects(mj_model, contact_states=1, constraint_states=1)
+        # constraints before it only where the model can make no such row (no two geoms;
+        # no limit, friction loss or equality), else after it.
+        coefficients = inertial.absent_effects(
+            mj_model,
+            contact_states=int(may_touch(mj_model)),
+            constraint_states=int(may_constrain(mj_model)),
+        )
         planned = [self._key(off, coefficients) for off in (*PLANNED, *wanted)]
-        passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned)
+        passes = mujoco_passes.inverses(mj_model, self.q, self.qd, self.qdd, planned, visit=visit)
         self.full = passes[()]
         self._absent = inertial.absent_effects(
             mj_model,

@@ -31,7 +31,7 @@ shared MjData would mix the passes' warnings; the plain passes keep each pass's 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -67,6 +67,8 @@ def inverses(
     qd: FloatArray,
     qdd: FloatArray,
     offs: Sequence[tuple[str, ...]],
+    *,
+    visit: Callable[[mujoco.MjData], None] | None = None,
 ) -> dict[tuple[str, ...], Inverse]:
     """`mj_inverse` as loaded and with each set of effects in `offs` switched off.
 
@@ -74,6 +76,10 @@ def inverses(
         model: The compiled model; not changed.
         q, qd, qdd: Joint positions, velocities, accelerations, shape (n, nv).
         offs: Sets of names from EFFECTS; () (as loaded) is always evaluated.
+        visit: Called on an MjData holding each state's as-loaded contacts, state by state
+            (after its as-loaded mj_inverse; where the passes are not shared, after
+            mj_kinematics and mj_collision): the cross-check's self-contact count
+            without a collision pass of its own.
 
     Returns:
         Set -> its `Inverse` (tau in [N*m] or [N], shape (n, nv)), for () and every set
@@ -82,8 +88,10 @@ def inverses(
     """
     keys = [(), *dict.fromkeys(tuple(off) for off in offs if off)]
     if not shares_position_stage(model):
+        if visit is not None:
+            _visit(model, q, visit)
         return {key: inverse(model, q, qd, qdd, off=key) for key in keys}
-    found = _shared(model, q, qd, qdd, keys[1:])
+    found = _shared(model, q, qd, qdd, keys[1:], visit)
     if found is None:  # MuJoCo warned: each pass on its own, so each has its warnings
         return {key: inverse(model, q, qd, qdd, off=key) for key in keys}
     return found
@@ -95,8 +103,10 @@ def _shared(
     qd: FloatArray,
     qdd: FloatArray,
     offs: list[tuple[str, ...]],
+    visit: Callable[[mujoco.MjData], None] | None,
 ) -> dict[tuple[str, ...], Inverse] | None:
-    """The shared-MjData loop; None when MuJoCo warned on any pass."""
+    """The shared-MjData loop; None when MuJoCo warned on any pass (`visit` has then
+    seen every state all the same: contacts do not depend on warnings)."""
     n, nv = q.shape
     copies = [switched_off(model, off) for off in offs]
     clears = [bool(c.opt.disableflags & _CONTACTS_OFF) for c in copies]
@@ -112,29 +122,53 @@ def _shared(
     # Per pass (the as-loaded one last): states with contacts, with other constraint rows.
     contact_states, constraint_states = [0] * (len(offs) + 1), [0] * (len(offs) + 1)
     skip_pos = int(mujoco.mjtStage.mjSTAGE_POS)
+    # The passes in their order, each with whether it rebuilds the position stage: the
+    # same at every state, the as-loaded pass's (no effect off) being the first built.
+    plan: list[tuple[mujoco.MjModel, FloatArray, int, bool, bool, bool]] = []
+    built: tuple[str, ...] = ()
+    for i in order:
+        plan.append((copies[i], taus[i], i, stages[i] != built, clears[i], diag_exact[i]))
+        built = stages[i]
+    # The loop runs 1 + len(offs) passes a state: MuJoCo's functions bound once.
+    inverse_, skip, make_m, factor_m = (
+        mujoco.mj_inverse,
+        mujoco.mj_inverseSkip,
+        mujoco.mj_makeM,
+        mujoco.mj_factorM,
+    )
+    collide, constrain, project = (
+        mujoco.mj_collision,
+        mujoco.mj_makeConstraint,
+        mujoco.mj_projectConstraint,
+    )
+    loaded = taus[-1]
     with warning_texts() as texts:
         for k in range(n):
             qpos[:] = q[k]
             qvel[:] = qd[k]
             qacc[:] = qdd[k]
-            mujoco.mj_inverse(model, data)
-            _record(data, qfrc, k, -1, taus, contact_states, constraint_states)
-            built: tuple[str, ...] = ()
-            for i in order:
-                copy = copies[i]
-                if stages[i] != built:
-                    mujoco.mj_makeM(copy, data)
-                    mujoco.mj_factorM(copy, data)
-                    if clears[i]:
-                        mujoco.mj_collision(copy, data)
-                    mujoco.mj_makeConstraint(copy, data)
-                    if diag_exact[i]:
-                        mujoco.mj_projectConstraint(copy, data)
-                    built = stages[i]
+            inverse_(model, data)
+            if visit is not None:  # before any copy clears the contacts
+                visit(data)
+            loaded[k] = qfrc
+            contact_states[-1] += data.ncon > 0
+            # Equality, friction-loss and limit rows: every row but the contacts'.
+            constraint_states[-1] += data.ne + data.nf + data.nl > 0
+            for copy, tau, i, rebuild, clear, diag in plan:
+                if rebuild:
+                    make_m(copy, data)
+                    factor_m(copy, data)
+                    if clear:
+                        collide(copy, data)
+                    constrain(copy, data)
+                    if diag:
+                        project(copy, data)
                 # Sensors read the state and never write the forces mj_inverse sums;
                 # the as-loaded pass computes them (and reports their warnings).
-                mujoco.mj_inverseSkip(copy, data, skip_pos, 1)
-                _record(data, qfrc, k, i, taus, contact_states, constraint_states)
+                skip(copy, data, skip_pos, 1)
+                tau[k] = qfrc
+                contact_states[i] += data.ncon > 0
+                constraint_states[i] += data.ne + data.nf + data.nl > 0
     said = warnings(data, texts)
     if said:
         return None
@@ -144,17 +178,11 @@ def _shared(
     }
 
 
-def _record(
-    data: mujoco.MjData,
-    qfrc: FloatArray,
-    k: int,
-    i: int,
-    taus: list[FloatArray],
-    contact_states: list[int],
-    constraint_states: list[int],
-) -> None:
-    """Stores pass i's torques of state k and counts its contact and constraint rows."""
-    taus[i][k] = qfrc
-    contact_states[i] += data.ncon > 0
-    # Equality, friction-loss and limit rows: every row but the contacts'.
-    constraint_states[i] += data.ne + data.nf + data.nl > 0
+def _visit(model: mujoco.MjModel, q: FloatArray, visit: Callable[[mujoco.MjData], None]) -> None:
+    """`visit` on each state's contacts, from mj_kinematics and mj_collision."""
+    data = mujoco.MjData(model)
+    for k in range(q.shape[0]):
+        data.qpos[:] = q[k]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
+        visit(data)
