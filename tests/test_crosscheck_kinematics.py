@@ -17,6 +17,7 @@ import test_crosscheck_parity as parity
 
 from validate import crosscheck
 from validate.checks.check import CheckId, find
+from validate.render import text as text_render
 
 URDF = parity.URDF
 files = parity.files  # the URDF and MuJoCo's conversion of it, a fixture
@@ -58,6 +59,11 @@ def test_a_changed_joint_fails_naming_it(files, tmp_path, fault) -> None:
     verdict = r.verdict()
     assert f"joint elbow's {quantity}" in verdict
     assert verdict.index("joint elbow") < verdict.index("mj_inverse and RNEA")
+    # The terminal says what to edit, as the page's banner does.
+    said = text_render.crosscheck(r).splitlines()[-1]
+    assert said.startswith("to make them the same robot, edit in wrong.xml the ") and (
+        "joint elbow" in said
+    )
     if fault == "along the parent's axis":  # the torques cannot see it
         assert find(r.checks, CheckId.CROSSCHECK_RIGID_BODY).passed
         assert "the torques agree, the kinematics do not: joint elbow's origin is 1 mm" in verdict

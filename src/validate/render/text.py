@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 from validate.checks.check import Check
 from validate.checks.tolerances_float32 import FLOAT32_FIT_MARGIN
+from validate.render.crosscheck_finding import finding
 from validate.render.table import TABLE_COLUMNS
 from validate.render.typeset import plain_over, plain_pair
 from validate.results import IdentifiedArm, Results, StudyResults, TableRow
@@ -277,6 +278,9 @@ def crosscheck(r: Crosscheck) -> str:
         lines.append(f"note: {note}")
     lines += list(r.cautions.lines)
     lines += ["", r.verdict()]
+    found = finding(r) if not r.passed and r.against is not None else None
+    if found is not None and found.edit:
+        lines.append(f"to make them the same robot, edit {found.edit}")
     return "\n".join(lines)
 
 
