@@ -20,7 +20,7 @@ import pytest
 from test_browser import DevTools, browser, problems
 from test_crosscheck_parity import URDF, _faulty
 
-from validate import crosscheck, outputs, pipeline, sidebyside, track
+from validate import crosscheck, outputs, pipeline, sidebyside, track, track_sweep
 from validate.checks.check import CheckId, find
 from validate.crosscheck import erd, sweep
 from validate.engines.mujoco_warp import EngineInfo
@@ -96,6 +96,14 @@ def pages(tmp_path_factory: pytest.TempPathFactory, example3a_results) -> dict[s
     tracked = track.run(Track(robot="ur5_robot", integrator="euler"),
                         urdf=erd.find("ur5_robot"))  # fmt: skip
     run = "python -m validate example3a"
+    # track all's page: rows of each verdict, the refusal's reason long, as a sweep writes.
+    long_reason = "none of 16 seeded start configurations moves frame 'x' along the line " * 3
+    arms = track_sweep.TrackSweep(
+        (track_sweep.TrackRow("ur5_robot", "FAIL", 1.62e-6, 2.0, tracked.checks[0].detail),
+         track_sweep.TrackRow("kinova", "REFUSED", None, None, long_reason),
+         track_sweep.TrackRow("ur10_robot", "PASS", 3.0e-7, 2.0, "frame tool0, pose by 6")),
+        ("go1",), tracked.environment,
+    )  # fmt: skip
 
     def run_page(results, command):
         return lambda page, j: html.run_page(results, page, command=command, date=NOW,
@@ -118,6 +126,9 @@ def pages(tmp_path_factory: pytest.TempPathFactory, example3a_results) -> dict[s
         "track-euler": _write(folder, "track", tracked,
                               lambda p, j: track_page.page(tracked, p, json_path=j, date=NOW,
                                                            command="track ur5_robot")),
+        "track-sweep": _write(folder, "track-erd-all", arms,
+                              lambda p, j: track_page.sweep_page(arms, p, json_path=j, date=NOW,
+                                                                 command="track all")),
         "convergence": _write(folder, "convergence", study,
                               lambda p, j: html.convergence_page(
                                   study, p, json_path=j, date=NOW,

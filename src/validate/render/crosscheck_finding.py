@@ -110,5 +110,3 @@ def _finding(r: Crosscheck, where: str, quantity: str, mj: str, pin: str, frame:
         if frame:
             edit += " (the file writes it in its own frame: convert it there)"
     return Finding(where, quantity, mj, pin, frame, cause, edit)
-
-

@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # the type only: the page imports no engine
     from validate.crosscheck import Crosscheck
     from validate.crosscheck.attribution import Step
 
+
 def same_robot(r: Crosscheck) -> dict[str, Any] | None:
     """With two files: whether they are the same robot, in words, with both files and
     both sha256; None for one file."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -9,6 +10,7 @@ from typing import TYPE_CHECKING
 from validate import provenance
 from validate.render import track_figures, track_text
 from validate.render.html import advice, environment, failed_rows, json_link, libraries
+from validate.render.terminal import short_paths
 
 if TYPE_CHECKING:
     from validate.track_results import TrackResults
@@ -45,9 +47,13 @@ def page(
 def sweep_page(
     found: TrackSweep, path: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
-    """The sweep's page: one row per arm, failures first."""
+    """The sweep's page: one row per arm, failures first; example-robot-data's paths
+    shown from the package, as on the terminal."""
     order = {"FAIL": 0, "REFUSED": 1, "PASS": 2}
-    rows = sorted(found.rows, key=lambda row: order[row.verdict])
+    rows = [
+        dataclasses.replace(row, detail=short_paths(row.detail))
+        for row in sorted(found.rows, key=lambda row: order[row.verdict])
+    ]
     return (
         environment()
         .get_template("track_sweep.html.j2")
@@ -57,6 +63,7 @@ def sweep_page(
             counts=found.counts,
             dated=True,
             environment=found.environment,
+            libraries=libraries(found.environment),
             provenance=provenance.collect(command=command, date=date),
             json_href=json_link(path, json_path) if json_path is not None else None,
         )
