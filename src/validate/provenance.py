@@ -61,14 +61,12 @@ class Provenance:
         date: When the run was made, in UTC, e.g. "2025-01-31 14:05:09 UTC".
         git: Commit of the harness's source tree, "+ local changes" when it differs
             from that commit; None when the harness does not run from a git clone.
-        matplotlib: matplotlib's version.
         jinja2: jinja2's version.
     """
 
     command: str
     date: str
     git: str | None
-    matplotlib: str
     jinja2: str
 
 
@@ -77,7 +75,6 @@ def collect(*, command: str, date: datetime) -> Provenance:
         command=command,
         date=date.astimezone(UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
         git=git_commit(_PACKAGE_DIR),
-        matplotlib=metadata.version("matplotlib"),
         jinja2=metadata.version("jinja2"),
     )
 

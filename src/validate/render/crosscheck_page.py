@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from validate import provenance
 from validate.render import crosscheck_figures
 from validate.render.crosscheck_finding import finding, value
-from validate.render.html import advice, environment, failed_rows, json_link
+from validate.render.html import advice, environment, failed_rows, json_link, libraries
 
 if TYPE_CHECKING:  # the type only: the page imports no engine
     from validate.crosscheck import Crosscheck
@@ -83,6 +83,7 @@ def page(
             still=[s for s in result.steps if still(s)],
             value=value,
             environment=result.environment,
+            libraries=libraries(result.environment),
             model_name=Path(result.model_path).name,
             against_name=Path(result.against).name if result.against else "",
             provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),

@@ -20,7 +20,7 @@ from typing import Any
 from markupsafe import Markup, escape
 
 from validate import provenance
-from validate.render.html import environment, json_link
+from validate.render.html import environment, json_link, libraries
 
 ERD = "example-robot-data"
 _ORDER = {"FAIL": 0, "PASS": 1}
@@ -158,6 +158,7 @@ def page(s: Any, path: Path, *, json_path: Path | None, command: str, date: date
             seconds=sum(r.seconds for r in s.rows),
             dated=True,
             environment=s.environment,
+            libraries=libraries(s.environment),
             provenance=provenance.collect(command=command, date=date),
             json_href=json_link(path, json_path) if json_path is not None else None,
         )

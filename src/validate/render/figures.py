@@ -1,19 +1,12 @@
 """Figures as inline SVG: the figure helpers, the shared styles, downsampling.
 
-The run page's figures (run_figures, study_figures) are drawn by
-:mod:`validate.render.svgplot`, straight to SVG, and wrapped by `drawn`: matplotlib cost
-about 0.8 s a page there. The other pages' figures are built on
-`matplotlib.figure.Figure` (no pyplot, no display, no global state) and written by the
-SVG backend. matplotlib is imported here, lazily, only when
-a report is written: the CLI's start-up does not pay for it.
+Every page's figures are drawn by :mod:`validate.render.svgplot`, straight to SVG, and
+wrapped by `drawn`: matplotlib cost about 40 ms a panel (ticks, text layout), most of a
+page's drawing time, and its import about 0.4 s more.
 """
 
 from __future__ import annotations
 
-import io
-import re
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -23,8 +16,6 @@ from numpy.typing import NDArray
 from validate.arrays import FloatArray
 
 if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
     from validate.render.svgplot import Plot
 
 # The three torque computations look the same in every figure.
@@ -58,29 +49,6 @@ SWITCH: dict[str, Any] = {"color": "#888888", "lw": 0.8, "ls": ":"}
 # among them) stay where they are.
 MAX_POINTS = 600
 
-_RC: dict[str, Any] = {
-    "svg.fonttype": "none",  # text stays text: small, searchable, drawn in the page's font
-    "font.family": "sans-serif",
-    "font.sans-serif": ["DejaVu Sans", "Verdana", "Arial", "Helvetica"],
-    "font.size": 10.0,
-    "axes.titlesize": 10.5,
-    "axes.titleweight": "bold",
-    "axes.titlelocation": "left",
-    "axes.labelsize": 10.0,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "axes.grid": True,
-    "grid.color": "#e4e4e4",
-    "grid.linewidth": 0.6,
-    "legend.fontsize": 9.0,
-    "legend.frameon": False,
-    "lines.linewidth": 1.5,
-    # matplotlib drops only vertices that move the line by under 1/9 px: smaller files,
-    # same picture (peaks are kept).
-    "path.simplify": True,
-    "path.simplify_threshold": 1.0 / 9.0,
-}
-
 
 @dataclass(frozen=True)
 class SvgFigure:
@@ -99,73 +67,9 @@ class SvgFigure:
     svg: str
 
 
-@contextmanager
-def style(fig_id: str) -> Iterator[None]:
-    """matplotlib settings for one figure; the id salts its SVG ids (deterministic output)."""
-    import matplotlib
-
-    settings: Any = {**_RC, "svg.hashsalt": fig_id}  # matplotlib types keys as literals
-    with matplotlib.rc_context(settings):
-        yield
-
-
-def new_figure(
-    width_in: float,
-    height_in: float,
-    *,
-    left: float = 0.8,
-    right: float = 0.2,
-    bottom: float = 0.65,
-    top: float = 0.35,
-    wspace: float = 0.25,
-    hspace: float = 0.45,
-) -> Figure:
-    """A blank figure with fixed margins [inch], to be filled inside `style(fig_id)`.
-
-    Fixed margins rather than constrained layout: the same picture at half the drawing
-    time, and the CLI writes the page on every run.
-    """
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width_in, height_in))
-    fig.subplots_adjust(
-        left=left / width_in,
-        right=1.0 - right / width_in,
-        bottom=bottom / height_in,
-        top=1.0 - top / height_in,
-        wspace=wspace,
-        hspace=hspace,
-    )
-    return fig
-
-
-def svg_figure(fig_id: str, fig: Figure, *, title: str, caption: str) -> SvgFigure:
-    """Renders a matplotlib figure to inline SVG under the id `fig_id`.
-
-    Call inside `style(fig_id)`. The XML prolog and metadata are dropped, ids inside the
-    SVG are prefixed with `fig_id` so several figures can share one page, and the SVG
-    scales to its container.
-    """
-    buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None})
-    svg = buf.getvalue()
-    svg = svg[svg.index("<svg") :]
-    svg = re.sub(r"<metadata>.*?</metadata>\s*", "", svg, flags=re.DOTALL)
-    svg = re.sub(r'\bid="([^"]+)"', rf'id="{fig_id}-\1"', svg)
-    svg = re.sub(r'href="#([^"]+)"', rf'href="#{fig_id}-\1"', svg)
-    svg = re.sub(r"url\(#([^)]+)\)", rf"url(#{fig_id}-\1)", svg)
-    label = f'role="img" aria-label="{_attr(title)}"'
-    svg = svg.replace("<svg ", f"<svg {label} ", 1)
-    return SvgFigure(id=fig_id, title=title, caption=caption, svg=svg)
-
-
 def drawn(fig_id: str, plot: Plot, *, title: str, caption: str) -> SvgFigure:
     """A figure drawn by :mod:`validate.render.svgplot` (the run page's), under `fig_id`."""
     return SvgFigure(id=fig_id, title=title, caption=caption, svg=plot.svg(fig_id, title))
-
-
-def _attr(text: str) -> str:
-    return text.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
 
 
 def plot_indices(*series: FloatArray, max_points: int = MAX_POINTS) -> NDArray[np.intp]:
@@ -201,20 +105,6 @@ def line(ax: Any, x: FloatArray, y: FloatArray, **kwargs: Any) -> None:
     """ax.plot(x, y) through `plot_indices`, so long series are drawn by their extremes."""
     keep = plot_indices(y)
     ax.plot(np.asarray(x)[keep], np.asarray(y)[keep], **kwargs)
-
-
-def log_axis(ax: Any) -> None:
-    """A log y axis on which zeros (exact agreement) leave a gap instead of a spike.
-
-    Labels on whole decades only, and no minor ticks: over ten decades those would
-    crowd the axis (and cost most of the drawing time).
-    """
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
-
-    ax.set_yscale("log", nonpositive="mask")
-    ax.yaxis.set_major_locator(LogLocator(base=10.0, numticks=6))
-    ax.yaxis.set_minor_locator(NullLocator())
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _pos: power_of_ten(y)))
 
 
 _SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
