@@ -63,7 +63,7 @@ class Joint:
 
     Attributes:
         name: The joint's name (matched against Pinocchio's by name).
-        kind: "hinge" or "slide".
+        kind: "hinge", "slide" or "free".
         limited: Whether a limit constraint acts.
         range: Limits (lower, upper) in [rad] or [m].
         damping: Viscous damping in [N*m*s/rad] (or [N*s/m]).
@@ -125,34 +125,32 @@ def resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
     return _PACKAGE.sub(absolute, text)
 
 
-def joints(model: mujoco.MjModel) -> tuple[Joint, ...]:
-    """The model's joints in MuJoCo's dof order.
+def joints(model: mujoco.MjModel, *, free: bool = False) -> tuple[Joint, ...]:
+    """The model's joints in MuJoCo's dof order; with `free`, free joints too (kind "free",
+    7 qpos and 6 dofs: :mod:`.free_joint` maps them to Pinocchio's free flyer).
 
     Raises:
-        ValidateError: a joint not a named hinge or slide (free, ball: quaternions).
+        ValidateError: a joint not a named hinge or slide (or free, with `free`): ball
+            joints, and free ones without `free` (the track's fixed-base arms).
     """
+    kinds = {**_KINDS, int(mujoco.mjtJoint.mjJNT_FREE): "free"} if free else _KINDS
     found = []
     for j in range(model.njnt):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        kind = _KINDS.get(int(model.jnt_type[j]))
+        kind = kinds.get(int(model.jnt_type[j]))
         if kind is None or not name:
             what = mujoco.mjtJoint(model.jnt_type[j]).name.removeprefix("mjJNT_").lower()
+            taken = "named hinges, slides and free joints" if free else "named hinges and slides"
             raise ValidateError(f"joint {name or j!r} is {'a' if name else 'an unnamed'} {what} "
-                                f"joint; the cross-check takes named hinges and slides only: "
+                                f"joint; the cross-check takes {taken} only: "
                                 f"{'name it' if kind else _NOT_HINGE}")  # fmt: skip
         dof = int(model.jnt_dofadr[j])
-        found.append(
-            Joint(
-                name=name,
-                kind=kind,
-                limited=bool(model.jnt_limited[j]),
-                range=(float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])),
-                damping=float(model.dof_damping[dof]),
-                armature=float(model.dof_armature[dof]),
-                stiffness=float(model.jnt_stiffness[j]),
-                frictionloss=float(model.dof_frictionloss[dof]),
-            )
-        )
+        found.append(Joint(name=name, kind=kind, limited=bool(model.jnt_limited[j]),
+                           range=(float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])),
+                           damping=float(model.dof_damping[dof]),
+                           armature=float(model.dof_armature[dof]),
+                           stiffness=float(model.jnt_stiffness[j]),
+                           frictionloss=float(model.dof_frictionloss[dof])))  # fmt: skip
     return tuple(found)
 
 
@@ -196,7 +194,7 @@ def inverse(
 
     Args:
         model: The compiled model; not changed.
-        q, qd, qdd: Joint positions, velocities, accelerations, shape (n, nv).
+        q, qd, qdd: Joint positions (n, nq), velocities and accelerations (n, nv).
         off: Names from EFFECTS.
     """
     n = _same_shape(model, q=q, qd=qd, qdd=qdd)
@@ -288,12 +286,14 @@ def warnings(data: mujoco.MjData, texts: Sequence[str] = ()) -> tuple[str, ...]:
 
 
 def _same_shape(model: mujoco.MjModel, **arrays: FloatArray) -> int:
-    """The common length n of arrays that must all have shape (n, nv)."""
+    """The common length n of states: `q` of shape (n, nq), every other array (n, nv)."""
     shapes = {name: np.shape(a) for name, a in arrays.items()}
-    first = next(iter(shapes.values()))
-    if len(first) != 2 or first[1] != model.nv or any(s != first for s in shapes.values()):
-        raise ValueError(f"expected equal shapes (n, {model.nv}), got {shapes}")
-    return first[0]
+    want = {name: (model.nq if name in ("q", "qpos") else model.nv) for name in arrays}
+    n = next(iter(shapes.values()))[0] if len(next(iter(shapes.values()))) == 2 else -1
+    if any(s != (n, want[name]) for name, s in shapes.items()):
+        raise ValueError(f"expected shapes (n, nq={model.nq}) for q, else (n, {model.nv}), "
+                         f"got {shapes}")  # fmt: skip
+    return n
 
 
 @dataclass(frozen=True)

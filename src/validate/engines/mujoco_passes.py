@@ -107,7 +107,7 @@ def _shared(
 ) -> dict[tuple[str, ...], Inverse] | None:
     """The shared-MjData loop; None when MuJoCo warned on any pass (`visit` has then
     seen every state all the same: contacts do not depend on warnings)."""
-    n, nv = q.shape
+    n, nv = len(q), model.nv  # q is (n, nq): a free joint has 7 qpos, 6 dofs
     copies = [switched_off(model, off) for off in offs]
     clears = [bool(c.opt.disableflags & _CONTACTS_OFF) for c in copies]
     stages = [tuple(e for e in off if e in POSITION_EFFECTS) for off in offs]

@@ -22,21 +22,23 @@ import pinocchio as pin
 
 from validate.arm.closed_form import DynamicsTerms
 from validate.arrays import FloatArray
-from validate.engines import pinocchio_composite
+from validate.engines import free_joint, pinocchio_composite
 from validate.engines.native import native_stderr_held
 from validate.errors import ValidateError
 
 # The Pinocchio model's type, for annotations outside the engines.
 Model = pin.Model
+FREE_FLYER = "JointModelFreeFlyer"
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Where a named joint's coordinates sit in Pinocchio's q and v."""
+    """Where a named joint's coordinates sit in Pinocchio's q and v (nv 6: a free flyer)."""
 
     idx_q: int
     idx_v: int
     nq: int
+    nv: int = 1
 
 
 def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin.Model:
@@ -65,6 +67,7 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
         raise ValidateError(
             f"Pinocchio cannot read model file {path}: {error_message(exc)}"
         ) from None
+    _rebase_free_flyers(model)
     if not pinocchio_composite.has_composite(model):
         return model
     if compiled is None:
@@ -76,6 +79,20 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
                 f"which names them, cannot compile it: {error_message(exc)}"
             ) from None
     return pinocchio_composite.split(model, body_joints(compiled))
+
+
+def _rebase_free_flyers(model: pin.Model) -> None:
+    """Places every free flyer on the world at the identity, as MuJoCo's free joint is.
+
+    The MJCF parser places a free flyer at a constant placement M0 of its own (not the
+    body's pos); MuJoCo's free-joint qpos is the body's pose in the world. The free
+    flyer's configuration space is SE(3), so M0 * M(q) = M(q') relabels q and changes
+    no dynamics (the velocities are in the body frame either way): with M0 = identity,
+    q's pose is MuJoCo's qpos (:mod:`.free_joint`), and the frames compare at equal q.
+    """
+    for i in range(1, model.njoints):
+        if model.joints[i].shortname() == FREE_FLYER and int(model.parents[i]) == 0:
+            model.jointPlacements[i] = pin.SE3.Identity()
 
 
 def body_joints(mj: mujoco.MjModel) -> dict[str, tuple[str, ...]]:
@@ -185,16 +202,17 @@ def layout(model: pin.Model) -> dict[str, Layout]:
     """Joint name -> its coordinates, for every joint but the universe.
 
     Raises:
-        ValidateError: a joint with more than one degree of freedom.
+        ValidateError: a joint with more than one degree of freedom, but a free flyer.
     """
     found = {}
     for name, joint in zip(list(model.names)[1:], list(model.joints)[1:], strict=True):
-        if joint.nv != 1 or joint.nq not in (1, 2):
+        free = joint.shortname() == FREE_FLYER
+        if not free and (joint.nv != 1 or joint.nq not in (1, 2)):
             raise ValidateError(
                 f"Pinocchio reads joint {name!r} as {joint.shortname()} with {joint.nv} "
-                "degrees of freedom; the cross-check takes 1-dof joints only"
+                "degrees of freedom; the cross-check takes 1-dof joints and free flyers only"
             )
-        found[name] = Layout(idx_q=joint.idx_q, idx_v=joint.idx_v, nq=joint.nq)
+        found[name] = Layout(idx_q=joint.idx_q, idx_v=joint.idx_v, nq=joint.nq, nv=joint.nv)
     return found
 
 
@@ -205,9 +223,10 @@ def gravity(model: pin.Model) -> tuple[float, float, float]:
 
 
 def armature(model: pin.Model, names: Sequence[str]) -> FloatArray:
-    """Rotor inertia per named joint, in the order of `names`, shape (len(names),)."""
+    """Rotor inertia per dof of the named joints, in the order of `names` (6 a free flyer)."""
     where = layout(model)
-    return np.array([float(model.armature[where[name].idx_v]) for name in names])
+    dofs = [v for n in names for v in range(where[n].idx_v, where[n].idx_v + where[n].nv)]
+    return np.array([float(model.armature[v]) for v in dofs])
 
 
 def rnea(model: pin.Model, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
@@ -239,46 +258,67 @@ def rnea_by_name(
     zero_armature: bool = False,
     gravity: FloatArray | None = None,
 ) -> FloatArray:
-    """RNEA torques with states and results in the order of `names` (MuJoCo's).
+    """RNEA torques with states and results in the order of `names`, in MuJoCo's terms.
 
     Args:
         model: From :func:`load`; not changed.
-        names: Joint names, one per column of q.
-        q, qd, qdd: Joint positions, velocities, accelerations, shape (n, len(names)).
+        names: Joint names, in the order of the columns of q, qd, qdd.
+        q: Joint positions, MuJoCo's qpos of each named joint in turn: 1 column a hinge or
+            slide, 7 a free joint (x, y, z, qw, qx, qy, qz); shape (n, columns).
+        qd, qdd: MuJoCo's qvel and qacc of each in turn (6 columns a free joint: world
+            linear, body angular); shape (n, dofs).
         zero_armature: Evaluate with the rotor inertias set to zero.
         gravity: Evaluate with this gravity vector [m/s^2], shape (3,), instead of the
             model's.
 
     Returns:
-        tau in [N*m] (or [N]), shape (n, len(names)).
+        MuJoCo's generalized forces qfrc in [N*m] (or [N]), shape (n, dofs): a free
+        joint's force in the world frame, its torque in the body's (:mod:`.free_joint`).
     """
     where = layout(model)
-    if sorted(where) != sorted(names) or model.nv != len(names):
+    if sorted(where) != sorted(names) or model.nv != sum(where[n].nv for n in names):
         raise ValueError(f"names {list(names)} are not Pinocchio's joints {sorted(where)}")
+    n = len(q)
+    widths = [(7 if where[name].nv == 6 else 1, where[name].nv) for name in names]
+    if q.shape != (n, sum(w for w, _ in widths)) or not qd.shape == qdd.shape == (n, model.nv):
+        raise ValueError(f"q, qd, qdd of {names}: shapes {q.shape}, {qd.shape}, {qdd.shape}")
     work = model.copy()
     if zero_armature:
         work.armature[:] = 0.0
     if gravity is not None:
         work.gravity.linear = np.asarray(gravity, dtype=float)
-    n = len(q)
-    v_index = np.array([where[name].idx_v for name in names])
     # One state per column, as rneaInParallel takes them (Eigen's column-major order).
     pin_q, pin_v, pin_a = np.zeros((work.nq, n)), np.zeros((work.nv, n)), np.zeros((work.nv, n))
-    for j, name in enumerate(names):
+    v_index: list[int] = []
+    free: list[tuple[int, FloatArray]] = []  # (first dof column, MuJoCo's qpos) per free joint
+    iq = iv = 0
+    for name, (nq, nv) in zip(names, widths, strict=True):
         spot = where[name]
-        if spot.nq == 2:
-            pin_q[spot.idx_q], pin_q[spot.idx_q + 1] = np.cos(q[:, j]), np.sin(q[:, j])
+        v_index += range(spot.idx_v, spot.idx_v + nv)
+        if nv == 6:
+            qpos = q[:, iq : iq + 7]
+            states = free_joint.to_pinocchio(qpos, qd[:, iv : iv + 6], qdd[:, iv : iv + 6])
+            for x, pin_x, width in zip(states, (pin_q, pin_v, pin_a), (7, 6, 6), strict=True):
+                first = spot.idx_q if width == 7 else spot.idx_v
+                pin_x[first : first + width] = x.T
+            free.append((iv, qpos))
         else:
-            pin_q[spot.idx_q] = q[:, j]
-    pin_v[v_index] = qd.T
-    pin_a[v_index] = qdd.T
+            if spot.nq == 2:
+                pin_q[spot.idx_q], pin_q[spot.idx_q + 1] = np.cos(q[:, iq]), np.sin(q[:, iq])
+            else:
+                pin_q[spot.idx_q] = q[:, iq]
+            pin_v[spot.idx_v], pin_a[spot.idx_v] = qd[:, iv], qdd[:, iv]
+        iq, iv = iq + nq, iv + nv
     # The pool copies the model, so it is built after the edits above. One thread: the
     # states are independent and the result is the same on any number, and RNEA is a few
     # per cent of a cross-check, not worth OpenMP threads spinning beside MuJoCo's loop.
     pool = pin.ModelPool(work, 1)
     tau = np.asarray(pin.rneaInParallel(1, pool, pin_q, pin_v, pin_a))
     # eigenpy returns a matrix of one column as a 1-d array.
-    return tau.reshape(work.nv, n)[v_index].T
+    tau = tau.reshape(work.nv, n)[v_index].T
+    for iv, qpos in free:
+        tau[:, iv : iv + 6] = free_joint.force_to_mujoco(qpos, tau[:, iv : iv + 6])
+    return tau
 
 
 def dynamics_terms(model: pin.Model, q: FloatArray, qd: FloatArray) -> DynamicsTerms:
