@@ -224,13 +224,13 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, message) -> None:
     ("text", "message"),
     [
         ("<sdf/>", "root element <sdf>"),
-        ("<mujoco><worldbody><body><freejoint name='f'/><geom size='0.1'/></body>"
-         "</worldbody></mujoco>", "joint .f. is a free joint; .*replace it by slides and hinges"),
+        ("<mujoco><worldbody><body><joint name='f' type='ball'/><geom size='0.1'/></body>"
+         "</worldbody></mujoco>", "joint .f. is a ball joint; .*replace it by slides and hinges"),
         ("<mujoco><worldbody><body name='p'><geom size='0.1'/></body>"
          "<body name='r'><joint name='b'/><geom size='0.1'/></body></worldbody></mujoco>",
          "first top-level body: .* 'p', which has no joint.*put the robot's body first"),
     ],
-    ids=["not-a-model", "free-joint", "jointless-first-top-level-body"],
+    ids=["not-a-model", "ball-joint", "jointless-first-top-level-body"],
 )  # fmt: skip
 def test_models_the_crosscheck_cannot_take_are_refused(tmp_path, text, message) -> None:
     path = tmp_path / "m.xml"

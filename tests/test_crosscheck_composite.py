@@ -80,10 +80,10 @@ def test_dm_control_planar_walkers_pass(name) -> None:
     assert r.joints[:3] in (("rootx", "rootz", "rooty"), ("rootz", "rootx", "rooty"))
 
 
-def test_a_free_joint_is_refused_naming_it_and_the_remedy(tmp_path) -> None:
-    text = "<mujoco><worldbody><body name='b'><freejoint name='root'/><geom size='0.1'/></body>"
-    path = _write(tmp_path, text + "</worldbody></mujoco>")
-    with pytest.raises(ValidateError, match=r"joint 'root' is a free joint; .* replace it by"):
+def test_a_ball_joint_is_refused_naming_it_and_the_remedy(tmp_path) -> None:
+    text = "<mujoco><worldbody><body name='b'><joint name='root' type='ball'/><geom size='0.1'/>"
+    path = _write(tmp_path, text + "</body></worldbody></mujoco>")
+    with pytest.raises(ValidateError, match=r"joint 'root' is a ball joint; .* replace it by"):
         crosscheck.run(path, n=10)
 
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from validate.arrays import FloatArray
-from validate.engines import inertial, mujoco_model, mujoco_passes, pinocchio_model
+from validate.engines import free_joint, inertial, mujoco_model, mujoco_passes, pinocchio_model
 
 # (effect, what it is, what is done to remove it, how), in the order they are removed.
 # Gravity compensation and fluid go before damping and springs: with both DAMPER and
@@ -162,14 +162,16 @@ class Pair:
         states: tuple[FloatArray, ...],
         *,
         wanted: tuple[tuple[str, ...], ...] = (),
-        columns: tuple[int, ...] | None = None,
         visit: Callable[[Any], None] | None = None,
     ) -> None:
         self.mj_model, self.pin_model, self.names = mj_model, pin_model, names
         self.q, self.qd, self.qdd = states
-        # The columns of MuJoCo's joints that `names` are (all: None); the others are
+        # The qpos and dof columns of MuJoCo's joints that `names` are, and each dof
+        # column's joint (a free joint's 6 dofs all its name); MuJoCo's other joints are
         # joints Pinocchio's reading does not have (:mod:`.toplevel`).
-        self._cols: Any = slice(None) if columns is None else list(columns)
+        q_cols, v_cols, self.labels = free_joint.coordinates(mj_model, names)
+        self._qcols: Any = q_cols
+        self._cols: Any = v_cols
         self.gravity_mujoco = mujoco_model.gravity(mj_model)
         # Every combination attribute() removes, and those in `wanted`, in one loop over
         # the states sharing the as-loaded pass's position stage (mujoco_passes). Which
@@ -227,7 +229,8 @@ class Pair:
         if key not in self._pin:
             c = self._cols
             self._pin[key] = pinocchio_model.rnea_by_name(
-                self.pin_model, self.names, self.q[:, c], self.qd[:, c], self.qdd[:, c],
+                self.pin_model, self.names, self.q[:, self._qcols], self.qd[:, c],
+                self.qdd[:, c],
                 zero_armature=key[0],
                 gravity=np.array(self.gravity_mujoco) if key[1] else None,
             )  # fmt: skip
@@ -237,7 +240,7 @@ class Pair:
         return self.mujoco(off) - self.rnea(off)
 
     def gap(self, off: tuple[str, ...]) -> Gap:
-        return Gap.of(self.diff(off), self.names)
+        return Gap.of(self.diff(off), self.labels)
 
 
 @dataclass(frozen=True)
@@ -285,12 +288,12 @@ def attribute(pair: Pair, has: dict[str, str], *, bound: float) -> Attribution:
             Step(
                 effect=effect, what=what, done=done, how=how, model_has=has[effect],
                 torque=_largest(moved), moves_alone=moves_alone, moves_in_turn=moves_in_turn,
-                alone=Gap.of(d_alone, pair.names), after=Gap.of(d_after, pair.names),
+                alone=Gap.of(d_alone, pair.labels), after=Gap.of(d_after, pair.labels),
                 explains=max(moves_alone, moves_in_turn) > bound,
             )
         )  # fmt: skip
         d_before = d_after
-    remaining = Gap.of(d_before, pair.names)
+    remaining = Gap.of(d_before, pair.labels)
     named = [s.effect for s in steps if s.explains]
     # Effects can interact (one hides another on the states drawn): complete the set,
     # in the order of EFFECTS, until removing exactly it leaves what removing all does.

@@ -86,6 +86,7 @@ def compare(
     rtol: float,
     mjcf: bool,
     gaps: ParserGaps | None = None,
+    free: frozenset[str] = frozenset(),
 ) -> tuple[Difference, ...]:
     """Every quantity the libraries read differently by more than `rtol`, largest first.
 
@@ -95,6 +96,7 @@ def compare(
         mjcf: Whether Pinocchio read an MJCF file (its parser's known gaps apply).
         gaps: What the MJCF file Pinocchio read sets that its parser ignores: the likely
             cause of a mass, centre of mass or inertia that differs, before any other.
+        free: The free joints: no axis to compare (six dofs).
     """
     rtol = max(rtol, 1e-12)
     everything = [*mujoco.values(), *pinocchio.values()]
@@ -122,8 +124,9 @@ def compare(
             ]  # fmt: skip
         rows += [
             ("joint anchor", "m", a.anchor, b.anchor, length, "a different joint origin"),
-            ("joint axis", "", a.axis, b.axis, 1.0, "a different joint axis"),
         ]
+        if name not in free:
+            rows.append(("joint axis", "", a.axis, b.axis, 1.0, "a different joint axis"))
         for quantity, unit, x, y, scale, cause in rows:
             rel = float(np.abs(np.subtract(x, y)).max()) / scale if scale > 0 else 0.0
             if rel > rtol:

@@ -36,10 +36,10 @@ from validate.crosscheck.states import (
     QDD_MAX,
     STATES,
     model_format,
+    model_states,
     sample_range,
-    sample_states,
 )
-from validate.engines import inertial, mujoco_model, pinocchio_model
+from validate.engines import free_joint, inertial, mujoco_model, pinocchio_model
 from validate.errors import ValidateError
 from validate.provenance import Environment, environment
 from validate.results import Command, to_json
@@ -223,7 +223,7 @@ def run(
             raise ValidateError(refusals.mjcf_refusal(path, str(exc)) or str(exc)) from None
         dropped = ()
 
-    joints = mujoco_model.joints(mj_model)
+    joints = mujoco_model.joints(mj_model, free=True)  # free joints: engines.free_joint
     if not joints:
         raise ValidateError(refusals.no_joints(path, fmt, bodies=mj_model.nbody - 1))
     # MuJoCo names the joints Pinocchio merges in a body with several (same file only).
@@ -234,28 +234,28 @@ def run(
     lost = toplevel.find(mj_model, every, pin_names, path) if same and fmt == "mjcf" else None
     names = every if lost is None else tuple(n for n in every if n not in lost.joints)
     _match_names(names, pin_names, path, pin_path)
-    columns = None if lost is None else tuple(every.index(n) for n in names)
     mj_bodies = {k: b for k, b in inertial.mujoco_bodies(mj_model).items() if k in names}
     pin_bodies = inertial.pinocchio_bodies(pin_model)
     if against is not None and (why := bodies.tree_mismatch(mj_bodies, pin_bodies)):
         raise ValidateError(f"the kinematic trees of {path} and {pin_path} differ: {why}")
     ranges = [sample_range(j) for j in joints]
-    states = sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
+    states = model_states(joints, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
     wanted = () if allow is None else (allow,)
     count = self_contact_count(mj_model, urdf=fmt == "urdf")  # fed by the as-loaded pass
-    pair = Pair(mj_model, pin_model, names, states, wanted=wanted, columns=columns, visit=count)
+    pair = Pair(mj_model, pin_model, names, states, wanted=wanted, visit=count)
     scale = float(np.abs(pair.rnea(())).max())
     tol = tolerances.crosscheck_tolerance(atol, rtol, scale, two_files=against is not None)
     shared = tuple(j for j in joints if j.name in names)
     found = attribute(pair, model_has(pair, shared), bound=tol.value)
     if lost is not None and lost.joints:
-        cut = [every.index(n) for n in lost.joints]
+        cut = free_joint.coordinates(mj_model, lost.joints)[1]  # their dof columns
         moved = float(np.abs(pair.mujoco_all(EFFECTS)[:, cut]).max())
         lost = dataclasses.replace(lost, torque=moved)
     extra = () if lost is None or not lost.joints else (lost.line(),)
     mjcf = pin_fmt == "mjcf"
     gaps = inertial.parser_gaps(pin_path) if mjcf else None
-    differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=mjcf, gaps=gaps)
+    free = frozenset(j.name for j in joints if j.kind == "free")  # no axis to compare
+    differences = bodies.compare(mj_bodies, pin_bodies, rtol=rtol, mjcf=mjcf, gaps=gaps, free=free)
     differences = reading.explain(
         differences, mj_bodies, pin_bodies, path=path, fmt=fmt, pin_path=pin_path,
         pin_fmt=pin_fmt, rtol=rtol,
@@ -282,7 +282,7 @@ def run(
     robots = None
     if against is not None:
         spans = dict(zip(names, ranges, strict=True))
-        robots = kinematics.compare(mj_model, pin_model, mj_bodies, pin_bodies, spans)
+        robots = kinematics.compare(mj_model, pin_model, mj_bodies, pin_bodies, spans, free=free)
         check_list.append(kinematics.check(robots))
     g_mj, g_pin = pair.gravity_mujoco, pinocchio_model.gravity(pin_model)
     notes = list(load_warnings) + list(pair.full.warnings)

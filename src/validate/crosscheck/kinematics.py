@@ -116,13 +116,17 @@ def compare(
     mj_bodies: dict[str, JointBody],
     pin_bodies: dict[str, JointBody],
     ranges: Mapping[str, tuple[float, float]],
+    *,
+    free: frozenset[str] = frozenset(),
 ) -> Kinematics:
     """Compares MuJoCo's robot with Pinocchio's (see the module).
 
     Args:
         mj_model, pin_model: The two libraries' models.
         mj_bodies, pin_bodies: Their per-joint bodies at q = 0 (engines.inertial).
-        ranges: Joint name -> the range its configurations are drawn from.
+        ranges: Joint name -> the range its configurations are drawn from (a free
+            joint's: its x position, the rest of its pose at the identity).
+        free: The free joints: no axis to compare (six dofs).
     """
     rng = np.random.default_rng(SEED)
     names = list(ranges)
@@ -151,8 +155,9 @@ def compare(
         for n in names:
             a, b = fa.anchors[n], fb.anchors[n]
             add(f"joint {n}", n, "origin", bounds.length, _distance(a, b), k, a, b)
-            a, b = fa.axes[n], fb.axes[n]
-            add(f"joint {n}", n, "axis", bounds.angle, _angle(a, b), k, a, b)
+            if n not in free:
+                a, b = fa.axes[n], fb.axes[n]
+                add(f"joint {n}", n, "axis", bounds.angle, _angle(a, b), k, a, b)
         for body in sorted(set(fa.bodies) & set(fb.bodies)):
             (pa, ra), (pb, rb) = fa.bodies[body], fb.bodies[body]
             joint = owner.get(body, "")

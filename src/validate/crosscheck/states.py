@@ -17,6 +17,11 @@ from validate.errors import ValidateError
 QD_MAX = 5.0  # [rad/s]
 QDD_MAX = 20.0  # [rad/s^2]
 STATES = 1000
+# A free joint's position is drawn in [-FREE_REACH, FREE_REACH] m per axis (the body
+# anywhere within a metre of the origin: RNEA and mj_inverse without contacts do not
+# depend on it, contacts do), its orientation uniform over the rotations, and its
+# linear and angular velocities and accelerations like a joint's, in m/s and rad/s.
+FREE_REACH = 1.0  # [m]
 
 
 def model_format(path: Path) -> str:
@@ -61,6 +66,8 @@ def sample_range(joint: mujoco_model.Joint) -> tuple[float, float]:
     A hinge's dynamics repeat every 2 pi, so a hinge range wider than a turn (URDFs write
     +-1e308 for "continuous") is sampled over one turn; unbounded numbers would overflow.
     """
+    if joint.kind == "free":
+        return (-FREE_REACH, FREE_REACH)
     lo, hi = joint.range
     if not joint.limited or not hi > lo:
         return (-np.pi, np.pi)
@@ -88,3 +95,33 @@ def sample_states(
     qd = rng.uniform(-qd_max, qd_max, size=(n, len(ranges)))
     qdd = rng.uniform(-qdd_max, qdd_max, size=(n, len(ranges)))
     return q, qd, qdd
+
+
+def model_states(
+    joints: tuple[mujoco_model.Joint, ...], *, n: int, seed: int, qd_max: float, qdd_max: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Seeded states of MuJoCo's joints: q (n, nq), qd and qdd (n, nv), in its order.
+
+    Without a free joint exactly :func:`sample_states` of the joints' ranges. A free
+    joint's 7 qpos: a position in its range per axis and a unit quaternion (w, x, y, z)
+    uniform over the rotations (a normalized 4-d Gaussian); its 6 dofs like a joint's.
+    """
+    ranges = [sample_range(j) for j in joints]
+    if all(j.kind != "free" for j in joints):
+        return sample_states(ranges, n=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max)
+    rng = np.random.default_rng(seed)
+    columns, nv = [], 0
+    for joint, (lo, hi) in zip(joints, ranges, strict=True):
+        if joint.kind == "free":
+            quat = rng.normal(size=(n, 4))
+            columns += [
+                rng.uniform(lo, hi, size=(n, 3)),
+                quat / np.linalg.norm(quat, axis=1)[:, None],
+            ]
+            nv += 6
+        else:
+            columns.append(rng.uniform(lo, hi, size=(n, 1)))
+            nv += 1
+    qd = rng.uniform(-qd_max, qd_max, size=(n, nv))
+    qdd = rng.uniform(-qdd_max, qdd_max, size=(n, nv))
+    return np.concatenate(columns, axis=1), qd, qdd
