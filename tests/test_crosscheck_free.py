@@ -118,3 +118,43 @@ def test_track_keeps_refusing_free_joints(tmp_path) -> None:
         mujoco_model.joints(mj)
     assert [j.kind for j in mujoco_model.joints(mj, free=True)] == ["free", "hinge"]
     assert mj.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+
+
+# Unnamed joints, as pybullet_data's capsule.xml has its free joint: Pinocchio's parser
+# names them its own way ("a_free", "cJoint_0", "Composite_dJoint_0"); the cross-check
+# names them "#j" in both libraries, a composite's (an unnamed slide and a hinge) too.
+UNNAMED = """<mujoco><worldbody><body name="a" pos="0 0 1"><freejoint/>
+<inertial pos="0.02 0 0" mass="1" diaginertia="0.01 0.02 0.03"/>
+<body name="b" pos="0.2 0 0"><joint name="n" axis="0 1 0"/>
+<inertial pos="0.1 0 0" mass="0.5" diaginertia="0.001 0.002 0.003"/>
+<body name="c" pos="0.2 0 0"><joint axis="1 0 0"/>
+<inertial pos="0.1 0 0" mass="0.4" diaginertia="0.001 0.002 0.003"/>
+<body name="d" pos="0.2 0 0"><joint type="slide" axis="1 0 0"/><joint name="m" axis="0 0 1"/>
+<inertial pos="0 0.1 0" mass="0.3" diaginertia="0.001 0.002 0.003"/>
+</body></body></body></body></worldbody></mujoco>
+"""
+
+
+def test_unnamed_joints_are_named_as_mujoco_names_them_and_pass(tmp_path) -> None:
+    r = crosscheck.run(_write(tmp_path, UNNAMED), n=200)
+    assert r.passed, r.verdict()
+    assert r.joints == ("#0", "n", "#2", "#3", "m")
+    with pytest.raises(
+        ValidateError, match=r"joint 0 is an unnamed free joint; .*slides and hinges"
+    ):
+        mujoco_model.joints(mujoco_model.load(_write(tmp_path, UNNAMED))[0])  # the track's
+
+
+def test_unnamed_joints_keep_the_parsers_names_when_the_named_ones_do_not_line_up(
+    tmp_path,
+) -> None:
+    """MuJoCo's reading of another file: its joint 'k' is not Pinocchio's 'n'."""
+    path = _write(tmp_path, UNNAMED.split("<body name=\"d\"")[0] + "</body></body></body>"
+                  "</worldbody></mujoco>")  # fmt: skip
+    other = _write(tmp_path, path.read_text().replace('name="n"', 'name="k"'), "o.xml")
+    names = list(pinocchio_model.layout(
+        pinocchio_model.load(path, fmt="mjcf", compiled=mujoco_model.load(other)[0])
+    ))  # fmt: skip
+    assert names == ["a_free", "n", "cJoint_0"]
+    same = pinocchio_model.load(path, fmt="mjcf", compiled=mujoco_model.load(path)[0])
+    assert list(pinocchio_model.layout(same)) == ["#0", "n", "#2"]

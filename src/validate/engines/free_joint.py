@@ -76,6 +76,8 @@ def coordinates(
     labels: list[str] = []
     for name in names:
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if j < 0 and name.startswith("#") and name[1:].isdigit():  # unnamed: "#j"
+            j = int(name[1:]) if int(name[1:]) < model.njnt else -1
         if j < 0:
             raise ValueError(f"MuJoCo's model has no joint {name!r}")
         free = int(model.jnt_type[j]) == FREE

@@ -126,17 +126,18 @@ def resolve_packages(text: str, package_dirs: Iterable[Path]) -> str:
 
 
 def joints(model: mujoco.MjModel, *, free: bool = False) -> tuple[Joint, ...]:
-    """The model's joints in MuJoCo's dof order; with `free`, free joints too (kind "free",
-    7 qpos and 6 dofs: :mod:`.free_joint` maps them to Pinocchio's free flyer).
+    """The model's joints in MuJoCo's dof order; with `free` (the cross-check's), free
+    joints too (kind "free", 7 qpos and 6 dofs: :mod:`.free_joint` maps them to
+    Pinocchio's free flyer) and unnamed joints, named "#j" as everywhere in the harness.
 
     Raises:
         ValidateError: a joint not a named hinge or slide (or free, with `free`): ball
-            joints, and free ones without `free` (the track's fixed-base arms).
+            joints, and free or unnamed ones without `free` (the track's fixed-base arms).
     """
     kinds = {**_KINDS, int(mujoco.mjtJoint.mjJNT_FREE): "free"} if free else _KINDS
     found = []
     for j in range(model.njnt):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or (f"#{j}" if free else "")
         kind = kinds.get(int(model.jnt_type[j]))
         if kind is None or not name:
             what = mujoco.mjtJoint(model.jnt_type[j]).name.removeprefix("mjJNT_").lower()

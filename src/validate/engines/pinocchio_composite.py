@@ -12,7 +12,7 @@ name, RNEA by name, the body-by-body comparison) sees one-dof joints it can matc
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import pinocchio as pin
 
@@ -28,6 +28,36 @@ _COPIED = (
 def has_composite(model: pin.Model) -> bool:
     """Whether any joint of the model is a JointModelComposite."""
     return any(j.shortname() == "JointModelComposite" for j in model.joints)
+
+
+def name_unnamed(model: pin.Model, mujoco_names: Sequence[str | None]) -> None:
+    """Names the joints MuJoCo leaves unnamed as MuJoCo's harness names them ("#j").
+
+    Pinocchio's parser makes up names of its own for them ("a_free", "cJoint_0",
+    "BisJoint_0"); both libraries take the file's joints in the same order (depth first,
+    in the file's order), a composite taking its body's. The names are given only when
+    every joint MuJoCo names sits at the same place in Pinocchio's reading: otherwise the
+    readings differ, which the cross-check reports by name.
+
+    Args:
+        model: Pinocchio's model from its MJCF parser, before :func:`split`; renamed in place.
+        mujoco_names: MuJoCo's joint names in its order, None for an unnamed joint.
+    """
+    renamed, j = {}, 0
+    for i in range(1, model.njoints):
+        joint, name = model.joints[i], str(model.names[i])
+        composite = joint.shortname() == "JointModelComposite"
+        count = joint.extract().njoints if composite else 1
+        if j + count > len(mujoco_names):
+            return
+        first = mujoco_names[j]
+        if first is None:
+            renamed[i] = f"{PREFIX if composite else ''}#{j}"
+        elif name != (PREFIX + first if composite else first):
+            return
+        j += count
+    for i, name in renamed.items():
+        model.names[i] = name
 
 
 def split(model: pin.Model, body_joints: Mapping[str, tuple[str, ...]]) -> pin.Model:

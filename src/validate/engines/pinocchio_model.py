@@ -47,7 +47,9 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
     The joints of a body with several (an MJCF's rootx, rootz, rooty), which the MJCF
     parser merges into one composite joint, are split into joints of their own, named
     as MuJoCo names them (:mod:`.pinocchio_composite`), from `compiled` (MuJoCo's model
-    of the same file) or, without it, from MuJoCo's compile of `path`.
+    of the same file) or, without it, from MuJoCo's compile of `path`. With `compiled`
+    (or a composite), the joints MuJoCo leaves unnamed get MuJoCo's harness names ("#j"),
+    in place of the parser's own; free flyers are placed on the world as MuJoCo's are.
 
     The model keeps the gravity Pinocchio gives it: URDF has no gravity and
     `buildModelFromMJCF` ignores `<option gravity>`, so both start at (0, 0, -9.81).
@@ -68,6 +70,8 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
             f"Pinocchio cannot read model file {path}: {error_message(exc)}"
         ) from None
     _rebase_free_flyers(model)
+    if compiled is not None and fmt == "mjcf":
+        pinocchio_composite.name_unnamed(model, _mujoco_names(compiled))
     if not pinocchio_composite.has_composite(model):
         return model
     if compiled is None:
@@ -78,7 +82,12 @@ def load(path: Path, *, fmt: str, compiled: mujoco.MjModel | None = None) -> pin
                 f"Pinocchio merges joints of one body in model file {path}, and MuJoCo, "
                 f"which names them, cannot compile it: {error_message(exc)}"
             ) from None
+        pinocchio_composite.name_unnamed(model, _mujoco_names(compiled))
     return pinocchio_composite.split(model, body_joints(compiled))
+
+
+def _mujoco_names(mj: mujoco.MjModel) -> list[str | None]:
+    return [mujoco.mj_id2name(mj, mujoco.mjtObj.mjOBJ_JOINT, j) or None for j in range(mj.njnt)]
 
 
 def _rebase_free_flyers(model: pin.Model) -> None:
