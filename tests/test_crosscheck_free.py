@@ -79,6 +79,7 @@ def test_free_bodies_are_crosschecked_and_pass(tmp_path, text) -> None:
     r = crosscheck.run(_write(tmp_path, text), n=200)
     assert r.passed, r.verdict()
     assert r.joints[0] == "root" and r.remaining.max <= r.bound
+    assert r.dofs == 6 * (text == FREE_BODY) + 7 * (text == FREE_BASE)
     assert r.torque_scale > 10.0
 
 

@@ -82,7 +82,8 @@ class Crosscheck:
     `differences` localize a rigid-body gap: per body and quantity, largest first.
     `cautions` inform on the model (self-collision, huge contact forces), not the verdict.
     `dropped`: the top-level bodies Pinocchio's MJCF parser did not read (None: it read
-    them all); `joints` are then the joints both read.
+    them all); `joints` are then the joints both read, `dofs` their degrees of freedom (a
+    free joint's 6).
     """
 
     model_path: str
@@ -91,6 +92,7 @@ class Crosscheck:
     against_format: str
     against_sha256: str | None
     joints: tuple[str, ...]
+    dofs: int
     n_states: int
     seed: int
     qd_max: float
@@ -303,7 +305,8 @@ def run(
         model_path=str(path), model_format=fmt,
         against=None if against is None else str(against), against_format=pin_fmt,
         against_sha256=None if against is None else provenance.sha256(against),
-        joints=names, n_states=n, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
+        joints=names, dofs=len(pair.labels), n_states=n, seed=seed, qd_max=qd_max,
+        qdd_max=qdd_max, atol=atol, rtol=rtol,
         gravity_mujoco=g_mj, gravity_pinocchio=g_pin, torque_scale=scale, bound=tol.value,
         plain=pair.gap(()), steps=found.steps, remaining=found.remaining,
         explained_by=found.explained_by, explained_gap=found.explained_gap,

@@ -206,7 +206,7 @@ def _row(task: tuple[str, Path, dict[str, Any]]) -> Row:
         where.append(r.dropped.line())
     return Row(
         robot=name, path=str(path), verdict="PASS" if r.passed else "FAIL",
-        dof=len(r.joints), largest_gap=r.plain.max, explained_by=r.explained_by,
+        dof=r.dofs, largest_gap=r.plain.max, explained_by=r.explained_by,
         remaining=r.remaining.max,
         where="; ".join(where), reason="",
         seconds=time.perf_counter() - started, sha256=r.environment.model_sha256,
