@@ -186,3 +186,22 @@ def test_summary_prints_the_title_and_verdict_and_the_header_says_the_engine(
     short = capsys.readouterr().out.splitlines()
     assert short[0].startswith("track TwoDofs: frame Tip") and "PASS: all" in short[2]
     assert not any("check " in line for line in short)  # no rows: none failed
+
+
+def test_a_failing_order_of_a_stiffly_damped_arm_names_the_damping() -> None:
+    """talos_left_arm's damping decays at ~900 1/s: at dt = 1 ms (dt x rate = 0.9) rk4's
+    energy order reads 4.24, and the row says why and which dt brings it in."""
+    from validate.checks import robot_checks
+    from validate.checks.check import Tolerance, make_check
+    from validate.task.line import CartesianLine
+    from validate.task.track import BANG_BANG
+
+    order = make_check(CheckId.ENERGY_ORDER, 0.239, Tolerance(0.15, "order", "r"),
+                       meaning="m", detail="d")  # fmt: skip
+    task = Track(robot="x")
+    line = CartesianLine(np.zeros(3), np.array([0.0, 0.0, 0.1]), 1.0, BANG_BANG)
+    (named,) = robot_checks.damping_cause([order], 923.0, task, line)
+    assert "923 1/s" in named.cause and named.rerun == "--dt 0.0005"
+    assert robot_checks.damping_cause([order], 400.0, task, line) == [order]  # 0.4: in range
+    euler = Track(robot="x", integrator="euler")
+    assert robot_checks.damping_cause([order], 923.0, euler, line) == [order]

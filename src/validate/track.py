@@ -111,13 +111,11 @@ def run(
     sim = _simulated(model_path, robot, package_dirs, free_space=not task.model)
     perm = _permutation(sim.joints, robot.names, model_path, urdf)
     grid_n = len(grids[0])
+    rate = mujoco_robot.damping_rate(sim.model, states.theta[:grid_n][:, perm])
     feasibility.stable_step(
-        mujoco_robot.damping_rate(sim.model, states.theta[:grid_n][:, perm]),
-        grids[0],
-        dt=dt,
-        integrator=task.integrator,
+        rate, grids[0], dt=dt, integrator=task.integrator,
         times=(task.duration, *line.switch_times),
-    )
+    )  # fmt: skip
     check_list: list[Check] = []
     against = urdf if task.model else None
     found_parity = parity.run(model_path, package_dirs=package_dirs, against=against)
@@ -192,6 +190,7 @@ def run(
     check_list += robot_checks.energy_balance(
         sim, robot, perm, runs, ctrls, dt, task.integrator, alike=alike, engine=engine
     )
+    check_list = robot_checks.damping_cause(check_list, float(rate.max()), task, line)
     found_warnings = tuple(
         f"{w} (in the run at dt = {dt / k:g} s)"
         for k, r in zip((1, *RERUNS), runs, strict=True)

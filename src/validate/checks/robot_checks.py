@@ -25,6 +25,12 @@ from validate.task.track import Track
 
 # Whose dynamics the torques come from, named when an error does not vanish as dt -> 0.
 URDF = "the URDF's (Pinocchio's reading of it gave the torques)"
+# The largest dt * lambda (lambda the fastest decay rate of the joint damping, M^-1 D) at
+# which rk4's observed order on a damped mode can be read: its amplification factor
+# R(-z) = 1 - z + z^2/2 - z^3/6 + z^4/24 departs from exp(-z) by a leading error whose
+# next term is about z/6 of it, 8 % at z = 0.5, which moves the observed order by about
+# 0.1, within the order check's 0.15; above it a failing order is named as the damping's.
+ASYMPTOTIC_DAMPING = 0.5
 # The solution verification's reruns, at dt/2 and dt/4 (the book's arm's too).
 RERUNS = (2, plan.FINEST_RERUN)
 
@@ -222,6 +228,32 @@ def tracking(
         ),
         order,
         vanishes,
+    ]
+
+
+def damping_cause(
+    checks: list[Check], rate: float, task: Track, line: CartesianLine
+) -> list[Check]:
+    """`checks` with a failing order row's cause and rerun naming the joint damping when
+    rk4 ran its fastest damped mode (decay rate `rate` [1/s], :func:`validate.engines.
+    mujoco_robot.damping_rate`) outside its asymptotic range (dt * rate above
+    ASYMPTOTIC_DAMPING), and the dt that brings it in, where the harness accepts it."""
+    z = task.dt * rate
+    if task.integrator != "rk4" or not z > ASYMPTOTIC_DAMPING:
+        return checks
+    advised = plan.suggest_dt(ASYMPTOTIC_DAMPING / rate, (task.duration, *line.switch_times))
+    rerun = "" if plan.refusal(line, advised) else f"--dt {advised:g}"
+    cause = (
+        f"the joint damping: its fastest mode decays at {rate:.3g} 1/s, so dt x rate = {z:.2g}, "
+        f"above the {ASYMPTOTIC_DAMPING:g} within which rk4's order on it can be read"
+        + (f"; {rerun} brings it in" if rerun else "; no accepted dt brings it in")
+    )
+    orders = (CheckId.TRACKING_ORDER, CheckId.ENERGY_ORDER)
+    return [
+        dataclasses.replace(c, cause=cause, rerun=rerun)
+        if c.name in orders and not c.passed and not c.cause
+        else c
+        for c in checks
     ]
 
 
