@@ -13,10 +13,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from validate import provenance
 from validate.render import crosscheck_figures
 from validate.render.crosscheck_finding import finding, value
-from validate.render.html import advice, environment, failed_rows, json_link, libraries
+from validate.render.html import checks_page, libraries
 
 if TYPE_CHECKING:  # the type only: the page imports no engine
     from validate.crosscheck import Crosscheck
@@ -68,26 +67,17 @@ def page(
     date: datetime | None = None,
 ) -> str:
     """The page (see the module), as HTML for writing at `path`."""
-    return (
-        environment()
-        .get_template("crosscheck.html.j2")
-        .render(
-            verdict_word="PASS" if result.passed else "FAIL",
-            dated=date is not None,
-            r=result,
-            failed=failed_rows(result.checks),
-            advice=advice(result.checks, command or ""),
-            finding=finding(result),
-            same=same_robot(result),
-            moving=[s for s in result.steps if not still(s)],
-            still=[s for s in result.steps if still(s)],
-            value=value,
-            environment=result.environment,
-            libraries=libraries(result.environment),
-            model_name=Path(result.model_path).name,
-            against_name=Path(result.against).name if result.against else "",
-            provenance=provenance.collect(command=command or "", date=date or datetime.now(UTC)),
-            gap_figure=crosscheck_figures.gap_figure(result),
-            json_href=json_link(path, json_path) if json_path is not None else None,
-        )
-    )
+    return checks_page(
+        "crosscheck.html.j2", result, path, json_path=json_path, command=command or "",
+        date=date or datetime.now(UTC), dated=date is not None,
+        libraries=libraries(result.environment),
+        r=result,
+        finding=finding(result),
+        same=same_robot(result),
+        moving=[s for s in result.steps if not still(s)],
+        still=[s for s in result.steps if still(s)],
+        value=value,
+        model_name=Path(result.model_path).name,
+        against_name=Path(result.against).name if result.against else "",
+        gap_figure=crosscheck_figures.gap_figure(result),
+    )  # fmt: skip

@@ -133,6 +133,46 @@ def stylesheet() -> str:
     return str(_environment().globals["stylesheet"])
 
 
+def checks_page(
+    template: str,
+    result: Any,
+    path: Path,
+    *,
+    json_path: Path | None,
+    command: str,
+    date: datetime,
+    libraries: str,
+    dated: bool = True,
+    **context: Any,
+) -> str:
+    """A page whose verdict is its checks' (a run, a study, the engines, a cross-check, a
+    track): `template` rendered with what each of them shows, the verdict word, the failing
+    rows with their advice for the banner, the environment and the libraries used, the
+    provenance and the link to the JSON, and the page's own `context`.
+
+    Args:
+        result: What the page shows: its `checks`, `passed` and `environment`.
+        path: Where the HTML will be written (the JSON link is relative to it).
+        json_path: The JSON results to link to, or None.
+        command, date: For provenance (an aware datetime); `dated`: whether it is shown.
+    """
+    return (
+        _environment()
+        .get_template(template)
+        .render(
+            verdict_word="PASS" if result.passed else "FAIL",
+            dated=dated,
+            failed=failed_rows(result.checks),
+            advice=advice(result.checks, command),
+            environment=result.environment,
+            libraries=libraries,
+            provenance=provenance.collect(command=command, date=date),
+            json_href=json_link(path, json_path) if json_path is not None else None,
+            **context,
+        )
+    )
+
+
 def run_page(
     results: Results, page: Path, *, command: str, date: datetime, json_path: Path | None
 ) -> str:
@@ -145,28 +185,18 @@ def run_page(
         date: When the run was made (aware datetime).
         json_path: The JSON results to link to, or None.
     """
-    json_href = json_link(page, json_path) if json_path is not None else None
-    # (row number, name) of each failing check, for the banner's links to its row.
-    failed = failed_rows(results.checks)
-    template = _environment().get_template("report.html.j2")
-    return template.render(
-        verdict_word="PASS" if results.passed else "FAIL",
-        dated=True,
+    return checks_page(
+        "report.html.j2", results, page, json_path=json_path, command=command, date=date,
+        libraries=libraries(results.environment, mathml=bool(results.equations)),
         results=results,
         settings=results.settings,
         checks=results.checks,
-        failed=failed,
-        advice=advice(results.checks, command),
         tracking=results.tracking,
-        environment=results.environment,
         model_name=Path(results.environment.model_path).name,
-        provenance=provenance.collect(command=command, date=date),
         figures=run_figures.figures(results),
-        libraries=libraries(results.environment, mathml=bool(results.equations)),
         columns=TABLE_COLUMNS,
         table=results.table,
-        json_href=json_href,
-    )
+    )  # fmt: skip
 
 
 def convergence_page(
@@ -181,24 +211,14 @@ def convergence_page(
         json_path: The JSON results to link to, or None.
         command: The command line, for provenance. date: When it ran (aware datetime).
     """
-    failed = failed_rows(results.checks)
-    return (
-        _environment()
-        .get_template("convergence.html.j2")
-        .render(
-            verdict_word="PASS" if results.passed else "FAIL",
-            dated=True,
-            r=results,
-            study=results.study,
-            failed=failed,
-            advice=advice(results.checks, command),
-            environment=results.environment,
-            provenance=provenance.collect(command=command, date=date),
-            study_figure=study_figures.study_figure(results.study, results.checks, None),
-            libraries=libraries(results.environment, pinocchio=False, engine=_warp(results)),
-            json_href=json_link(page, json_path) if json_path is not None else None,
-        )
-    )
+    return checks_page(
+        "convergence.html.j2", results, page, json_path=json_path, command=command,
+        date=date,
+        libraries=libraries(results.environment, pinocchio=False, engine=_warp(results)),
+        r=results,
+        study=results.study,
+        study_figure=study_figures.study_figure(results.study, results.checks, None),
+    )  # fmt: skip
 
 
 def _warp(results: StudyResults) -> tuple[str, str] | None:
@@ -232,25 +252,15 @@ def engines_page(
         json_path: The JSON results to link to, or None.
         command: The command line, for provenance. date: When it ran (aware datetime).
     """
-    failed = failed_rows(r.checks)
-    return (
-        _environment()
-        .get_template("engines.html.j2")
-        .render(
-            verdict_word="PASS" if r.passed else "FAIL",
-            dated=True,
-            r=r,
-            failed=failed,
-            environment=r.environment,
-            model_name=Path(r.environment.model_path).name,
-            provenance=provenance.collect(command=command, date=date),
-            figures=engines_figures.figures(r),
-            libraries=libraries(
-                r.environment, pinocchio=False, engine=("MuJoCo Warp", r.engines[1].version)
-            ),
-            json_href=json_link(page, json_path) if json_path is not None else None,
-        )
-    )
+    return checks_page(
+        "engines.html.j2", r, page, json_path=json_path, command=command, date=date,
+        libraries=libraries(
+            r.environment, pinocchio=False, engine=("MuJoCo Warp", r.engines[1].version)
+        ),
+        r=r,
+        model_name=Path(r.environment.model_path).name,
+        figures=engines_figures.figures(r),
+    )  # fmt: skip
 
 
 environment = _environment  # the one jinja environment, for the other page modules

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from validate import provenance
 from validate.render import track_figures, track_text
-from validate.render.html import advice, environment, failed_rows, json_link, libraries
+from validate.render.html import checks_page, environment, json_link, libraries
 from validate.render.terminal import short_paths
 
 if TYPE_CHECKING:
@@ -21,27 +21,16 @@ def page(
     r: TrackResults, path: Path, *, json_path: Path | None, command: str, date: datetime
 ) -> str:
     """The run's page, as HTML for writing at `path` beside (and linking to) the JSON."""
-    failed = failed_rows(r.checks)
-    return (
-        environment()
-        .get_template("track.html.j2")
-        .render(
-            verdict_word="PASS" if r.passed else "FAIL",
-            dated=True,
-            r=r,
-            s=r.settings,
-            failed=failed,
-            advice=advice(r.checks, command),
-            engine=track_text.engine(r.settings),
-            orientation=track_text.held(r.settings.equations),
-            tolerance=r.tracking_tolerance_m,
-            environment=r.environment,
-            libraries=libraries(r.environment, engine=_engine(r)),
-            provenance=provenance.collect(command=command, date=date),
-            figures=track_figures.figures(r),
-            json_href=json_link(path, json_path) if json_path is not None else None,
-        )
-    )
+    return checks_page(
+        "track.html.j2", r, path, json_path=json_path, command=command, date=date,
+        libraries=libraries(r.environment, engine=_engine(r)),
+        r=r,
+        s=r.settings,
+        engine=track_text.engine(r.settings),
+        orientation=track_text.held(r.settings.equations),
+        tolerance=r.tracking_tolerance_m,
+        figures=track_figures.figures(r),
+    )  # fmt: skip
 
 
 def sweep_page(
