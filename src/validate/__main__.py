@@ -22,7 +22,7 @@ from validate.app import EXIT_BAD_INPUT
 from validate.arrays import MAX_ROWS
 from validate.checks import tolerances
 from validate.errors import ValidateError
-from validate.task.scenario import load_named
+from validate.task.scenario import ELBOWS, INTEGRATORS, load_named
 
 
 def _positive_float(text: str) -> float:
@@ -112,16 +112,14 @@ def _add_scenario_options(cmd: argparse.ArgumentParser, *, default_model: str) -
         metavar="SECONDS",
         help="timestep; must divide the switch time",
     )
-    cmd.add_argument(
-        "--integrator", choices=("euler", "implicitfast", "rk4"), help="MuJoCo integrator"
-    )
+    cmd.add_argument("--integrator", choices=INTEGRATORS, help="MuJoCo integrator")
 
 
 def _add_arm_options(cmd: argparse.ArgumentParser, *, default_model: str) -> None:
     """--model and --elbow, for the commands that run the two-link arm."""
     cmd.add_argument("--model", type=Path, help=f"MJCF file of the arm (default: {default_model})")
     cmd.add_argument(
-        "--elbow", choices=("pos", "neg"), help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
+        "--elbow", choices=ELBOWS, help="IK branch: pos (theta2 >= 0) or neg (theta2 <= 0)"
     )
 
 

@@ -13,6 +13,7 @@ from validate import app
 from validate.errors import ValidateError
 from validate.task import track as task_file
 from validate.task.path import Profile
+from validate.task.scenario import INTEGRATORS, PROFILES
 
 
 def add(
@@ -84,7 +85,7 @@ def add(
     )
     cmd.add_argument(
         "--profile",
-        choices=("bang-bang", "trapezoid", "quintic"),
+        choices=PROFILES,
         help="motion profile (default bang-bang, as Example 3A)",
     )
     cmd.add_argument(
@@ -98,7 +99,7 @@ def add(
     )
     cmd.add_argument(
         "--integrator",
-        choices=("euler", "implicitfast", "rk4"),
+        choices=INTEGRATORS,
         help="MuJoCo integrator (default rk4)",
     )
     cmd.add_argument(
