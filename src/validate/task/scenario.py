@@ -160,15 +160,18 @@ def load_named(name: str) -> Scenario:
 def load_file(path: str | Path) -> Scenario:
     """Loads a scenario from a TOML file."""
     path = Path(path)
+    return parse(read_task_file(path, what="scenario file"), source=str(path))
+
+
+def read_task_file(path: Path, *, what: str) -> str:
+    """The text of a task's TOML file (a scenario, a track task), or one line saying why
+    it cannot be read; `what` names the file in it ("scenario file")."""
     try:
-        text = path.read_text("utf-8")
+        return path.read_text("utf-8")
     except OSError as exc:
-        raise ValidateError(
-            f"cannot read scenario file {path}: {exc.strerror}; check the path"
-        ) from None
+        raise ValidateError(f"cannot read {what} {path}: {exc.strerror}; check the path") from None
     except UnicodeDecodeError:
-        raise ValidateError(f"scenario file {path} is not UTF-8 text; save it as UTF-8") from None
-    return parse(text, source=str(path))
+        raise ValidateError(f"{what} {path} is not UTF-8 text; save it as UTF-8") from None
 
 
 def parse(text: str, *, source: str) -> Scenario:
@@ -181,11 +184,7 @@ def parse(text: str, *, source: str) -> Scenario:
     Raises:
         ValidateError: on malformed TOML, missing keys, wrong types or bad values.
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
-    reader = _Reader(doc, source)
+    reader = _Reader.of_toml(text, source)
     reader.refuse_unknown(SCHEMA)
     arm = Arm(**{k: reader.number("arm", k) for k in ("l1", "l2", "m1", "m2", "g")})
     kind = reader.choice("profile", "kind", PROFILES)
@@ -297,6 +296,15 @@ class _Reader:
     def __init__(self, doc: dict[str, Any], source: str) -> None:
         self.doc = doc
         self.source = source
+
+    @classmethod
+    def of_toml(cls, text: str, source: str) -> _Reader:
+        """The reader of a TOML document, or one line saying where its syntax is wrong."""
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
+        return cls(doc, source)
 
     def _get(self, table: str | None, key: str) -> Any:
         name = key if table is None else f"{table}.{key}"

@@ -23,14 +23,13 @@ are judged by :func:`check`, so either is refused with the same one line.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from validate.errors import ValidateError
 from validate.task import plan
 from validate.task.path import Profile
-from validate.task.scenario import INTEGRATORS, PROFILE_KEYS, PROFILES, Reader
+from validate.task.scenario import INTEGRATORS, PROFILE_KEYS, PROFILES, Reader, read_task_file
 
 # Start configurations chosen away from singularities and limits along the default move
 # (measured while planning: sigma_min of the scaled Jacobian >= 0.12 along each line),
@@ -147,20 +146,14 @@ def load_file(path: Path) -> Track:
         ValidateError: unreadable file, malformed TOML, unknown or mistyped keys, or
             numbers :func:`check` refuses.
     """
-    try:
-        text = path.read_text("utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValidateError(f"cannot read task file {path}: {exc}; check the path") from None
+    text = read_task_file(path, what="task file")
     return parse(text, source=str(path), folder=path.parent)
 
 
 def parse(text: str, *, source: str, folder: Path) -> Track:
     """Parses and validates a track task's TOML (see the module's docstring)."""
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValidateError(f"{source} is not valid TOML: {exc}; fix the syntax") from None
-    reader = Reader(doc, source)
+    reader = Reader.of_toml(text, source)
+    doc = reader.doc
     reader.refuse_unknown(SCHEMA)
     robot = reader.string(None, "robot")
     if robot.endswith(".urdf"):
