@@ -8,7 +8,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from validate import outputs
-from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.files import EXIT_PASS, publish, refuse_foreign
 from validate.app.progress import bar
 from validate.app.terminal import show, show_checks
 from validate.errors import ValidateError
@@ -76,15 +76,12 @@ def crosscheck(
                 n=states, seed=seed, qd_max=qd_max, qdd_max=qdd_max, atol=atol, rtol=rtol,
                 package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
             )  # fmt: skip
-        page_text = None
-        if page is not None:
-            page_text = crosscheck_sweep.page(
-                found, page, json_path=json_path, command=command, date=started
-            )
-        write(json_path, found.to_json(), page, page_text)
-        show(crosscheck_sweep.text(found, failing_only=summary))
-        print_written(json_path, page)
-        return EXIT_PASS if found.passed else EXIT_FAIL
+        return publish(
+            json_path, page, found.to_json(), passed=found.passed,
+            draw=lambda at: crosscheck_sweep.page(found, at, json_path=json_path,
+                                                  command=command, date=started),
+            show=lambda: show(crosscheck_sweep.text(found, failing_only=summary)),
+        )  # fmt: skip
     if model is None:
         assert erd_name is not None, "give a model file or an example-robot-data name"
         model = erd.find(erd_name)
@@ -100,17 +97,16 @@ def crosscheck(
         package_dirs=tuple(package_dirs), allow=None if allow is None else tuple(allow),
         against=against,
     )  # fmt: skip
-    page_text = None
-    if page is not None:
+
+    def draw(at: Path) -> str:
         from validate.render import crosscheck_page  # jinja2 and the templates: with a page only
 
-        page_text = crosscheck_page.page(
-            result, page, json_path=json_path, command=command, date=started
-        )
-    write(json_path, result.to_json(), page, page_text)
-    show_checks(
-        text.crosscheck(result), title=f"crosscheck of {result.model_path}",
-        checks=result.checks, verdict=result.verdict(), summary=summary,
+        return crosscheck_page.page(result, at, json_path=json_path, command=command, date=started)
+
+    return publish(
+        json_path, page, result.to_json(), passed=result.passed, draw=draw,
+        show=lambda: show_checks(
+            text.crosscheck(result), title=f"crosscheck of {result.model_path}",
+            checks=result.checks, verdict=result.verdict(), summary=summary,
+        ),
     )  # fmt: skip
-    print_written(json_path, page)
-    return EXIT_PASS if result.passed else EXIT_FAIL

@@ -45,3 +45,22 @@ def print_written(json_path: Path, page: Path | None) -> None:
     print(f"\nwrote {json_path}")
     if page is not None:
         print(f"wrote {page}")
+
+
+def publish(
+    json_path: Path,
+    page: Path | None,
+    json_text: str,
+    *,
+    draw: Callable[[Path], str],
+    show: Callable[[], None],
+    passed: bool,
+) -> int:
+    """A command's last steps: draws the page at `page` (when asked for one), writes the
+    results and then the page (:func:`write`), shows the text (`show`), says what was
+    written; the exit status of `passed`."""
+    page_text = draw(page) if page is not None else None
+    write(json_path, json_text, page, page_text)
+    show()
+    print_written(json_path, page)
+    return EXIT_PASS if passed else EXIT_FAIL

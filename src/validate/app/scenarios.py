@@ -13,7 +13,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from validate import outputs
-from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, publish, refuse_foreign, write
 from validate.app.progress import bar
 from validate.app.terminal import show_checks
 from validate.errors import ValidateError
@@ -308,15 +308,12 @@ def convergence(
         results = pipeline.convergence_study(
             sc, model_path=model_path, engine=engine, progress=progress
         )
-    page_text = None
-    if page is not None:
-        page_text = html.convergence_page(
-            results, page, json_path=json_path, command=command, date=started
-        )
-    write(json_path, results.to_json(), page, page_text)
-    show_checks(
-        text.study(results), title=f"Convergence study: {results.title}",
-        checks=results.checks, verdict=text.verdict_line(results.checks), summary=summary,
+    return publish(
+        json_path, page, results.to_json(), passed=results.passed,
+        draw=lambda at: html.convergence_page(results, at, json_path=json_path,
+                                              command=command, date=started),
+        show=lambda: show_checks(
+            text.study(results), title=f"Convergence study: {results.title}",
+            checks=results.checks, verdict=text.verdict_line(results.checks), summary=summary,
+        ),
     )  # fmt: skip
-    print_written(json_path, page)
-    return EXIT_PASS if results.passed else EXIT_FAIL

@@ -3,12 +3,11 @@ RNEA's torques (one robot), or every arm of example-robot-data (`track --erd all
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 
 from validate import outputs
-from validate.app.files import EXIT_FAIL, EXIT_PASS, print_written, refuse_foreign, write
+from validate.app.files import publish, refuse_foreign
 from validate.app.terminal import show
 from validate.task.track import Track
 
@@ -61,8 +60,8 @@ def track(
         if summary
         else full
     )
-    return _publish(
-        json_path, page, to_json(result), shown, result.passed,
+    return publish(
+        json_path, page, to_json(result), passed=result.passed, show=lambda: show(shown),
         draw=lambda at: track_page.page(result, at, json_path=json_path, command=command,
                                         date=started),
     )  # fmt: skip
@@ -78,26 +77,9 @@ def _sweep(*, out: Path, json_path: Path | None, report: bool, command: str) -> 
     outputs.ensure_writable_dir(json_path.parent)
     started = datetime.now(UTC)
     found = track_sweep.sweep()
-    return _publish(
-        json_path, page, to_json(found), track_text.sweep(found), found.passed,
+    return publish(
+        json_path, page, to_json(found), passed=found.passed,
+        show=lambda: show(track_text.sweep(found)),
         draw=lambda at: track_page.sweep_page(found, at, json_path=json_path,
                                               command=command, date=started),
     )  # fmt: skip
-
-
-def _publish(
-    json_path: Path,
-    page: Path | None,
-    json_text: str,
-    shown: str,
-    passed: bool,
-    *,
-    draw: Callable[[Path], str],
-) -> int:
-    """Draws the page at `page` (when asked for), writes the results then the page, prints `shown`
-    and what was written; the exit status of `passed`."""
-    page_text = draw(page) if page is not None else None
-    write(json_path, json_text, page, page_text)
-    show(shown)
-    print_written(json_path, page)
-    return EXIT_PASS if passed else EXIT_FAIL
